@@ -1,0 +1,416 @@
+//! The right-hand side of one system and what happens between steps (branch memory, slack).
+//!
+//! Per wire (MODEL.md 1.1-1.5), with `q = (P_el - h(T) S (T - T_0)) / (rho c V)`:
+//!
+//! ```text
+//! xi' = lT T' + lS sigma'          lT = dxi/dT, lS = dxi/dsigma on the active Liang-Rogers branch
+//! T'  = q + (H/c) xi'              heat balance with latent heat (paper eq. 7)
+//! sigma' = E(xi) (eps' - e xi')    rate constitutive law (paper eq. 5), e = eps_r (1 - g) on heating
+//! ```
+//!
+//! `g = min(1, fatigue + trip * max(0, sigma/sigma_lim - 1))` is the part of the recovery that turns
+//! into unrecoverable strain (bearing capacity, MODEL.md 1.5). Wires of an SDS share its contraction
+//! `x_s` (`eps' = -x_s'/L0` while taut); SDSs of a chain share its tension `F`. The system is linear
+//! in the rates and is solved in closed form: `x_s' = -(F' + B_s)/K_s`, `X' = -S F' - C` with
+//! `K_s = k_sil + sum A E/L0 (1 - e E lS/D)`, `B_s = sum A e E lT q / D`, `D = 1 - lT H/c + lS E e >= 1`,
+//! `S = sum 1/K_s`, `C = sum B_s/K_s`, and `F'` from the load law. For one group of identical
+//! wires against a spring this is the paper's eq. (8).
+
+use crate::load::{interp_hold, Load};
+use crate::params::WireConsts;
+use crate::topology::{wd, wv, Topology};
+use std::f64::consts::PI;
+
+/// Series circuit of every channel (MODEL.md section 3).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Circuit {
+    /// Sampling resistor, ohm.
+    pub sampling_resistance: f64,
+    /// Lead and switch resistance, ohm.
+    pub lead_resistance: f64,
+}
+
+/// How the channel level is interpreted.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum DriveKind {
+    /// Level is the channel current, A.
+    Current,
+    /// Level is the supply voltage, V, across wire strands + sampling + lead resistance.
+    Voltage,
+}
+
+/// Everything fixed about a system while it integrates.
+pub struct SystemCtx<'a> {
+    /// Shape.
+    pub topo: Topology,
+    /// Per-wire constants of this system.
+    pub consts: &'a [WireConsts],
+    /// Load law of every chain.
+    pub load: &'a Load,
+    /// Per-system multiplier on the load's force (or the joint's load torque).
+    pub load_scale: f64,
+    /// Silicone stiffness in parallel with each SDS, N/m.
+    pub silicone_stiffness: f64,
+    /// Channel circuit.
+    pub circuit: Circuit,
+    /// Whether channel levels are currents or supply voltages.
+    pub kind: DriveKind,
+}
+
+/// Per-step channel drive: level (A or V) and power factor (0/1 resolved PWM, duty averaged).
+pub struct StepDrive<'a> {
+    /// Level per channel.
+    pub level: &'a [f64],
+    /// Power factor per channel.
+    pub factor: &'a [f64],
+}
+
+/// Work arrays sized for one system, reused across steps.
+#[derive(Debug, Clone, Default)]
+pub struct Scratch {
+    pub(crate) lt: Vec<f64>,
+    pub(crate) ls: Vec<f64>,
+    pub(crate) d: Vec<f64>,
+    pub(crate) e_mod: Vec<f64>,
+    pub(crate) e_tr: Vec<f64>,
+    pub(crate) g: Vec<f64>,
+    pub(crate) q: Vec<f64>,
+    pub(crate) power: Vec<f64>,
+    pub(crate) loss: Vec<f64>,
+    pub(crate) k_s: Vec<f64>,
+    pub(crate) b_s: Vec<f64>,
+    pub(crate) xdot_s: Vec<f64>,
+}
+
+impl Scratch {
+    /// Work arrays for a topology.
+    pub fn new(topo: &Topology) -> Self {
+        let w = topo.wires();
+        let s = topo.sds();
+        Scratch {
+            lt: vec![0.0; w],
+            ls: vec![0.0; w],
+            d: vec![1.0; w],
+            e_mod: vec![0.0; w],
+            e_tr: vec![0.0; w],
+            g: vec![0.0; w],
+            q: vec![0.0; w],
+            power: vec![0.0; w],
+            loss: vec![0.0; w],
+            k_s: vec![0.0; s],
+            b_s: vec![0.0; s],
+            xdot_s: vec![0.0; s],
+        }
+    }
+}
+
+/// Smallest SDS stiffness used in the solve, N/m (a fully slack SDS is re-tautened between steps).
+const K_FLOOR: f64 = 1e-9;
+
+/// Electrical resistance of a wire, ohm (MODEL.md 1.4): resistivity mixed by phase, length
+/// squared at constant volume.
+#[inline]
+pub fn resistance(c: &WireConsts, t: f64, xi: f64, eps: f64) -> f64 {
+    let dt = t - c.t_ref;
+    let stretch = 1.0 + eps - c.eps_r;
+    (xi * c.r_m * (1.0 + c.alpha_m * dt) + (1.0 - xi) * c.r_a * (1.0 + c.alpha_a * dt)) * stretch * stretch
+}
+
+/// Channel currents (A) with every switch closed, for the given levels.
+pub fn channel_currents(ctx: &SystemCtx, y: &[f64], level: &[f64], out: &mut [f64]) {
+    let k = ctx.topo.strands_per_channel;
+    for (ch, cur) in out.iter_mut().enumerate() {
+        *cur = match ctx.kind {
+            DriveKind::Current => level[ch],
+            DriveKind::Voltage => {
+                let mut r = ctx.circuit.sampling_resistance + ctx.circuit.lead_resistance;
+                for w in ch * k..(ch + 1) * k {
+                    let b = w * wv::N;
+                    r += resistance(&ctx.consts[w], y[b + wv::T], y[b + wv::XI], y[b + wv::EPS]);
+                }
+                level[ch] / r
+            }
+        };
+    }
+}
+
+/// Joule power and the thermal rate without latent heat, per wire.
+fn thermal(ctx: &SystemCtx, y: &[f64], drive: &StepDrive, sc: &mut Scratch) {
+    let k = ctx.topo.strands_per_channel;
+    for ch in 0..ctx.topo.channels() {
+        let mut r_strands = 0.0;
+        for w in ch * k..(ch + 1) * k {
+            let b = w * wv::N;
+            let r = resistance(&ctx.consts[w], y[b + wv::T], y[b + wv::XI], y[b + wv::EPS]);
+            sc.power[w] = r;
+            r_strands += r;
+        }
+        let i = match ctx.kind {
+            DriveKind::Current => drive.level[ch],
+            DriveKind::Voltage => drive.level[ch] / (r_strands + ctx.circuit.sampling_resistance + ctx.circuit.lead_resistance),
+        };
+        let i2f = i * i * drive.factor[ch];
+        for w in ch * k..(ch + 1) * k {
+            sc.power[w] *= i2f;
+        }
+    }
+    for (w, c) in ctx.consts.iter().enumerate() {
+        let t = y[w * wv::N + wv::T];
+        let h = c.h0 + c.h2 * t * t;
+        sc.loss[w] = h * c.surface * (t - c.ambient);
+        sc.q[w] = (sc.power[w] - sc.loss[w]) / c.heat_capacity;
+    }
+}
+
+/// Derivatives of one system's state at time `t`.
+pub fn rhs(ctx: &SystemCtx, t: f64, y: &[f64], disc: &[f64], drive: &StepDrive, dy: &mut [f64], sc: &mut Scratch) {
+    let topo = &ctx.topo;
+    thermal(ctx, y, drive, sc);
+
+    // Per wire: branch sensitivities and the closed-form coefficients.
+    for (w, c) in ctx.consts.iter().enumerate() {
+        let b = w * wv::N;
+        let (t_w, xi, sig) = (y[b + wv::T], y[b + wv::XI], y[b + wv::SIG]);
+        let dbase = w * wd::N;
+        let cooling = disc[dbase + wd::BRANCH] > 0.5;
+        let (angle_r, xi_r) = (disc[dbase + wd::ANGLE], disc[dbase + wd::XI_R]);
+        let q = sc.q[w];
+        let (lt, ls, g);
+        if cooling {
+            let psi = c.a_m * (t_w - c.m_f) + c.b_m * sig;
+            let norm = 1.0 - angle_r.cos();
+            let active = q < 0.0 && psi > 0.0 && psi < PI && norm > 1e-12;
+            let dxi_dpsi = if active { -(1.0 - xi_r) * psi.sin() / norm } else { 0.0 };
+            lt = c.a_m * dxi_dpsi;
+            ls = c.b_m * dxi_dpsi;
+            g = 0.0;
+        } else {
+            let phi = c.a_a * (t_w - c.a_s) + c.b_a * sig;
+            let norm = 1.0 + angle_r.cos();
+            let active = q > 0.0 && phi > 0.0 && phi < PI && norm > 1e-12;
+            let dxi_dphi = if active { -xi_r * phi.sin() / norm } else { 0.0 };
+            lt = c.a_a * dxi_dphi;
+            ls = c.b_a * dxi_dphi;
+            g = (c.fatigue + c.trip * (sig * c.inv_bearing - 1.0).max(0.0)).min(1.0);
+        }
+        let e_mod = c.e_a + xi * c.de;
+        let e_tr = c.eps_r * (1.0 - g);
+        sc.lt[w] = lt;
+        sc.ls[w] = ls;
+        sc.g[w] = g;
+        sc.e_mod[w] = e_mod;
+        sc.e_tr[w] = e_tr;
+        sc.d[w] = 1.0 - lt * c.latent_over_c + ls * e_mod * e_tr;
+    }
+
+    // Per SDS: stiffness K_s and transformation drive B_s of the taut wires.
+    let wps = topo.wires_per_sds();
+    for s in 0..topo.sds() {
+        let (mut k_s, mut b_s) = (ctx.silicone_stiffness, 0.0);
+        for w in s * wps..(s + 1) * wps {
+            let taut = disc[w * wd::N + wd::TAUT];
+            let c = &ctx.consts[w];
+            let (e, et, d) = (sc.e_mod[w], sc.e_tr[w], sc.d[w]);
+            k_s += taut * c.area * e / c.length * (1.0 - et * e * sc.ls[w] / d);
+            b_s += taut * c.area * et * e * sc.lt[w] * sc.q[w] / d;
+        }
+        sc.k_s[s] = k_s.max(K_FLOOR);
+        sc.b_s[s] = b_s;
+    }
+
+    // Per chain: the tension rate from the load law, then the SDS contraction rates.
+    let m = topo.sds_per_chain;
+    let (so, co, jo) = (topo.sds_offset(), topo.chain_offset(), topo.joint_offset());
+    let omega = y[jo + 1];
+    for ch in 0..topo.chains {
+        let (mut s_sum, mut c_sum, mut x) = (0.0, 0.0, 0.0);
+        for s in ch * m..(ch + 1) * m {
+            s_sum += 1.0 / sc.k_s[s];
+            c_sum += sc.b_s[s] / sc.k_s[s];
+            x += y[so + s];
+        }
+        let taut = disc[topo.wires() * wd::N + ch] > 0.5;
+        let fdot = if !taut {
+            0.0
+        } else {
+            match ctx.load {
+                Load::Blocked => -c_sum / s_sum,
+                Load::Prescribed { t: ts, x: xs } => {
+                    let (_, v) = interp_hold(ts, xs, t);
+                    -(v + c_sum) / s_sum
+                }
+                Load::Joint(j) => {
+                    let xg_rate = if ch == 0 { j.moment_arm * omega } else { -j.moment_arm * omega };
+                    -j.tendon_stiffness * (c_sum + xg_rate) / (1.0 + j.tendon_stiffness * s_sum)
+                }
+                law => {
+                    let (_, k) = law.law(x, ctx.load_scale).unwrap_or((0.0, 0.0));
+                    -k * c_sum / (1.0 + k * s_sum)
+                }
+            }
+        };
+        dy[co + ch] = fdot;
+        for s in ch * m..(ch + 1) * m {
+            let xd = -(fdot + sc.b_s[s]) / sc.k_s[s];
+            sc.xdot_s[s] = xd;
+            dy[so + s] = xd;
+        }
+    }
+
+    // Per wire: the rates.
+    for (w, c) in ctx.consts.iter().enumerate() {
+        let b = w * wv::N;
+        let taut = disc[w * wd::N + wd::TAUT] > 0.5;
+        let (lt, ls, d, e, et, q) = (sc.lt[w], sc.ls[w], sc.d[w], sc.e_mod[w], sc.e_tr[w], sc.q[w]);
+        let (xidot, epsdot, sigdot);
+        if taut {
+            let xd = sc.xdot_s[w / wps];
+            xidot = (lt * q - ls * e * xd / c.length) / d;
+            epsdot = -xd / c.length;
+            sigdot = e * (epsdot - et * xidot);
+        } else {
+            xidot = lt * q / (1.0 - lt * c.latent_over_c);
+            epsdot = et * xidot;
+            sigdot = 0.0;
+        }
+        dy[b + wv::T] = q + c.latent_over_c * xidot;
+        dy[b + wv::XI] = xidot;
+        dy[b + wv::EPS] = epsdot;
+        dy[b + wv::SIG] = sigdot;
+        dy[b + wv::E_EL] = sc.power[w];
+        dy[b + wv::E_LOSS] = sc.loss[w];
+        dy[b + wv::E_LAT] = -c.latent_energy * xidot;
+        dy[b + wv::EPS_P] = c.eps_r * sc.g[w] * (-xidot).max(0.0);
+    }
+
+    // Joint.
+    if let Load::Joint(j) = ctx.load {
+        let theta = y[jo];
+        let torque = j.moment_arm * (y[co] - y[co + 1]) - j.damping * omega - j.gravity_torque * theta.cos()
+            - ctx.load_scale * (j.load_torque + j.load_torque_slope * theta);
+        dy[jo] = omega;
+        dy[jo + 1] = torque / j.inertia;
+    } else {
+        dy[jo] = 0.0;
+        dy[jo + 1] = 0.0;
+    }
+}
+
+/// Before a step: put every wire on the branch its net heating rate selects, re-anchoring
+/// at the current state when the branch changes (continuous xi, minor loops without jumps).
+pub fn update_branches(ctx: &SystemCtx, y: &[f64], disc: &mut [f64], drive: &StepDrive, sc: &mut Scratch) {
+    thermal(ctx, y, drive, sc);
+    for (w, c) in ctx.consts.iter().enumerate() {
+        let b = w * wv::N;
+        let dbase = w * wd::N;
+        let q = sc.q[w];
+        let cooling = disc[dbase + wd::BRANCH] > 0.5;
+        let (t_w, xi, sig) = (y[b + wv::T], y[b + wv::XI], y[b + wv::SIG]);
+        if cooling && q > 0.0 {
+            let phi = c.a_a * (t_w - c.a_s) + c.b_a * sig;
+            disc[dbase + wd::BRANCH] = 0.0;
+            disc[dbase + wd::ANGLE] = phi.clamp(0.0, PI);
+            disc[dbase + wd::XI_R] = xi;
+        } else if !cooling && q < 0.0 {
+            let psi = c.a_m * (t_w - c.m_f) + c.b_m * sig;
+            disc[dbase + wd::BRANCH] = 1.0;
+            disc[dbase + wd::ANGLE] = psi.clamp(0.0, PI);
+            disc[dbase + wd::XI_R] = xi;
+        }
+    }
+}
+
+/// After a step: keep xi in [0, 1], let wires go slack or take load again, re-tauten an SDS
+/// with no taut wire, and let chains go slack or take load again.
+pub fn project(ctx: &SystemCtx, t: f64, y: &mut [f64], disc: &mut [f64]) {
+    let topo = &ctx.topo;
+    let wps = topo.wires_per_sds();
+    let so = topo.sds_offset();
+    for s in 0..topo.sds() {
+        let x_s = y[so + s];
+        let mut any_taut = false;
+        for w in s * wps..(s + 1) * wps {
+            let c = &ctx.consts[w];
+            let b = w * wv::N;
+            y[b + wv::XI] = y[b + wv::XI].clamp(0.0, 1.0);
+            let eps_geo = c.eps_r - x_s / c.length;
+            let taut_i = w * wd::N + wd::TAUT;
+            if disc[taut_i] > 0.5 {
+                if y[b + wv::SIG] < 0.0 {
+                    y[b + wv::SIG] = 0.0;
+                    disc[taut_i] = 0.0;
+                }
+            } else if y[b + wv::EPS] <= eps_geo {
+                y[b + wv::EPS] = eps_geo;
+                y[b + wv::SIG] = 0.0;
+                disc[taut_i] = 1.0;
+            }
+            any_taut |= disc[taut_i] > 0.5;
+        }
+        if !any_taut && ctx.silicone_stiffness <= 0.0 {
+            // Nothing holds the SDS together: it extends until its longest wire is straight.
+            let (mut best, mut x_free) = (s * wps, f64::INFINITY);
+            for w in s * wps..(s + 1) * wps {
+                let c = &ctx.consts[w];
+                let xf = c.length * (c.eps_r - y[w * wv::N + wv::EPS]);
+                if xf < x_free {
+                    x_free = xf;
+                    best = w;
+                }
+            }
+            y[so + s] = x_free;
+            disc[best * wd::N + wd::TAUT] = 1.0;
+        }
+    }
+    let (co, jo) = (topo.chain_offset(), topo.joint_offset());
+    let m = topo.sds_per_chain;
+    for ch in 0..topo.chains {
+        let x: f64 = (ch * m..(ch + 1) * m).map(|s| y[so + s]).sum();
+        let flag = topo.wires() * wd::N + ch;
+        let taut = disc[flag] > 0.5;
+        let tension = match ctx.load {
+            Load::Joint(j) => {
+                let xg = if ch == 0 { j.moment_arm * y[jo] } else { -j.moment_arm * y[jo] };
+                let f0 = joint_pretension(j, ctx.load_scale, ch);
+                Some(f0 + j.tendon_stiffness * (x - xg))
+            }
+            Load::Blocked | Load::Prescribed { .. } => None,
+            law => law.law(x, ctx.load_scale).map(|(f, _)| f),
+        };
+        match tension {
+            Some(f) => {
+                if f > 0.0 {
+                    if !taut {
+                        y[co + ch] = f;
+                    }
+                    disc[flag] = 1.0;
+                } else {
+                    y[co + ch] = 0.0;
+                    disc[flag] = 0.0;
+                }
+            }
+            None => {
+                let xg = match ctx.load {
+                    Load::Prescribed { t: ts, x: xs } => interp_hold(ts, xs, t).0,
+                    _ => 0.0,
+                };
+                if taut && y[co + ch] < 0.0 {
+                    y[co + ch] = 0.0;
+                    disc[flag] = 0.0;
+                } else if !taut && x >= xg {
+                    disc[flag] = 1.0;
+                }
+            }
+        }
+    }
+}
+
+/// Tendon pretension of chain `ch` at theta = 0, so that the joint starts at rest: the chain on
+/// the side the foot's weight and the load torque pull away from carries them on top of the preload.
+pub fn joint_pretension(j: &crate::load::Joint, load_scale: f64, ch: usize) -> f64 {
+    let net = (j.gravity_torque + load_scale * j.load_torque) / j.moment_arm;
+    match ch {
+        0 => j.tendon_preload + net.max(0.0),
+        _ => j.tendon_preload + (-net).max(0.0),
+    }
+}

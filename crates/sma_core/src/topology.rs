@@ -1,0 +1,112 @@
+//! How the wires of one independent system are arranged and where their numbers live.
+//!
+//! A *system* is the unit the integrators advance independently: one chain of `m` SDSs in series
+//! (or two antagonistic chains on a joint). Each SDS holds `n` channels in parallel; each channel
+//! is `k` strands electrically in series and mechanically in parallel. Wire `w` of a system is
+//! `((chain*m + sds)*n + channel)*k + strand`.
+
+use crate::error::{Result, SmaError};
+
+/// ODE variables per wire, in this order.
+pub mod wv {
+    /// Temperature, C.
+    pub const T: usize = 0;
+    /// Martensite fraction.
+    pub const XI: usize = 1;
+    /// Strain (eps_r = stretched martensite).
+    pub const EPS: usize = 2;
+    /// Stress, Pa.
+    pub const SIG: usize = 3;
+    /// Electrical energy in, J.
+    pub const E_EL: usize = 4;
+    /// Heat lost to the surroundings, J.
+    pub const E_LOSS: usize = 5;
+    /// Latent heat absorbed, J.
+    pub const E_LAT: usize = 6;
+    /// Unrecoverable (plastic) strain.
+    pub const EPS_P: usize = 7;
+    /// Count.
+    pub const N: usize = 8;
+}
+
+/// Discrete (non-ODE) memory per wire.
+pub mod wd {
+    /// 0 = heating branch (M -> A), 1 = cooling branch (A -> M).
+    pub const BRANCH: usize = 0;
+    /// Branch anchor angle phi_r or psi_r.
+    pub const ANGLE: usize = 1;
+    /// Branch anchor fraction xi_r.
+    pub const XI_R: usize = 2;
+    /// 1 when the wire carries load, 0 when slack.
+    pub const TAUT: usize = 3;
+    /// Count.
+    pub const N: usize = 4;
+}
+
+/// Shape of every system of a bank.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Topology {
+    /// Chains per system (1, or 2 on a joint).
+    pub chains: usize,
+    /// SDSs in series per chain (m).
+    pub sds_per_chain: usize,
+    /// Channels in parallel per SDS (n).
+    pub channels_per_sds: usize,
+    /// Strands per channel (in series electrically, in parallel mechanically).
+    pub strands_per_channel: usize,
+}
+
+impl Topology {
+    /// Validate the counts.
+    pub fn new(chains: usize, sds_per_chain: usize, channels_per_sds: usize, strands_per_channel: usize) -> Result<Self> {
+        for (name, v) in [("sds_per_chain", sds_per_chain), ("channels_per_sds", channels_per_sds), ("strands_per_channel", strands_per_channel)] {
+            if v == 0 || v > 4096 {
+                return Err(SmaError::arg(name, v, "an integer in 1..=4096"));
+            }
+        }
+        if !(chains == 1 || chains == 2) {
+            return Err(SmaError::arg("chains", chains, "1, or 2 for a joint"));
+        }
+        let t = Topology { chains, sds_per_chain, channels_per_sds, strands_per_channel };
+        if t.wires() > 1 << 20 {
+            return Err(SmaError::arg("wires per system", t.wires(), "at most 1048576"));
+        }
+        Ok(t)
+    }
+    /// Wires per system.
+    pub fn wires(&self) -> usize {
+        self.chains * self.sds_per_chain * self.channels_per_sds * self.strands_per_channel
+    }
+    /// SDSs per system.
+    pub fn sds(&self) -> usize {
+        self.chains * self.sds_per_chain
+    }
+    /// Channels per system.
+    pub fn channels(&self) -> usize {
+        self.sds() * self.channels_per_sds
+    }
+    /// Wires per SDS.
+    pub fn wires_per_sds(&self) -> usize {
+        self.channels_per_sds * self.strands_per_channel
+    }
+    /// Offset of the SDS contractions in the state vector.
+    pub fn sds_offset(&self) -> usize {
+        self.wires() * wv::N
+    }
+    /// Offset of the chain forces.
+    pub fn chain_offset(&self) -> usize {
+        self.sds_offset() + self.sds()
+    }
+    /// Offset of the joint angle and angular velocity.
+    pub fn joint_offset(&self) -> usize {
+        self.chain_offset() + self.chains
+    }
+    /// ODE values per system.
+    pub fn n_state(&self) -> usize {
+        self.joint_offset() + 2
+    }
+    /// Discrete values per system (per wire memory, then one taut flag per chain).
+    pub fn n_disc(&self) -> usize {
+        self.wires() * wd::N + self.chains
+    }
+}

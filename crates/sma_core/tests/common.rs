@@ -1,0 +1,33 @@
+#![allow(dead_code, missing_docs)]
+use sma_core::*;
+use std::sync::atomic::AtomicBool;
+
+pub fn spec(n_systems: usize, channels: usize, load: Load) -> BankSpec {
+    BankSpec {
+        n_systems,
+        topology: Topology::new(load.chains(), 1, channels, 1).unwrap(),
+        params: WireParams::table_a1(),
+        overrides: vec![],
+        load,
+        load_scale: vec![],
+        silicone_stiffness: 0.0,
+        circuit: Circuit { sampling_resistance: 1.0, lead_resistance: 0.0 },
+        initial_temperature: None,
+    }
+}
+
+pub fn current(bank: &mut Bank, duration: f64, amps: f64, method: Method) {
+    let lv = [amps];
+    let du = [1.0];
+    let drive = Drive {
+        kind: DriveKind::Current,
+        level: Broadcast { data: &lv, rows: 1, cols: 1 },
+        duty: Broadcast { data: &du, rows: 1, cols: 1 },
+        resolved_period: None,
+    };
+    bank.advance(duration, &drive, method, &AtomicBool::new(false)).unwrap();
+}
+
+pub fn rk4(dt: f64) -> Method {
+    Method::Rk4 { dt }
+}
