@@ -331,6 +331,23 @@ impl Bank {
     pub fn taut(&self) -> Vec<f64> {
         self.gather_disc(|w| w * wd::N + wd::TAUT, self.topo.wires())
     }
+    /// Highest temperature of each wire at a step end since the start or the last
+    /// [`Bank::reset_peaks`], C.
+    pub fn peak_temperature(&self) -> Vec<f64> {
+        self.gather_disc(|w| w * wd::N + wd::PEAK, self.topo.wires())
+    }
+    /// Restart the peak temperatures from the current temperatures.
+    pub fn reset_peaks(&mut self) {
+        let w = self.topo.wires();
+        for b in &mut self.blocks {
+            for s in 0..b.n {
+                for i in 0..w {
+                    let t = b.y[(i * wv::N + wv::T, s)];
+                    b.disc[(i * wd::N + wd::PEAK, s)] = t;
+                }
+            }
+        }
+    }
     /// Branch of each wire: 0 heating (M -> A), 1 cooling (A -> M).
     pub fn branch(&self) -> Vec<f64> {
         self.gather_disc(|w| w * wd::N + wd::BRANCH, self.topo.wires())
@@ -488,6 +505,7 @@ fn initial_state(topo: &Topology, load: &Load, load_scale: f64, consts: &[WireCo
                 disc[d + wd::ANGLE] = 0.0;
                 disc[d + wd::XI_R] = 1.0;
                 disc[d + wd::TAUT] = 1.0;
+                disc[d + wd::PEAK] = t_init[w];
             }
         }
     }

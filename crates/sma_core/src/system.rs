@@ -333,6 +333,8 @@ pub fn project(ctx: &SystemCtx, t: f64, y: &mut [f64], disc: &mut [f64]) {
             let c = &ctx.consts[w];
             let b = w * wv::N;
             y[b + wv::XI] = y[b + wv::XI].clamp(0.0, 1.0);
+            let peak = w * wd::N + wd::PEAK;
+            disc[peak] = disc[peak].max(y[b + wv::T]);
             let eps_geo = c.eps_r - x_s / c.length;
             let taut_i = w * wd::N + wd::TAUT;
             if disc[taut_i] > 0.5 {

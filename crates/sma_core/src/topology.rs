@@ -39,8 +39,10 @@ pub mod wd {
     pub const XI_R: usize = 2;
     /// 1 when the wire carries load, 0 when slack.
     pub const TAUT: usize = 3;
+    /// Highest temperature reached at a step end since the last reset, C.
+    pub const PEAK: usize = 4;
     /// Count.
-    pub const N: usize = 4;
+    pub const N: usize = 5;
 }
 
 /// Shape of every system of a bank.

@@ -1,1 +1,22 @@
+//! Python bindings of `sma_core` as the extension module `amm._core`. Conversions, error
+//! mapping and GIL release only: the physics lives in `sma_core`.
 
+mod bank;
+mod conv;
+mod errors;
+mod load;
+mod params;
+
+use pyo3::prelude::*;
+
+/// The compiled core of `amm`.
+#[pymodule]
+fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<params::PyWireParams>()?;
+    m.add_class::<load::PyLoad>()?;
+    m.add_class::<bank::PyWireBank>()?;
+    m.add_function(wrap_pyfunction!(bank::parameter_names, m)?)?;
+    m.add_function(wrap_pyfunction!(bank::_panic_in_worker_for_tests, m)?)?;
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    Ok(())
+}

@@ -1,0 +1,508 @@
+//! `amm.WireBank`: many systems of SMA wires advanced together from one Python call.
+
+use crate::conv::{broadcast2, f64_array};
+use crate::errors::{amm_error, param_error, CoreError};
+use crate::load::PyLoad;
+use crate::params::PyWireParams;
+use numpy::{IntoPyArray, PyArray1, PyArray2, PyArrayMethods};
+use pyo3::exceptions::PyRuntimeError;
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+use sma_core::bank::{Bank, BankSpec, Broadcast, Drive};
+use sma_core::params::{field_index, FIELDS};
+use sma_core::topology::wv;
+use sma_core::{Circuit, DriveKind, Load, Method, SmaError, Status, Topology};
+use std::collections::HashMap;
+use std::panic::{catch_unwind, AssertUnwindSafe};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{Arc, Mutex};
+use std::time::{Duration, Instant};
+
+/// Wire-steps above which a call runs on a worker thread while this one watches for Ctrl-C.
+const WATCHED_WORK: f64 = 2.0e5;
+
+/// Many independent systems of SMA wires (see the package documentation for the topology).
+#[pyclass(module = "amm._core", name = "WireBank")]
+pub struct PyWireBank {
+    inner: Bank,
+    pools: Mutex<HashMap<usize, Arc<rayon::ThreadPool>>>,
+}
+
+fn panic_message(p: Box<dyn std::any::Any + Send>) -> String {
+    if let Some(s) = p.downcast_ref::<&str>() {
+        (*s).to_string()
+    } else if let Some(s) = p.downcast_ref::<String>() {
+        s.clone()
+    } else {
+        "unknown panic".to_string()
+    }
+}
+
+/// An internal failure reported as `amm.errors.AmmError` (never a crash).
+pub fn internal_error(py: Python<'_>, what: String) -> PyErr {
+    amm_error(py, "AmmError", format!("internal error in the amm core: {what}"), PyRuntimeError::new_err)
+}
+
+impl PyWireBank {
+    fn pool(&self, n: usize) -> PyResult<Arc<rayon::ThreadPool>> {
+        if n == 0 || n > 1024 {
+            return Err(param_error("threads", n, "an integer in 1..=1024, or None for all cores"));
+        }
+        let mut pools = self.pools.lock().map_err(|_| PyRuntimeError::new_err("thread pool cache poisoned"))?;
+        if let Some(p) = pools.get(&n) {
+            return Ok(p.clone());
+        }
+        let p = Arc::new(rayon::ThreadPoolBuilder::new().num_threads(n).build().map_err(|e| PyRuntimeError::new_err(format!("cannot start {n} threads: {e}")))?);
+        pools.insert(n, p.clone());
+        Ok(p)
+    }
+
+    fn per_wire<'py>(&self, py: Python<'py>, v: Vec<f64>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let cols = self.inner.topology().wires();
+        v.into_pyarray(py).reshape([self.inner.n_systems(), cols])
+    }
+
+    fn per_system<'py>(&self, py: Python<'py>, v: Vec<f64>, cols: usize) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        v.into_pyarray(py).reshape([self.inner.n_systems(), cols])
+    }
+}
+
+fn core_load(load: Option<PyRef<'_, PyLoad>>) -> Load {
+    load.map(|l| l.inner.clone()).unwrap_or(Load::Constant { force: 0.0 })
+}
+
+#[pymethods]
+impl PyWireBank {
+    #[new]
+    #[pyo3(signature = (params=None, n_systems=1, *, sds_per_chain=1, channels_per_sds=1, strands_per_channel=1, load=None, silicone_stiffness=0.0, sampling_resistance=1.0, lead_resistance=0.0, overrides=None, load_scale=None, initial_temperature=None))]
+    #[allow(clippy::too_many_arguments)]
+    fn new(
+        py: Python<'_>,
+        params: Option<PyWireParams>,
+        n_systems: i64,
+        sds_per_chain: i64,
+        channels_per_sds: i64,
+        strands_per_channel: i64,
+        load: Option<PyRef<'_, PyLoad>>,
+        silicone_stiffness: f64,
+        sampling_resistance: f64,
+        lead_resistance: f64,
+        overrides: Option<&Bound<'_, PyDict>>,
+        load_scale: Option<&Bound<'_, PyAny>>,
+        initial_temperature: Option<f64>,
+    ) -> PyResult<Self> {
+        let count = |name: &str, v: i64| -> PyResult<usize> {
+            if v < 1 {
+                return Err(param_error(name, v, "an integer >= 1"));
+            }
+            usize::try_from(v).map_err(|_| param_error(name, v, "an integer that fits in memory"))
+        };
+        let n_systems = count("n_systems", n_systems)?;
+        let load = core_load(load);
+        let topology = Topology::new(load.chains(), count("sds_per_chain", sds_per_chain)?, count("channels_per_sds", channels_per_sds)?, count("strands_per_channel", strands_per_channel)?).map_err(CoreError)?;
+        let n_wires = (n_systems as u128) * (topology.wires() as u128);
+        if n_wires > (sma_core::bank::MAX_BANK_BYTES / 256) {
+            return Err(CoreError(SmaError::TooLarge { requested: n_wires, what: "wires", allowed: format!("at most {}", sma_core::bank::MAX_BANK_BYTES / 256) }).into());
+        }
+        let mut base = params.map(|p| p.inner).unwrap_or_default();
+        let mut per_wire = Vec::new();
+        if let Some(ov) = overrides {
+            for (k, v) in ov.iter() {
+                let name: String = k.extract()?;
+                let idx = field_index(&name).map_err(CoreError)?;
+                let (vals, shape) = f64_array(py, &v, &format!("overrides[{name:?}]"))?;
+                if shape.is_empty() {
+                    if let Some(slot) = base.values.get_mut(idx) {
+                        *slot = vals.first().copied().unwrap_or(f64::NAN);
+                    }
+                } else if vals.len() as u128 == n_wires && (shape.len() == 1 || (shape.len() == 2 && shape.first() == Some(&n_systems))) {
+                    per_wire.push((idx, vals));
+                } else {
+                    return Err(param_error(&format!("overrides[{name:?}]"), format!("shape {shape:?}"), &format!("a scalar, ({n_wires},) or ({n_systems}, {})", topology.wires())));
+                }
+            }
+        }
+        let load_scale = match load_scale {
+            None => vec![],
+            Some(obj) => {
+                let (v, shape) = f64_array(py, obj, "load_scale")?;
+                if shape.is_empty() {
+                    vec![v.first().copied().unwrap_or(f64::NAN); n_systems]
+                } else {
+                    v
+                }
+            }
+        };
+        let spec = BankSpec {
+            n_systems,
+            topology,
+            params: base,
+            overrides: per_wire,
+            load,
+            load_scale,
+            silicone_stiffness,
+            circuit: Circuit { sampling_resistance, lead_resistance },
+            initial_temperature,
+        };
+        let inner = py.detach(|| Bank::new(spec)).map_err(CoreError)?;
+        Ok(PyWireBank { inner, pools: Mutex::new(HashMap::new()) })
+    }
+
+    /// Advance every system by ``duration`` seconds.
+    ///
+    /// Drive: ``current`` (A) or ``voltage`` (V, through strands + sampling + lead resistance),
+    /// scalar or broadcastable to ``(n_systems, channels_per_system)``; ``duty`` likewise.
+    /// ``pwm="averaged"`` applies power x duty; ``pwm="resolved"`` switches each channel on for
+    /// ``duty*pwm_period`` at the start of every period (periods start at the call's start).
+    /// ``method="rk4"`` with step ``dt`` or ``"adaptive"`` (Dormand-Prince 5(4), per-system steps,
+    /// ``rtol``, ``atol``). With ``strict=True`` a failed system raises ``SolverError``.
+    #[pyo3(signature = (duration, *, current=None, voltage=None, duty=None, pwm="averaged", pwm_period=None, method="rk4", dt=1e-4, rtol=1e-6, atol=1e-6, max_steps=1_000_000, h_min=1e-12, h_max=None, strict=false, threads=None))]
+    #[allow(clippy::too_many_arguments)]
+    fn advance(
+        &mut self,
+        py: Python<'_>,
+        duration: f64,
+        current: Option<&Bound<'_, PyAny>>,
+        voltage: Option<&Bound<'_, PyAny>>,
+        duty: Option<&Bound<'_, PyAny>>,
+        pwm: &str,
+        pwm_period: Option<f64>,
+        method: &str,
+        dt: f64,
+        rtol: f64,
+        atol: f64,
+        max_steps: i64,
+        h_min: f64,
+        h_max: Option<f64>,
+        strict: bool,
+        threads: Option<i64>,
+    ) -> PyResult<()> {
+        let n_sys = self.inner.n_systems();
+        let n_ch = self.inner.topology().channels();
+        let (kind, level_obj) = match (current, voltage) {
+            (Some(_), Some(_)) => return Err(param_error("current/voltage", "both given", "give either current= or voltage=, not both")),
+            (Some(c), None) => (DriveKind::Current, Some(c)),
+            (None, Some(v)) => (DriveKind::Voltage, Some(v)),
+            (None, None) => (DriveKind::Current, None),
+        };
+        let name = if kind == DriveKind::Voltage { "voltage" } else { "current" };
+        let (level, lr, lc) = match level_obj {
+            Some(o) => broadcast2(py, o, name, n_sys, n_ch)?,
+            None => (vec![0.0], 1, 1),
+        };
+        let (duty_v, dr, dc) = match duty {
+            Some(o) => broadcast2(py, o, "duty", n_sys, n_ch)?,
+            None => (vec![1.0], 1, 1),
+        };
+        let resolved_period = match pwm {
+            "averaged" => None,
+            "resolved" => Some(pwm_period.ok_or_else(|| param_error("pwm_period", "None", "a period in seconds when pwm=\"resolved\""))?),
+            other => return Err(param_error("pwm", format!("{other:?}"), "\"averaged\" or \"resolved\"")),
+        };
+        let max_steps = u64::try_from(max_steps).map_err(|_| param_error("max_steps", max_steps, "an integer >= 1"))?;
+        let method = match method {
+            "rk4" => Method::Rk4 { dt },
+            "adaptive" => Method::Adaptive { rtol, atol, max_steps, h_min, h_max: h_max.unwrap_or(f64::INFINITY) },
+            other => return Err(param_error("method", format!("{other:?}"), "\"rk4\" or \"adaptive\"")),
+        };
+        let pool = match threads {
+            Some(n) => Some(self.pool(usize::try_from(n).map_err(|_| param_error("threads", n, "an integer in 1..=1024"))?)?),
+            None => None,
+        };
+        let step_guess = match method {
+            Method::Rk4 { dt } if dt > 0.0 => dt,
+            _ => 1e-4,
+        };
+        let work = (n_sys * self.inner.topology().wires()) as f64 * (duration / step_guess).max(1.0);
+        let bank = &mut self.inner;
+        let cancel = AtomicBool::new(false);
+        let mut run = |cancel: &AtomicBool| -> Result<(), SmaError> {
+            let drive = Drive { kind, level: Broadcast { data: &level, rows: lr, cols: lc }, duty: Broadcast { data: &duty_v, rows: dr, cols: dc }, resolved_period };
+            match &pool {
+                Some(p) => p.install(|| bank.advance(duration, &drive, method, cancel)),
+                None => bank.advance(duration, &drive, method, cancel),
+            }
+        };
+        let outcome = if work < WATCHED_WORK || !work.is_finite() {
+            py.detach(|| catch_unwind(AssertUnwindSafe(|| run(&cancel))))
+        } else {
+            std::thread::scope(|s| {
+                let handle = s.spawn(|| catch_unwind(AssertUnwindSafe(|| run(&cancel))));
+                loop {
+                    let finished = py.detach(|| {
+                        let start = Instant::now();
+                        while !handle.is_finished() && start.elapsed() < Duration::from_millis(20) {
+                            std::thread::sleep(Duration::from_micros(500));
+                        }
+                        handle.is_finished()
+                    });
+                    if finished {
+                        break;
+                    }
+                    if let Err(e) = py.check_signals() {
+                        cancel.store(true, Ordering::Relaxed);
+                        let _ = py.detach(|| handle.join());
+                        return Err(e);
+                    }
+                }
+                Ok(handle.join().unwrap_or_else(Err))
+            })?
+        };
+        match outcome {
+            Err(p) => Err(internal_error(py, panic_message(p))),
+            Ok(Err(e)) => Err(CoreError(e).into()),
+            Ok(Ok(())) => {
+                if strict {
+                    if let Some((system, time, status, count)) = self.inner.first_failure() {
+                        return Err(CoreError(SmaError::SystemFailed { count, system, time, status: status.name() }).into());
+                    }
+                }
+                Ok(())
+            }
+        }
+    }
+
+    /// A deep copy (state, parameters, load).
+    fn copy(&self) -> Self {
+        PyWireBank { inner: self.inner.clone(), pools: Mutex::new(HashMap::new()) }
+    }
+
+    /// Number of systems.
+    #[getter]
+    fn n_systems(&self) -> usize {
+        self.inner.n_systems()
+    }
+    /// Wires per system.
+    #[getter]
+    fn wires_per_system(&self) -> usize {
+        self.inner.topology().wires()
+    }
+    /// Channels per system.
+    #[getter]
+    fn channels_per_system(&self) -> usize {
+        self.inner.topology().channels()
+    }
+    /// SDSs per system.
+    #[getter]
+    fn sds_per_system(&self) -> usize {
+        self.inner.topology().sds()
+    }
+    /// Chains per system (2 on a joint).
+    #[getter]
+    fn chains_per_system(&self) -> usize {
+        self.inner.topology().chains
+    }
+    /// (chains, sds_per_chain, channels_per_sds, strands_per_channel).
+    #[getter]
+    fn topology(&self) -> (usize, usize, usize, usize) {
+        let t = self.inner.topology();
+        (t.chains, t.sds_per_chain, t.channels_per_sds, t.strands_per_channel)
+    }
+    /// Total number of wires.
+    #[getter]
+    fn n_wires(&self) -> usize {
+        self.inner.n_systems() * self.inner.topology().wires()
+    }
+    /// Sampling resistor of every channel, ohm.
+    #[getter]
+    fn sampling_resistance(&self) -> f64 {
+        self.inner.circuit().sampling_resistance
+    }
+    /// Lead resistance of every channel, ohm.
+    #[getter]
+    fn lead_resistance(&self) -> f64 {
+        self.inner.circuit().lead_resistance
+    }
+    /// The load law.
+    #[getter]
+    fn load(&self) -> PyLoad {
+        PyLoad { inner: self.inner.load().clone() }
+    }
+    /// Time of every system, s.
+    #[getter]
+    fn time<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        self.inner.time().into_pyarray(py)
+    }
+    /// Temperature of every wire, C, shape (n_systems, wires_per_system).
+    #[getter]
+    fn temperature<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        self.per_wire(py, self.inner.wire_var(wv::T))
+    }
+    /// Martensite fraction of every wire.
+    #[getter]
+    fn martensite_fraction<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        self.per_wire(py, self.inner.wire_var(wv::XI))
+    }
+    /// Strain of every wire (eps_r = stretched martensite).
+    #[getter]
+    fn strain<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        self.per_wire(py, self.inner.wire_var(wv::EPS))
+    }
+    /// Stress of every wire, Pa.
+    #[getter]
+    fn stress<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        self.per_wire(py, self.inner.wire_var(wv::SIG))
+    }
+    /// Unrecoverable strain accumulated by every wire.
+    #[getter]
+    fn plastic_strain<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        self.per_wire(py, self.inner.wire_var(wv::EPS_P))
+    }
+    /// Electrical energy into every wire since the start, J.
+    #[getter]
+    fn energy_electrical<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        self.per_wire(py, self.inner.wire_var(wv::E_EL))
+    }
+    /// Heat lost by every wire to the surroundings, J.
+    #[getter]
+    fn energy_lost<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        self.per_wire(py, self.inner.wire_var(wv::E_LOSS))
+    }
+    /// Latent heat absorbed by every wire (negative when released), J.
+    #[getter]
+    fn energy_latent<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        self.per_wire(py, self.inner.wire_var(wv::E_LAT))
+    }
+    /// Sensible heat stored since the start, rho c V (T - T_init), J.
+    #[getter]
+    fn stored_heat<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        self.per_wire(py, self.inner.stored_heat())
+    }
+    /// Electrical resistance of every wire, ohm.
+    #[getter]
+    fn resistance<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        self.per_wire(py, self.inner.resistance())
+    }
+    /// Contraction of every wire, L0 (eps_r - eps), m.
+    #[getter]
+    fn contraction<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        self.per_wire(py, self.inner.wire_contraction())
+    }
+    /// Whether every wire carries load.
+    #[getter]
+    fn taut<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        Ok(self.per_wire(py, self.inner.taut())?.call_method1("astype", ("bool",))?)
+    }
+    /// Highest temperature of every wire at any step end since the start or ``reset_peaks()``, C.
+    #[getter]
+    fn peak_temperature<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        self.per_wire(py, self.inner.peak_temperature())
+    }
+    /// Restart the peak temperatures from the current temperatures.
+    fn reset_peaks(&mut self) {
+        self.inner.reset_peaks()
+    }
+    /// Branch of every wire: 0 heating (M -> A), 1 cooling (A -> M).
+    #[getter]
+    fn branch<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        Ok(self.per_wire(py, self.inner.branch())?.call_method1("astype", ("int8",))?)
+    }
+    /// Contraction of every SDS, m, shape (n_systems, sds_per_system).
+    #[getter]
+    fn sds_contraction<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let c = self.inner.topology().sds();
+        self.per_system(py, self.inner.sds_contraction(), c)
+    }
+    /// Contraction of every chain, m, shape (n_systems, chains_per_system).
+    #[getter]
+    fn displacement<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let c = self.inner.topology().chains;
+        self.per_system(py, self.inner.chain_contraction(), c)
+    }
+    /// Tension of every chain, N, shape (n_systems, chains_per_system).
+    #[getter]
+    fn force<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let c = self.inner.topology().chains;
+        self.per_system(py, self.inner.chain_force(), c)
+    }
+    /// Joint angle of every system, rad (0 without a joint).
+    #[getter]
+    fn angle<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        self.inner.joint().0.into_pyarray(py)
+    }
+    /// Joint angular velocity, rad/s.
+    #[getter]
+    fn angular_velocity<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        self.inner.joint().1.into_pyarray(py)
+    }
+    /// Resistance of every channel (strands in series), ohm, shape (n_systems, channels).
+    #[getter]
+    fn channel_resistance<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let c = self.inner.topology().channels();
+        self.per_system(py, self.inner.channel_resistance(), c)
+    }
+    /// Current of every channel with its switch closed at supply ``voltage`` (V), A.
+    fn channel_current<'py>(&self, py: Python<'py>, voltage: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let (n, c) = (self.inner.n_systems(), self.inner.topology().channels());
+        let (data, rows, cols) = broadcast2(py, voltage, "voltage", n, c)?;
+        let out = self.inner.channel_current(DriveKind::Voltage, Broadcast { data: &data, rows, cols });
+        self.per_system(py, out, c)
+    }
+    /// Voltage across every channel's sampling resistor with its switch closed at ``voltage``, V.
+    fn sampling_voltage<'py>(&self, py: Python<'py>, voltage: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let r = self.inner.circuit().sampling_resistance;
+        let i = self.channel_current(py, voltage)?;
+        let out: Vec<f64> = i.readonly().as_array().iter().map(|x| x * r).collect();
+        let c = self.inner.topology().channels();
+        self.per_system(py, out, c)
+    }
+    /// Status code of every system: 0 ok, 1 step budget exhausted, 2 step below minimum, 3 non-finite.
+    #[getter]
+    fn status<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<u8>> {
+        self.inner.status().into_pyarray(py)
+    }
+    /// Time at which each failed system failed, s (NaN if it has not).
+    #[getter]
+    fn fail_time<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        self.inner.fail_time().into_pyarray(py)
+    }
+    /// Accepted steps of every system in the last call.
+    #[getter]
+    fn steps<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<u64>> {
+        self.inner.steps().0.into_pyarray(py)
+    }
+    /// Rejected steps of every system in the last call (adaptive only).
+    #[getter]
+    fn rejected_steps<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<u64>> {
+        self.inner.steps().1.into_pyarray(py)
+    }
+    /// Bytes held by the bank's arrays.
+    #[getter]
+    fn memory_bytes(&self) -> usize {
+        self.inner.memory_bytes()
+    }
+    /// Names of the status codes.
+    #[staticmethod]
+    fn status_names() -> Vec<&'static str> {
+        [Status::Ok, Status::StepBudget, Status::StepTooSmall, Status::NonFinite].iter().map(|s| s.name()).collect()
+    }
+    fn __repr__(&self) -> String {
+        let t = self.inner.topology();
+        format!(
+            "WireBank(n_systems={}, chains={}, sds_per_chain={}, channels_per_sds={}, strands_per_channel={}, load={:?})",
+            self.inner.n_systems(), t.chains, t.sds_per_chain, t.channels_per_sds, t.strands_per_channel, self.inner.load()
+        )
+    }
+}
+
+/// Names of every wire parameter, in index order.
+#[pyfunction]
+pub fn parameter_names() -> Vec<&'static str> {
+    FIELDS.iter().map(|f| f.name).collect()
+}
+
+/// Test hook: panic inside a rayon worker; the panic must arrive as ``amm.errors.AmmError``.
+#[pyfunction]
+pub fn _panic_in_worker_for_tests(py: Python<'_>) -> PyResult<()> {
+    use rayon::prelude::*;
+    let r = py.detach(|| {
+        catch_unwind(|| {
+            (0..64).into_par_iter().for_each(|i| {
+                if i == 37 {
+                    std::panic::panic_any("injected fault in a rayon worker");
+                }
+            })
+        })
+    });
+    r.map_err(|p| internal_error(py, panic_message(p)))
+}

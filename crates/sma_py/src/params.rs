@@ -1,0 +1,130 @@
+//! `amm.WireParams`: one wire's validated parameters.
+
+use crate::errors::CoreError;
+use pyo3::exceptions::PyAttributeError;
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyTuple};
+use sma_core::params::{field_index, WireParams as CoreParams, FIELDS};
+
+/// Validated parameters of one SMA wire (SI units, temperatures in C).
+///
+/// ``WireParams(preset="table_a1", **fields)`` starts from a preset (``"table_a1"``, the paper's
+/// Table A1, or ``"flexinol_lt_006"``) and replaces the given fields. Every value is checked:
+/// the error names the field, the value and what is allowed.
+#[pyclass(module = "amm._core", name = "WireParams", frozen, eq, from_py_object)]
+#[derive(Clone, PartialEq)]
+pub struct PyWireParams {
+    pub inner: CoreParams,
+}
+
+fn preset(name: &str) -> PyResult<CoreParams> {
+    match name {
+        "table_a1" => Ok(CoreParams::table_a1()),
+        "flexinol_lt_006" => Ok(CoreParams::flexinol_lt_006()),
+        other => Err(crate::errors::param_error("preset", format!("{other:?}"), "\"table_a1\" or \"flexinol_lt_006\"")),
+    }
+}
+
+fn apply(mut p: CoreParams, fields: Option<&Bound<'_, PyDict>>) -> PyResult<CoreParams> {
+    if let Some(f) = fields {
+        for (k, v) in f.iter() {
+            let name: String = k.extract()?;
+            let idx = field_index(&name).map_err(CoreError)?;
+            let value: f64 = v.extract().map_err(|_| {
+                pyo3::exceptions::PyTypeError::new_err(format!("wire parameter `{name}` must be a number, got {}", v.get_type().name().map(|n| n.to_string()).unwrap_or_default()))
+            })?;
+            if let Some(slot) = p.values.get_mut(idx) {
+                *slot = value;
+            }
+        }
+    }
+    p.validate().map_err(CoreError)?;
+    Ok(p)
+}
+
+#[pymethods]
+impl PyWireParams {
+    #[new]
+    #[pyo3(signature = (preset_name="table_a1", **fields))]
+    fn new(preset_name: &str, fields: Option<&Bound<'_, PyDict>>) -> PyResult<Self> {
+        Ok(PyWireParams { inner: apply(preset(preset_name)?, fields)? })
+    }
+
+    /// The paper's Table A1 (Jia et al.) with h0 = 100 W/(m^2 K) and MODEL.md's resistivities.
+    #[staticmethod]
+    fn table_a1() -> Self {
+        PyWireParams { inner: CoreParams::table_a1() }
+    }
+
+    /// Dynalloy Flexinol LT 0.006 in: vendor temperatures 68/78/52/42 C and 51 ohm/m.
+    #[staticmethod]
+    fn flexinol_lt_006() -> Self {
+        PyWireParams { inner: CoreParams::flexinol_lt_006() }
+    }
+
+    /// A validated copy with the given fields replaced.
+    #[pyo3(signature = (**fields))]
+    fn replace(&self, fields: Option<&Bound<'_, PyDict>>) -> PyResult<Self> {
+        Ok(PyWireParams { inner: apply(self.inner, fields)? })
+    }
+
+    /// Every field as a dict of floats.
+    fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let d = PyDict::new(py);
+        for (spec, v) in FIELDS.iter().zip(self.inner.values.iter()) {
+            d.set_item(spec.name, *v)?;
+        }
+        Ok(d)
+    }
+
+    /// Specification of every field: name -> (unit, description, min, max).
+    #[staticmethod]
+    fn fields<'py>(py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let d = PyDict::new(py);
+        for spec in FIELDS {
+            d.set_item(spec.name, PyTuple::new(py, [spec.unit.into_pyobject(py)?.into_any(), spec.doc.into_pyobject(py)?.into_any(), spec.min.into_pyobject(py)?.into_any(), spec.max.into_pyobject(py)?.into_any()])?)?;
+        }
+        Ok(d)
+    }
+
+    /// Cross-section area, m^2.
+    #[getter]
+    fn area(&self) -> f64 {
+        sma_core::params::WireConsts::new(&self.inner).area
+    }
+
+    /// Resistance of the wire at the reference temperature, stretched and martensitic, ohm.
+    #[getter]
+    fn resistance(&self) -> f64 {
+        sma_core::params::WireConsts::new(&self.inner).r_m
+    }
+
+    fn __getattr__(&self, name: &str) -> PyResult<f64> {
+        match field_index(name) {
+            Ok(i) => Ok(self.inner.values.get(i).copied().unwrap_or(f64::NAN)),
+            Err(_) => Err(PyAttributeError::new_err(format!("'WireParams' has no attribute '{name}'"))),
+        }
+    }
+
+    fn __dir__(&self) -> Vec<&'static str> {
+        let mut v: Vec<&'static str> = FIELDS.iter().map(|f| f.name).collect();
+        v.extend(["replace", "to_dict", "fields", "table_a1", "flexinol_lt_006", "area", "resistance"]);
+        v
+    }
+
+    fn __repr__(&self) -> String {
+        let body: Vec<String> = FIELDS.iter().zip(self.inner.values.iter()).map(|(s, v)| format!("{}={v:?}", s.name)).collect();
+        format!("WireParams({})", body.join(", "))
+    }
+
+    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<(Bound<'py, PyAny>, (String,), Bound<'py, PyDict>)> {
+        let cls = py.get_type::<PyWireParams>().getattr("_from_dict")?;
+        Ok((cls, ("table_a1".to_string(),), self.to_dict(py)?))
+    }
+
+    #[staticmethod]
+    #[pyo3(signature = (preset_name, **fields))]
+    fn _from_dict(preset_name: &str, fields: Option<&Bound<'_, PyDict>>) -> PyResult<Self> {
+        Self::new(preset_name, fields)
+    }
+}

@@ -1,0 +1,25 @@
+"""amm: simulator and controller toolkit for shape-memory-alloy artificial muscle matrices.
+
+The compiled core (`amm._core`, Rust) integrates ensembles of NiTi wires; this package adds
+matrix topology, controllers, the bionic ankle, the paper's experiments, Monte Carlo studies and
+the `amm` command line. Units are SI with temperatures in degrees Celsius.
+"""
+
+from ._core import Load, WireBank, WireParams, __version__, parameter_names
+from .errors import AmmError, ConfigError, ParameterError, SelectionError, SolverError
+from .simulate import Trace, simulate
+
+__all__ = [
+    "AmmError",
+    "ConfigError",
+    "Load",
+    "ParameterError",
+    "SelectionError",
+    "SolverError",
+    "Trace",
+    "WireBank",
+    "WireParams",
+    "__version__",
+    "parameter_names",
+    "simulate",
+]

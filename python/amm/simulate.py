@@ -1,0 +1,134 @@
+"""`simulate`: one wire, group or chain through a drive schedule, recorded as a `Trace`."""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from ._core import Load, WireBank, WireParams
+from .errors import ParameterError
+
+#: Per-wire quantities recorded by `simulate`, as `WireBank` attributes.
+WIRE_FIELDS = (
+    "temperature",
+    "martensite_fraction",
+    "strain",
+    "stress",
+    "resistance",
+    "contraction",
+    "plastic_strain",
+    "energy_electrical",
+    "energy_lost",
+    "energy_latent",
+    "stored_heat",
+    "peak_temperature",
+)
+#: Per-chain quantities recorded by `simulate`.
+CHAIN_FIELDS = ("displacement", "force")
+
+
+@dataclass
+class Trace:
+    """Time series of one system. Per-wire arrays have shape `(n_samples, wires)`, per-chain
+    arrays `(n_samples, chains)`, `channel_current` `(n_samples, channels)` (A, switch closed)."""
+
+    time: NDArray[np.float64]
+    data: dict[str, NDArray[np.float64]] = field(default_factory=dict)
+    #: Final status code of the system (0 ok; see `WireBank.status_names()`).
+    status: int = 0
+
+    def __getattr__(self, name: str) -> NDArray[np.float64]:
+        data = self.__dict__.get("data", {})
+        if name in data:
+            return data[name]
+        raise AttributeError(f"Trace has no field {name!r}; fields: {', '.join(sorted(data))}")
+
+    def fields(self) -> list[str]:
+        """Names of the recorded quantities."""
+        return sorted(self.data)
+
+    def to_dataframe(self) -> Any:
+        """A pandas DataFrame with one row per sample: `time`, then `name` for single columns
+        and `name[i]` for per-wire, per-chain or per-channel columns."""
+        import pandas as pd
+
+        cols: dict[str, NDArray[np.float64]] = {"time": self.time}
+        for name in sorted(self.data):
+            arr = self.data[name]
+            if arr.ndim == 1:
+                cols[name] = arr
+            elif arr.shape[1] == 1:
+                cols[name] = arr[:, 0]
+            else:
+                for i in range(arr.shape[1]):
+                    cols[f"{name}[{i}]"] = arr[:, i]
+        return pd.DataFrame(cols)
+
+
+def _record(bank: WireBank, voltage: float | None) -> dict[str, NDArray[np.float64]]:
+    row = {name: np.asarray(getattr(bank, name))[0].copy() for name in WIRE_FIELDS + CHAIN_FIELDS}
+    row["angle"] = np.asarray(bank.angle)
+    row["channel_resistance"] = np.asarray(bank.channel_resistance)[0].copy()
+    if voltage is not None:
+        row["channel_current"] = np.asarray(bank.channel_current(voltage))[0].copy()
+    return row
+
+
+def simulate(
+    params: WireParams | None = None,
+    *,
+    duration: float | None = None,
+    schedule: Sequence[tuple[float, Mapping[str, Any]]] | None = None,
+    wires: int = 1,
+    sds: int = 1,
+    strands: int = 1,
+    load: Load | None = None,
+    record_every: float = 1e-3,
+    bank_options: Mapping[str, Any] | None = None,
+    **drive: Any,
+) -> Trace:
+    """Simulate one system and record it every `record_every` seconds.
+
+    Either `duration` with drive keywords (`current=` or `voltage=`, `duty=`, `pwm=`,
+    `pwm_period=`, `method=`, `dt=`, `rtol=`, `atol=`: those of `WireBank.advance`), or a
+    `schedule` of `(duration, drive keywords)` segments, e.g. a pulse then cooling:
+    `schedule=[(0.3, {"voltage": 14.0}), (6.0, {})]`. `wires` channels in parallel per SDS,
+    `sds` SDSs in series, `strands` strands per channel.
+    """
+    if schedule is None:
+        if duration is None:
+            raise ParameterError("invalid `duration`: None (give duration= with drive keywords, or schedule=)")
+        schedule = [(duration, drive)]
+    elif duration is not None or drive:
+        raise ParameterError("invalid `schedule`: give either schedule= or duration= with drive keywords, not both")
+    if not (np.isfinite(record_every) and record_every > 0):
+        raise ParameterError(f"invalid `record_every`: {record_every} (allowed: finite and > 0 s)")
+    bank = WireBank(
+        params,
+        1,
+        sds_per_chain=sds,
+        channels_per_sds=wires,
+        strands_per_channel=strands,
+        load=load,
+        **dict(bank_options or {}),
+    )
+    first_voltage = next((seg[1].get("voltage") for seg in schedule if "voltage" in seg[1]), None)
+    times = [0.0]
+    rows = [_record(bank, first_voltage)]
+    t = 0.0
+    for seg_duration, seg_drive in schedule:
+        if not (np.isfinite(seg_duration) and seg_duration >= 0):
+            raise ParameterError(f"invalid `schedule` duration: {seg_duration} (allowed: finite and >= 0 s)")
+        n = max(1, int(np.ceil(seg_duration / record_every - 1e-9)))
+        h = seg_duration / n
+        for _ in range(n):
+            bank.advance(h, **seg_drive)
+            t += h
+            times.append(t)
+            rows.append(_record(bank, first_voltage))
+    data = {name: np.array([r[name] for r in rows]) for name in rows[0]}
+    return Trace(time=np.array(times), data=data, status=int(bank.status[0]))
