@@ -471,7 +471,7 @@ fn check_method(m: &Method) -> Result<()> {
             if !(h_min.is_finite() && h_min >= 0.0) {
                 return Err(SmaError::arg("h_min", h_min, "finite and >= 0 s"));
             }
-            if !(h_max > 0.0) {
+            if h_max.is_nan() || h_max <= 0.0 {
                 return Err(SmaError::arg("h_max", h_max, "> 0 s"));
             }
         }

@@ -236,6 +236,10 @@ pub fn integrate_system(
                     }
                     let sd = StepDrive { level: &drive.level, factor: &factor };
                     update_branches(ctx, y, disc, &sd, &mut work.sc);
+                    rhs(ctx, t, y, disc, &sd, &mut work.k[0], &mut work.sc);
+                    // Land just inside a transformation band instead of stepping over it.
+                    let to_band = time_to_band_entry(ctx, y, disc, &work.k[0]);
+                    let (h, clipped) = if to_band < h { (to_band, false) } else { (h, clipped) };
                     let err = dp5_step(ctx, t, h, y, disc, &sd, work, rtol, atol);
                     let finite = err.is_finite() && all_finite(&work.ynew);
                     if finite && err <= 1.0 {
@@ -267,6 +271,29 @@ pub fn integrate_system(
     }
     out.time = t_end;
     out
+}
+
+/// Time until the first wire outside its active band enters it, by linear extrapolation of
+/// its band angle, overshooting by 0.1 % so the step ends inside; infinite if none is heading in.
+fn time_to_band_entry(ctx: &SystemCtx, y: &[f64], disc: &[f64], dy: &[f64]) -> f64 {
+    use crate::topology::wd;
+    use std::f64::consts::PI;
+    let mut best = f64::INFINITY;
+    for (w, c) in ctx.consts.iter().enumerate() {
+        let b = w * wv::N;
+        let (t, sig, t_rate, sig_rate) = (y[b + wv::T], y[b + wv::SIG], dy[b + wv::T], dy[b + wv::SIG]);
+        let (gap, rate) = if disc[w * wd::N + wd::BRANCH] > 0.5 {
+            let psi = c.a_m * (t - c.m_f) + c.b_m * sig;
+            (psi - PI, -(c.a_m * t_rate + c.b_m * sig_rate))
+        } else {
+            let phi = c.a_a * (t - c.a_s) + c.b_a * sig;
+            (-phi, c.a_a * t_rate + c.b_a * sig_rate)
+        };
+        if gap > 1e-9 && rate > 0.0 {
+            best = best.min(gap / rate * 1.001 + 1e-9);
+        }
+    }
+    best
 }
 
 fn rk4_step(ctx: &SystemCtx, t: f64, h: f64, y: &[f64], disc: &[f64], sd: &StepDrive, work: &mut Work) {
@@ -330,9 +357,9 @@ const E7: f64 = -1.0 / 40.0;
 
 #[allow(clippy::too_many_arguments)]
 fn dp5_step(ctx: &SystemCtx, t: f64, h: f64, y: &[f64], disc: &[f64], sd: &StepDrive, work: &mut Work, rtol: f64, atol: f64) -> f64 {
+    // k[0] holds the derivative at (t, y), computed by the caller.
     let Work { k, ytmp, ynew, sc, scale, .. } = work;
     let n = y.len();
-    rhs(ctx, t, y, disc, sd, &mut k[0], sc);
     for i in 0..n {
         ytmp[i] = y[i] + h * A21 * k[0][i];
     }

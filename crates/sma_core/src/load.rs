@@ -80,7 +80,7 @@ fn increasing(name: &str, v: &[f64]) -> Result<()> {
         return Err(SmaError::arg(name, format!("{} points", v.len()), "at least 2 points"));
     }
     for (i, w) in v.windows(2).enumerate() {
-        if !(w[1] > w[0]) || !w[0].is_finite() || !w[1].is_finite() {
+        if !w[0].is_finite() || !w[1].is_finite() || w[1] <= w[0] {
             return Err(SmaError::arg(format!("{name}[{}]", i + 1), w[1], "finite and strictly increasing"));
         }
     }

@@ -326,9 +326,11 @@ pub fn project(ctx: &SystemCtx, t: f64, y: &mut [f64], disc: &mut [f64]) {
     let topo = &ctx.topo;
     let wps = topo.wires_per_sds();
     let so = topo.sds_offset();
+    let co = topo.chain_offset();
     for s in 0..topo.sds() {
         let x_s = y[so + s];
         let mut any_taut = false;
+        let mut changed = false;
         for w in s * wps..(s + 1) * wps {
             let c = &ctx.consts[w];
             let b = w * wv::N;
@@ -341,11 +343,13 @@ pub fn project(ctx: &SystemCtx, t: f64, y: &mut [f64], disc: &mut [f64]) {
                 if y[b + wv::SIG] < 0.0 {
                     y[b + wv::SIG] = 0.0;
                     disc[taut_i] = 0.0;
+                    changed = true;
                 }
             } else if y[b + wv::EPS] <= eps_geo {
                 y[b + wv::EPS] = eps_geo;
                 y[b + wv::SIG] = 0.0;
                 disc[taut_i] = 1.0;
+                changed = true;
             }
             any_taut |= disc[taut_i] > 0.5;
         }
@@ -362,9 +366,13 @@ pub fn project(ctx: &SystemCtx, t: f64, y: &mut [f64], disc: &mut [f64]) {
             }
             y[so + s] = x_free;
             disc[best * wd::N + wd::TAUT] = 1.0;
+            changed = true;
+        }
+        if changed {
+            restore_equilibrium(ctx, s, y, disc);
         }
     }
-    let (co, jo) = (topo.chain_offset(), topo.joint_offset());
+    let jo = topo.joint_offset();
     let m = topo.sds_per_chain;
     for ch in 0..topo.chains {
         let x: f64 = (ch * m..(ch + 1) * m).map(|s| y[so + s]).sum();
@@ -403,6 +411,39 @@ pub fn project(ctx: &SystemCtx, t: f64, y: &mut [f64], disc: &mut [f64]) {
                     disc[flag] = 1.0;
                 }
             }
+        }
+    }
+}
+
+/// After a wire of SDS `s` went slack or took load again inside a step, its taut wires no
+/// longer carry exactly the chain's tension. Shift the SDS's contraction elastically (phase and
+/// temperature untouched) so that they do again: the instantaneous elastic response the step
+/// could not resolve.
+fn restore_equilibrium(ctx: &SystemCtx, s: usize, y: &mut [f64], disc: &[f64]) {
+    let topo = &ctx.topo;
+    let wps = topo.wires_per_sds();
+    let (so, co) = (topo.sds_offset(), topo.chain_offset());
+    let chain = s / topo.sds_per_chain;
+    let (mut tension, mut stiffness) = (-ctx.silicone_stiffness * y[so + s], ctx.silicone_stiffness);
+    for w in s * wps..(s + 1) * wps {
+        if disc[w * wd::N + wd::TAUT] > 0.5 {
+            let c = &ctx.consts[w];
+            let b = w * wv::N;
+            tension += c.area * y[b + wv::SIG];
+            stiffness += c.area * (c.e_a + y[b + wv::XI] * c.de) / c.length;
+        }
+    }
+    if stiffness <= 0.0 {
+        return;
+    }
+    let delta = (tension - y[co + chain]) / stiffness;
+    y[so + s] += delta;
+    for w in s * wps..(s + 1) * wps {
+        if disc[w * wd::N + wd::TAUT] > 0.5 {
+            let c = &ctx.consts[w];
+            let b = w * wv::N;
+            y[b + wv::EPS] -= delta / c.length;
+            y[b + wv::SIG] -= (c.e_a + y[b + wv::XI] * c.de) * delta / c.length;
         }
     }
 }
