@@ -1,1 +1,94 @@
-fn main() {}
+#![allow(missing_docs)]
+//! Criterion benches of the core kernels: the paper's 8-wire SDS group against its bias spring,
+//! heated at 1.2 A, integrated with fixed-step RK4 and with the adaptive solver.
+//! Run with `cargo bench -p sma_core`; throughput is reported in wire-steps (RK4) or wires.
+
+use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
+use sma_core::{
+    Bank, BankSpec, Broadcast, Circuit, Drive, DriveKind, Load, Method, Topology, WireParams,
+};
+use std::sync::atomic::AtomicBool;
+
+fn sds_bank(n_systems: usize) -> Bank {
+    Bank::new(BankSpec {
+        n_systems,
+        topology: Topology::new(1, 1, 8, 1).expect("topology"),
+        params: WireParams::table_a1(),
+        overrides: vec![],
+        load: Load::Spring {
+            stiffness: 500.0,
+            preload: 0.0,
+        },
+        load_scale: vec![],
+        silicone_stiffness: 0.0,
+        circuit: Circuit {
+            sampling_resistance: 1.0,
+            lead_resistance: 0.0,
+        },
+        initial_temperature: None,
+    })
+    .expect("bank")
+}
+
+fn heat(bank: &mut Bank, duration: f64, method: Method) {
+    let (level, duty) = ([1.2], [1.0]);
+    let drive = Drive {
+        kind: DriveKind::Current,
+        level: Broadcast {
+            data: &level,
+            rows: 1,
+            cols: 1,
+        },
+        duty: Broadcast {
+            data: &duty,
+            rows: 1,
+            cols: 1,
+        },
+        resolved_period: None,
+    };
+    bank.advance(duration, &drive, method, &AtomicBool::new(false))
+        .expect("advance");
+}
+
+fn rk4(c: &mut Criterion) {
+    let mut group = c.benchmark_group("rk4_sds8_heating");
+    let dt = 1e-4;
+    let steps = 100;
+    for n in [16usize, 1024] {
+        group.throughput(Throughput::Elements((n * 8 * steps) as u64));
+        group.bench_with_input(BenchmarkId::from_parameter(n), &n, |b, &n| {
+            let template = sds_bank(n);
+            b.iter_batched(
+                || template.clone(),
+                |mut bank| heat(&mut bank, dt * steps as f64, Method::Rk4 { dt }),
+                criterion::BatchSize::LargeInput,
+            );
+        });
+    }
+    group.finish();
+}
+
+fn adaptive(c: &mut Criterion) {
+    let mut group = c.benchmark_group("adaptive_sds8_heating_0p15s");
+    let n = 256;
+    group.throughput(Throughput::Elements((n * 8) as u64));
+    group.bench_function("rtol1e-6", |b| {
+        let template = sds_bank(n);
+        let method = Method::Adaptive {
+            rtol: 1e-6,
+            atol: 1e-6,
+            max_steps: 1_000_000,
+            h_min: 1e-12,
+            h_max: f64::INFINITY,
+        };
+        b.iter_batched(
+            || template.clone(),
+            |mut bank| heat(&mut bank, 0.15, method),
+            criterion::BatchSize::LargeInput,
+        );
+    });
+    group.finish();
+}
+
+criterion_group!(benches, rk4, adaptive);
+criterion_main!(benches);

@@ -6,7 +6,9 @@ use crate::error::{Result, SmaError};
 use crate::integrate::{integrate_system, Method, Outcome, Status, SysDrive, Work};
 use crate::load::Load;
 use crate::params::{WireConsts, WireParams, FIELDS, N_PARAMS};
-use crate::system::{channel_currents, joint_pretension, resistance, Circuit, DriveKind, SystemCtx};
+use crate::system::{
+    channel_currents, joint_pretension, resistance, Circuit, DriveKind, SystemCtx,
+};
 use crate::topology::{wd, wv, Topology};
 use nalgebra::DMatrix;
 use std::sync::atomic::AtomicBool;
@@ -104,7 +106,11 @@ pub struct Bank {
 
 fn alloc(len: usize, value: f64, what: &'static str) -> Result<Vec<f64>> {
     let mut v = Vec::new();
-    v.try_reserve_exact(len).map_err(|_| SmaError::TooLarge { requested: len as u128, what, allowed: "allocation failed: not enough memory".into() })?;
+    v.try_reserve_exact(len).map_err(|_| SmaError::TooLarge {
+        requested: len as u128,
+        what,
+        allowed: "allocation failed: not enough memory".into(),
+    })?;
     v.resize(len, value);
     Ok(v)
 }
@@ -120,40 +126,78 @@ impl Bank {
             return Err(SmaError::arg("n_systems", 0, "at least 1"));
         }
         if topo.chains != spec.load.chains() {
-            return Err(SmaError::arg("chains", topo.chains, format!("{} for this load", spec.load.chains())));
+            return Err(SmaError::arg(
+                "chains",
+                topo.chains,
+                format!("{} for this load", spec.load.chains()),
+            ));
         }
         spec.load.validate()?;
         spec.params.validate()?;
         let w = topo.wires();
         let n_wires = (spec.n_systems as u128) * (w as u128);
-        let bytes_per_wire = (wv::N + wd::N + std::mem::size_of::<WireConsts>() / 8 + 1) as u128 * 8;
+        let bytes_per_wire =
+            (wv::N + wd::N + std::mem::size_of::<WireConsts>() / 8 + 1) as u128 * 8;
         let bytes = n_wires * bytes_per_wire + spec.n_systems as u128 * 128;
         if bytes > MAX_BANK_BYTES {
-            return Err(SmaError::TooLarge { requested: n_wires, what: "wires", allowed: format!("needs {bytes} bytes; at most {MAX_BANK_BYTES}") });
+            return Err(SmaError::TooLarge {
+                requested: n_wires,
+                what: "wires",
+                allowed: format!("needs {bytes} bytes; at most {MAX_BANK_BYTES}"),
+            });
         }
         let n_wires = n_wires as usize;
         for (idx, vals) in &spec.overrides {
             if *idx >= N_PARAMS {
-                return Err(SmaError::arg("overrides", idx, format!("a parameter index < {N_PARAMS}")));
+                return Err(SmaError::arg(
+                    "overrides",
+                    idx,
+                    format!("a parameter index < {N_PARAMS}"),
+                ));
             }
             if vals.len() != n_wires {
-                return Err(SmaError::arg(format!("overrides[{}]", FIELDS[*idx].name), format!("{} values", vals.len()), format!("one per wire ({n_wires})")));
+                return Err(SmaError::arg(
+                    format!("overrides[{}]", FIELDS[*idx].name),
+                    format!("{} values", vals.len()),
+                    format!("one per wire ({n_wires})"),
+                ));
             }
         }
         if !spec.load_scale.is_empty() && spec.load_scale.len() != spec.n_systems {
-            return Err(SmaError::arg("load_scale", format!("{} values", spec.load_scale.len()), format!("one per system ({})", spec.n_systems)));
+            return Err(SmaError::arg(
+                "load_scale",
+                format!("{} values", spec.load_scale.len()),
+                format!("one per system ({})", spec.n_systems),
+            ));
         }
-        if let Some((i, &v)) = spec.load_scale.iter().enumerate().find(|(_, v)| !v.is_finite() || **v < 0.0) {
-            return Err(SmaError::arg(format!("load_scale[{i}]"), v, "finite and >= 0"));
+        if let Some((i, &v)) = spec
+            .load_scale
+            .iter()
+            .enumerate()
+            .find(|(_, v)| !v.is_finite() || **v < 0.0)
+        {
+            return Err(SmaError::arg(
+                format!("load_scale[{i}]"),
+                v,
+                "finite and >= 0",
+            ));
         }
-        for (name, v) in [("silicone_stiffness", spec.silicone_stiffness), ("sampling_resistance", spec.circuit.sampling_resistance), ("lead_resistance", spec.circuit.lead_resistance)] {
+        for (name, v) in [
+            ("silicone_stiffness", spec.silicone_stiffness),
+            ("sampling_resistance", spec.circuit.sampling_resistance),
+            ("lead_resistance", spec.circuit.lead_resistance),
+        ] {
             if !v.is_finite() || v < 0.0 {
                 return Err(SmaError::arg(name, v, "finite and >= 0"));
             }
         }
         if let Some(t) = spec.initial_temperature {
             if !t.is_finite() || !(-100.0..=400.0).contains(&t) {
-                return Err(SmaError::arg("initial_temperature", t, "finite, -100 <= T <= 400 C"));
+                return Err(SmaError::arg(
+                    "initial_temperature",
+                    t,
+                    "finite, -100 <= T <= 400 C",
+                ));
             }
         }
         let per_block = systems_per_block(&topo);
@@ -163,7 +207,13 @@ impl Bank {
         while first < spec.n_systems {
             let n = per_block.min(spec.n_systems - first);
             let mut consts = Vec::new();
-            consts.try_reserve_exact(n * w).map_err(|_| SmaError::TooLarge { requested: n_wires as u128, what: "wires", allowed: "not enough memory".into() })?;
+            consts
+                .try_reserve_exact(n * w)
+                .map_err(|_| SmaError::TooLarge {
+                    requested: n_wires as u128,
+                    what: "wires",
+                    allowed: "not enough memory".into(),
+                })?;
             for wi in first * w..(first + n) * w {
                 let p = if spec.overrides.is_empty() {
                     spec.params
@@ -177,7 +227,9 @@ impl Bank {
                 };
                 consts.push(WireConsts::new(&p));
             }
-            let load_scale: Vec<f64> = (first..first + n).map(|s| spec.load_scale.get(s).copied().unwrap_or(1.0)).collect();
+            let load_scale: Vec<f64> = (first..first + n)
+                .map(|s| spec.load_scale.get(s).copied().unwrap_or(1.0))
+                .collect();
             let mut block = Block {
                 n,
                 y: DMatrix::from_vec(ns, n, alloc(ns * n, 0.0, "state values")?),
@@ -194,14 +246,33 @@ impl Bank {
             };
             for s in 0..n {
                 let cs = &block.consts[s * w..(s + 1) * w];
-                let t_init: Vec<f64> = cs.iter().map(|c| spec.initial_temperature.unwrap_or(c.ambient)).collect();
-                initial_state(&topo, &spec.load, block.load_scale[s], cs, &t_init, block.y.column_mut(s).as_mut_slice(), block.disc.column_mut(s).as_mut_slice());
+                let t_init: Vec<f64> = cs
+                    .iter()
+                    .map(|c| spec.initial_temperature.unwrap_or(c.ambient))
+                    .collect();
+                initial_state(
+                    &topo,
+                    &spec.load,
+                    block.load_scale[s],
+                    cs,
+                    &t_init,
+                    block.y.column_mut(s).as_mut_slice(),
+                    block.disc.column_mut(s).as_mut_slice(),
+                );
                 block.t_init.extend(t_init);
             }
             blocks.push(block);
             first += n;
         }
-        Ok(Bank { topo, n: spec.n_systems, per_block, load: spec.load, silicone_stiffness: spec.silicone_stiffness, circuit: spec.circuit, blocks })
+        Ok(Bank {
+            topo,
+            n: spec.n_systems,
+            per_block,
+            load: spec.load,
+            silicone_stiffness: spec.silicone_stiffness,
+            circuit: spec.circuit,
+            blocks,
+        })
     }
 
     /// Number of systems.
@@ -233,13 +304,31 @@ impl Bank {
             } else {
                 name
             };
-            if !(b.rows == 1 || b.rows == self.n) || !(b.cols == 1 || b.cols == nc) || b.data.len() != b.rows * b.cols {
-                return Err(SmaError::arg(name, format!("shape ({}, {})", b.rows, b.cols), format!("broadcastable to (n_systems, channels) = ({}, {nc})", self.n)));
+            if !(b.rows == 1 || b.rows == self.n)
+                || !(b.cols == 1 || b.cols == nc)
+                || b.data.len() != b.rows * b.cols
+            {
+                return Err(SmaError::arg(
+                    name,
+                    format!("shape ({}, {})", b.rows, b.cols),
+                    format!(
+                        "broadcastable to (n_systems, channels) = ({}, {nc})",
+                        self.n
+                    ),
+                ));
             }
             for (i, &v) in b.data.iter().enumerate() {
-                let ok = v.is_finite() && (name != "duty" || (0.0..=1.0).contains(&v)) && (name != "voltage" || v >= 0.0);
+                let ok = v.is_finite()
+                    && (name != "duty" || (0.0..=1.0).contains(&v))
+                    && (name != "voltage" || v >= 0.0);
                 if !ok {
-                    let allowed = if name == "duty" { "finite, 0 <= duty <= 1" } else if name == "voltage" { "finite, >= 0 V" } else { "finite" };
+                    let allowed = if name == "duty" {
+                        "finite, 0 <= duty <= 1"
+                    } else if name == "voltage" {
+                        "finite, >= 0 V"
+                    } else {
+                        "finite"
+                    };
                     return Err(SmaError::arg(format!("{name}[{i}]"), v, allowed));
                 }
             }
@@ -255,7 +344,13 @@ impl Bank {
     /// Advance every system by `duration` seconds with `drive`. `threads`: `None` uses rayon's
     /// global pool; `Some(1)` runs serially. Failed systems stay frozen with their status.
     /// Returns `Err(Cancelled)` with the bank unchanged when `cancel` is raised.
-    pub fn advance(&mut self, duration: f64, drive: &Drive, method: Method, cancel: &AtomicBool) -> Result<()> {
+    pub fn advance(
+        &mut self,
+        duration: f64,
+        drive: &Drive,
+        method: Method,
+        cancel: &AtomicBool,
+    ) -> Result<()> {
         if !(duration.is_finite() && duration >= 0.0) {
             return Err(SmaError::arg("duration", duration, "finite and >= 0 s"));
         }
@@ -264,17 +359,46 @@ impl Bank {
         if duration == 0.0 {
             return Ok(());
         }
-        let snapshot = if cancel_possible(cancel) { Some(self.blocks.clone()) } else { None };
-        let (topo, load, ks, circuit, per_block) = (self.topo, &self.load, self.silicone_stiffness, self.circuit, self.per_block);
-        let run = |bi: usize, block: &mut Block| advance_block(bi * per_block, block, topo, load, ks, circuit, duration, drive, method, cancel);
+        let snapshot = if cancel_possible(cancel) {
+            Some(self.blocks.clone())
+        } else {
+            None
+        };
+        let (topo, load, ks, circuit, per_block) = (
+            self.topo,
+            &self.load,
+            self.silicone_stiffness,
+            self.circuit,
+            self.per_block,
+        );
+        let run = |bi: usize, block: &mut Block| {
+            advance_block(
+                bi * per_block,
+                block,
+                topo,
+                load,
+                ks,
+                circuit,
+                duration,
+                drive,
+                method,
+                cancel,
+            )
+        };
         #[cfg(feature = "parallel")]
         {
             use rayon::prelude::*;
-            self.blocks.par_iter_mut().enumerate().for_each(|(bi, b)| run(bi, b));
+            self.blocks
+                .par_iter_mut()
+                .enumerate()
+                .for_each(|(bi, b)| run(bi, b));
         }
         #[cfg(not(feature = "parallel"))]
         {
-            self.blocks.iter_mut().enumerate().for_each(|(bi, b)| run(bi, b));
+            self.blocks
+                .iter_mut()
+                .enumerate()
+                .for_each(|(bi, b)| run(bi, b));
         }
         if cancel.load(std::sync::atomic::Ordering::Relaxed) {
             if let Some(s) = snapshot {
@@ -383,17 +507,26 @@ impl Bank {
     /// Contraction of every chain (sum of its SDSs), m.
     pub fn chain_contraction(&self) -> Vec<f64> {
         let m = self.topo.sds_per_chain;
-        self.sds_contraction().chunks(m).map(|c| c.iter().sum()).collect()
+        self.sds_contraction()
+            .chunks(m)
+            .map(|c| c.iter().sum())
+            .collect()
     }
     /// Joint angle (rad) and angular velocity (rad/s) of every system (zero without a joint).
     pub fn joint(&self) -> (Vec<f64>, Vec<f64>) {
         let v = self.gather_state(self.topo.joint_offset(), 2);
-        (v.iter().step_by(2).copied().collect(), v.iter().skip(1).step_by(2).copied().collect())
+        (
+            v.iter().step_by(2).copied().collect(),
+            v.iter().skip(1).step_by(2).copied().collect(),
+        )
     }
     /// Resistance of every channel (its strands in series), ohm.
     pub fn channel_resistance(&self) -> Vec<f64> {
         let k = self.topo.strands_per_channel;
-        self.resistance().chunks(k).map(|c| c.iter().sum()).collect()
+        self.resistance()
+            .chunks(k)
+            .map(|c| c.iter().sum())
+            .collect()
     }
     /// Channel currents (A) with every switch closed at the given levels.
     pub fn channel_current(&self, kind: DriveKind, level: Broadcast) -> Vec<f64> {
@@ -408,7 +541,12 @@ impl Bank {
                     *l = level.get(g, c);
                 }
                 let ctx = self.ctx(b, s, kind);
-                channel_currents(&ctx, b.y.column(s).as_slice(), &lv, &mut out[g * nc..(g + 1) * nc]);
+                channel_currents(
+                    &ctx,
+                    b.y.column(s).as_slice(),
+                    &lv,
+                    &mut out[g * nc..(g + 1) * nc],
+                );
             }
             first += b.n;
         }
@@ -416,23 +554,49 @@ impl Bank {
     }
     fn ctx<'a>(&'a self, b: &'a Block, s: usize, kind: DriveKind) -> SystemCtx<'a> {
         let w = self.topo.wires();
-        SystemCtx { topo: self.topo, consts: &b.consts[s * w..(s + 1) * w], load: &self.load, load_scale: b.load_scale[s], silicone_stiffness: self.silicone_stiffness, circuit: self.circuit, kind }
+        SystemCtx {
+            topo: self.topo,
+            consts: &b.consts[s * w..(s + 1) * w],
+            load: &self.load,
+            load_scale: b.load_scale[s],
+            silicone_stiffness: self.silicone_stiffness,
+            circuit: self.circuit,
+            kind,
+        }
     }
     /// Time of every system, s.
     pub fn time(&self) -> Vec<f64> {
-        self.blocks.iter().flat_map(|b| b.time.iter().copied()).collect()
+        self.blocks
+            .iter()
+            .flat_map(|b| b.time.iter().copied())
+            .collect()
     }
     /// Status code of every system (see [`Status`]).
     pub fn status(&self) -> Vec<u8> {
-        self.blocks.iter().flat_map(|b| b.status.iter().copied()).collect()
+        self.blocks
+            .iter()
+            .flat_map(|b| b.status.iter().copied())
+            .collect()
     }
     /// Time at which each failed system failed (NaN when it has not).
     pub fn fail_time(&self) -> Vec<f64> {
-        self.blocks.iter().flat_map(|b| b.fail_time.iter().copied()).collect()
+        self.blocks
+            .iter()
+            .flat_map(|b| b.fail_time.iter().copied())
+            .collect()
     }
     /// Accepted and rejected steps of each system in the last call.
     pub fn steps(&self) -> (Vec<u64>, Vec<u64>) {
-        (self.blocks.iter().flat_map(|b| b.steps.iter().copied()).collect(), self.blocks.iter().flat_map(|b| b.rejected.iter().copied()).collect())
+        (
+            self.blocks
+                .iter()
+                .flat_map(|b| b.steps.iter().copied())
+                .collect(),
+            self.blocks
+                .iter()
+                .flat_map(|b| b.rejected.iter().copied())
+                .collect(),
+        )
     }
     /// The first failed system, if any: (index, time, status).
     pub fn first_failure(&self) -> Option<(usize, f64, Status, usize)> {
@@ -445,7 +609,11 @@ impl Bank {
     pub fn memory_bytes(&self) -> usize {
         self.blocks
             .iter()
-            .map(|b| (b.y.len() + b.disc.len() + b.t_init.len() + 4 * b.n) * 8 + b.consts.len() * std::mem::size_of::<WireConsts>() + 10 * b.n)
+            .map(|b| {
+                (b.y.len() + b.disc.len() + b.t_init.len() + 4 * b.n) * 8
+                    + b.consts.len() * std::mem::size_of::<WireConsts>()
+                    + 10 * b.n
+            })
             .sum()
     }
 }
@@ -461,9 +629,24 @@ fn check_method(m: &Method) -> Result<()> {
                 return Err(SmaError::arg("dt", dt, "finite and > 0 s"));
             }
         }
-        Method::Adaptive { rtol, atol, max_steps, h_min, h_max } => {
-            if !(rtol.is_finite() && rtol >= 0.0 && atol.is_finite() && atol >= 0.0 && rtol + atol > 0.0) {
-                return Err(SmaError::arg("rtol/atol", format!("{rtol}/{atol}"), "finite, >= 0, not both 0"));
+        Method::Adaptive {
+            rtol,
+            atol,
+            max_steps,
+            h_min,
+            h_max,
+        } => {
+            if !(rtol.is_finite()
+                && rtol >= 0.0
+                && atol.is_finite()
+                && atol >= 0.0
+                && rtol + atol > 0.0)
+            {
+                return Err(SmaError::arg(
+                    "rtol/atol",
+                    format!("{rtol}/{atol}"),
+                    "finite, >= 0, not both 0",
+                ));
             }
             if max_steps == 0 {
                 return Err(SmaError::arg("max_steps", 0, "at least 1"));
@@ -479,7 +662,15 @@ fn check_method(m: &Method) -> Result<()> {
     Ok(())
 }
 
-fn initial_state(topo: &Topology, load: &Load, load_scale: f64, consts: &[WireConsts], t_init: &[f64], y: &mut [f64], disc: &mut [f64]) {
+fn initial_state(
+    topo: &Topology,
+    load: &Load,
+    load_scale: f64,
+    consts: &[WireConsts],
+    t_init: &[f64],
+    y: &mut [f64],
+    disc: &mut [f64],
+) {
     let wps = topo.wires_per_sds();
     let m = topo.sds_per_chain;
     for ch in 0..topo.chains {
@@ -512,11 +703,27 @@ fn initial_state(topo: &Topology, load: &Load, load_scale: f64, consts: &[WireCo
 }
 
 #[allow(clippy::too_many_arguments)]
-fn advance_block(first: usize, block: &mut Block, topo: Topology, load: &Load, ks: f64, circuit: Circuit, duration: f64, drive: &Drive, method: Method, cancel: &AtomicBool) {
+fn advance_block(
+    first: usize,
+    block: &mut Block,
+    topo: Topology,
+    load: &Load,
+    ks: f64,
+    circuit: Circuit,
+    duration: f64,
+    drive: &Drive,
+    method: Method,
+    cancel: &AtomicBool,
+) {
     let w = topo.wires();
     let nc = topo.channels();
     let mut work = Work::new(&topo);
-    let mut sd = SysDrive { level: vec![0.0; nc], duty: vec![0.0; nc], resolved_period: drive.resolved_period, t0: 0.0 };
+    let mut sd = SysDrive {
+        level: vec![0.0; nc],
+        duty: vec![0.0; nc],
+        resolved_period: drive.resolved_period,
+        t0: 0.0,
+    };
     for s in 0..block.n {
         if block.status[s] != Status::Ok as u8 {
             block.steps[s] = 0;
@@ -533,10 +740,29 @@ fn advance_block(first: usize, block: &mut Block, topo: Topology, load: &Load, k
         }
         let t0 = block.time[s];
         sd.t0 = t0;
-        let ctx = SystemCtx { topo, consts: &block.consts[s * w..(s + 1) * w], load, load_scale: block.load_scale[s], silicone_stiffness: ks, circuit, kind: drive.kind };
+        let ctx = SystemCtx {
+            topo,
+            consts: &block.consts[s * w..(s + 1) * w],
+            load,
+            load_scale: block.load_scale[s],
+            silicone_stiffness: ks,
+            circuit,
+            kind: drive.kind,
+        };
         let mut y = block.y.column_mut(s);
         let mut d = block.disc.column_mut(s);
-        let out: Outcome = integrate_system(&ctx, y.as_mut_slice(), d.as_mut_slice(), t0, t0 + duration, &sd, method, &mut block.last_h[s], &mut work, cancel);
+        let out: Outcome = integrate_system(
+            &ctx,
+            y.as_mut_slice(),
+            d.as_mut_slice(),
+            t0,
+            t0 + duration,
+            &sd,
+            method,
+            &mut block.last_h[s],
+            &mut work,
+            cancel,
+        );
         block.time[s] = out.time;
         block.status[s] = out.status as u8;
         block.steps[s] = out.steps;

@@ -66,8 +66,16 @@ fn wire_suffix(wire: Option<usize>) -> String {
 
 impl SmaError {
     /// Shorthand for an [`SmaError::InvalidArgument`].
-    pub fn arg(name: impl Into<String>, value: impl std::fmt::Display, allowed: impl Into<String>) -> Self {
-        SmaError::InvalidArgument { name: name.into(), value: value.to_string(), allowed: allowed.into() }
+    pub fn arg(
+        name: impl Into<String>,
+        value: impl std::fmt::Display,
+        allowed: impl Into<String>,
+    ) -> Self {
+        SmaError::InvalidArgument {
+            name: name.into(),
+            value: value.to_string(),
+            allowed: allowed.into(),
+        }
     }
 }
 

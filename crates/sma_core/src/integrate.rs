@@ -189,10 +189,19 @@ pub fn integrate_system(
     cancel: &AtomicBool,
 ) -> Outcome {
     let breaks = ctx.load.breakpoints();
-    let mut out = Outcome { status: Status::Ok, steps: 0, rejected: 0, time: t_start };
+    let mut out = Outcome {
+        status: Status::Ok,
+        steps: 0,
+        rejected: 0,
+        time: t_start,
+    };
     let mut t = t_start;
     let mut factor = vec![0.0; drive.level.len()];
-    let mut h_prop = if *last_h > 0.0 { *last_h } else { 1e-4_f64.min(t_end - t_start) };
+    let mut h_prop = if *last_h > 0.0 {
+        *last_h
+    } else {
+        1e-4_f64.min(t_end - t_start)
+    };
     while t_end - t > tiny(t_end) {
         let tb = next_break(t, t_end, drive, breaks);
         factors(0.5 * (t + tb), drive, &mut factor);
@@ -203,10 +212,17 @@ pub fn integrate_system(
                 let n = n as u64;
                 for i in 0..n {
                     let ts = t + i as f64 * h;
-                    let sd = StepDrive { level: &drive.level, factor: &factor };
+                    let sd = StepDrive {
+                        level: &drive.level,
+                        factor: &factor,
+                    };
                     update_branches(ctx, y, disc, &sd, &mut work.sc);
                     rk4_step(ctx, ts, h, y, disc, &sd, work);
-                    let t_new = if i + 1 == n { tb } else { t + (i + 1) as f64 * h };
+                    let t_new = if i + 1 == n {
+                        tb
+                    } else {
+                        t + (i + 1) as f64 * h
+                    };
                     if !all_finite(&work.ynew) {
                         out.status = Status::NonFinite;
                         out.time = ts;
@@ -222,7 +238,13 @@ pub fn integrate_system(
                 }
                 t = tb;
             }
-            Method::Adaptive { rtol, atol, max_steps, h_min, h_max } => {
+            Method::Adaptive {
+                rtol,
+                atol,
+                max_steps,
+                h_min,
+                h_max,
+            } => {
                 while tb - t > tiny(tb) {
                     if out.steps + out.rejected >= max_steps {
                         out.status = Status::StepBudget;
@@ -234,12 +256,19 @@ pub fn integrate_system(
                     if clipped {
                         h = tb - t;
                     }
-                    let sd = StepDrive { level: &drive.level, factor: &factor };
+                    let sd = StepDrive {
+                        level: &drive.level,
+                        factor: &factor,
+                    };
                     update_branches(ctx, y, disc, &sd, &mut work.sc);
                     rhs(ctx, t, y, disc, &sd, &mut work.k[0], &mut work.sc);
                     // Land just inside a transformation band instead of stepping over it.
                     let to_band = time_to_band_entry(ctx, y, disc, &work.k[0]);
-                    let (h, clipped) = if to_band < h { (to_band, false) } else { (h, clipped) };
+                    let (h, clipped) = if to_band < h {
+                        (to_band, false)
+                    } else {
+                        (h, clipped)
+                    };
                     let err = dp5_step(ctx, t, h, y, disc, &sd, work, rtol, atol);
                     let finite = err.is_finite() && all_finite(&work.ynew);
                     if finite && err <= 1.0 {
@@ -247,20 +276,38 @@ pub fn integrate_system(
                         y.copy_from_slice(&work.ynew);
                         project(ctx, t, y, disc);
                         out.steps += 1;
-                        let grow = if err == 0.0 { 5.0 } else { (0.9 * err.powf(-0.2)).clamp(0.2, 5.0) };
+                        let grow = if err == 0.0 {
+                            5.0
+                        } else {
+                            (0.9 * err.powf(-0.2)).clamp(0.2, 5.0)
+                        };
                         // A step shortened to land on a breakpoint says nothing about the next one.
-                        h_prop = if clipped { h_prop.max(h * grow) } else { h * grow };
+                        h_prop = if clipped {
+                            h_prop.max(h * grow)
+                        } else {
+                            h * grow
+                        };
                     } else {
                         out.rejected += 1;
-                        let shrink = if finite { (0.9 * err.powf(-0.25)).clamp(0.1, 0.9) } else { 0.25 };
+                        let shrink = if finite {
+                            (0.9 * err.powf(-0.25)).clamp(0.1, 0.9)
+                        } else {
+                            0.25
+                        };
                         h_prop = h * shrink;
                         if h_prop < h_min {
-                            out.status = if finite { Status::StepTooSmall } else { Status::NonFinite };
+                            out.status = if finite {
+                                Status::StepTooSmall
+                            } else {
+                                Status::NonFinite
+                            };
                             out.time = t;
                             return out;
                         }
                     }
-                    if (out.steps + out.rejected) % CANCEL_EVERY == 0 && cancel.load(Ordering::Relaxed) {
+                    if (out.steps + out.rejected) % CANCEL_EVERY == 0
+                        && cancel.load(Ordering::Relaxed)
+                    {
                         out.time = t;
                         return out;
                     }
@@ -281,7 +328,8 @@ fn time_to_band_entry(ctx: &SystemCtx, y: &[f64], disc: &[f64], dy: &[f64]) -> f
     let mut best = f64::INFINITY;
     for (w, c) in ctx.consts.iter().enumerate() {
         let b = w * wv::N;
-        let (t, sig, t_rate, sig_rate) = (y[b + wv::T], y[b + wv::SIG], dy[b + wv::T], dy[b + wv::SIG]);
+        let (t, sig, t_rate, sig_rate) =
+            (y[b + wv::T], y[b + wv::SIG], dy[b + wv::T], dy[b + wv::SIG]);
         let (gap, rate) = if disc[w * wd::N + wd::BRANCH] > 0.5 {
             let psi = c.a_m * (t - c.m_f) + c.b_m * sig;
             (psi - PI, -(c.a_m * t_rate + c.b_m * sig_rate))
@@ -296,8 +344,18 @@ fn time_to_band_entry(ctx: &SystemCtx, y: &[f64], disc: &[f64], dy: &[f64]) -> f
     best
 }
 
-fn rk4_step(ctx: &SystemCtx, t: f64, h: f64, y: &[f64], disc: &[f64], sd: &StepDrive, work: &mut Work) {
-    let Work { k, ytmp, ynew, sc, .. } = work;
+fn rk4_step(
+    ctx: &SystemCtx,
+    t: f64,
+    h: f64,
+    y: &[f64],
+    disc: &[f64],
+    sd: &StepDrive,
+    work: &mut Work,
+) {
+    let Work {
+        k, ytmp, ynew, sc, ..
+    } = work;
     let n = y.len();
     let (k1, rest) = k.split_at_mut(1);
     let (k2, rest) = rest.split_at_mut(1);
@@ -356,9 +414,26 @@ const E6: f64 = 22.0 / 525.0;
 const E7: f64 = -1.0 / 40.0;
 
 #[allow(clippy::too_many_arguments)]
-fn dp5_step(ctx: &SystemCtx, t: f64, h: f64, y: &[f64], disc: &[f64], sd: &StepDrive, work: &mut Work, rtol: f64, atol: f64) -> f64 {
+fn dp5_step(
+    ctx: &SystemCtx,
+    t: f64,
+    h: f64,
+    y: &[f64],
+    disc: &[f64],
+    sd: &StepDrive,
+    work: &mut Work,
+    rtol: f64,
+    atol: f64,
+) -> f64 {
     // k[0] holds the derivative at (t, y), computed by the caller.
-    let Work { k, ytmp, ynew, sc, scale, .. } = work;
+    let Work {
+        k,
+        ytmp,
+        ynew,
+        sc,
+        scale,
+        ..
+    } = work;
     let n = y.len();
     for i in 0..n {
         ytmp[i] = y[i] + h * A21 * k[0][i];
@@ -377,11 +452,13 @@ fn dp5_step(ctx: &SystemCtx, t: f64, h: f64, y: &[f64], disc: &[f64], sd: &StepD
     }
     rhs(ctx, t + C5 * h, ytmp, disc, sd, &mut k[4], sc);
     for i in 0..n {
-        ytmp[i] = y[i] + h * (A61 * k[0][i] + A62 * k[1][i] + A63 * k[2][i] + A64 * k[3][i] + A65 * k[4][i]);
+        ytmp[i] = y[i]
+            + h * (A61 * k[0][i] + A62 * k[1][i] + A63 * k[2][i] + A64 * k[3][i] + A65 * k[4][i]);
     }
     rhs(ctx, t + h, ytmp, disc, sd, &mut k[5], sc);
     for i in 0..n {
-        ynew[i] = y[i] + h * (B1 * k[0][i] + B3 * k[2][i] + B4 * k[3][i] + B5 * k[4][i] + B6 * k[5][i]);
+        ynew[i] =
+            y[i] + h * (B1 * k[0][i] + B3 * k[2][i] + B4 * k[3][i] + B5 * k[4][i] + B6 * k[5][i]);
     }
     rhs(ctx, t + h, ynew, disc, sd, &mut k[6], sc);
     let mut err: f64 = 0.0;
@@ -389,9 +466,19 @@ fn dp5_step(ctx: &SystemCtx, t: f64, h: f64, y: &[f64], disc: &[f64], sd: &StepD
         if scale[i] == 0.0 {
             continue;
         }
-        let e = h * (E1 * k[0][i] + E3 * k[2][i] + E4 * k[3][i] + E5 * k[4][i] + E6 * k[5][i] + E7 * k[6][i]);
+        let e = h
+            * (E1 * k[0][i]
+                + E3 * k[2][i]
+                + E4 * k[3][i]
+                + E5 * k[4][i]
+                + E6 * k[5][i]
+                + E7 * k[6][i]);
         let tol = atol * scale[i] + rtol * y[i].abs().max(ynew[i].abs());
         err = err.max(e.abs() / tol);
     }
-    if err.is_nan() { f64::INFINITY } else { err }
+    if err.is_nan() {
+        f64::INFINITY
+    } else {
+        err
+    }
 }

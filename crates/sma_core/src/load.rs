@@ -68,20 +68,36 @@ pub enum Load {
 }
 
 fn finite(name: &str, v: f64) -> Result<()> {
-    if v.is_finite() { Ok(()) } else { Err(SmaError::arg(name, v, "must be finite")) }
+    if v.is_finite() {
+        Ok(())
+    } else {
+        Err(SmaError::arg(name, v, "must be finite"))
+    }
 }
 
 fn non_negative(name: &str, v: f64) -> Result<()> {
-    if v.is_finite() && v >= 0.0 { Ok(()) } else { Err(SmaError::arg(name, v, "must be finite and >= 0")) }
+    if v.is_finite() && v >= 0.0 {
+        Ok(())
+    } else {
+        Err(SmaError::arg(name, v, "must be finite and >= 0"))
+    }
 }
 
 fn increasing(name: &str, v: &[f64]) -> Result<()> {
     if v.len() < 2 {
-        return Err(SmaError::arg(name, format!("{} points", v.len()), "at least 2 points"));
+        return Err(SmaError::arg(
+            name,
+            format!("{} points", v.len()),
+            "at least 2 points",
+        ));
     }
     for (i, w) in v.windows(2).enumerate() {
         if !w[0].is_finite() || !w[1].is_finite() || w[1] <= w[0] {
-            return Err(SmaError::arg(format!("{name}[{}]", i + 1), w[1], "finite and strictly increasing"));
+            return Err(SmaError::arg(
+                format!("{name}[{}]", i + 1),
+                w[1],
+                "finite and strictly increasing",
+            ));
         }
     }
     Ok(())
@@ -124,7 +140,11 @@ impl Load {
             Load::Tabulated { x, force } => {
                 increasing("load.x", x)?;
                 if force.len() != x.len() {
-                    return Err(SmaError::arg("load.force", format!("{} points", force.len()), format!("as many points as load.x ({})", x.len())));
+                    return Err(SmaError::arg(
+                        "load.force",
+                        format!("{} points", force.len()),
+                        format!("as many points as load.x ({})", x.len()),
+                    ));
                 }
                 force.iter().try_for_each(|&f| finite("load.force", f))
             }
@@ -132,13 +152,21 @@ impl Load {
             Load::Prescribed { t, x } => {
                 increasing("load.t", t)?;
                 if x.len() != t.len() {
-                    return Err(SmaError::arg("load.x", format!("{} points", x.len()), format!("as many points as load.t ({})", t.len())));
+                    return Err(SmaError::arg(
+                        "load.x",
+                        format!("{} points", x.len()),
+                        format!("as many points as load.t ({})", t.len()),
+                    ));
                 }
                 x.iter().try_for_each(|&v| finite("load.x", v))
             }
             Load::Joint(j) => {
                 let pos = |name: &str, v: f64| {
-                    if v.is_finite() && v > 0.0 { Ok(()) } else { Err(SmaError::arg(name, v, "must be finite and > 0")) }
+                    if v.is_finite() && v > 0.0 {
+                        Ok(())
+                    } else {
+                        Err(SmaError::arg(name, v, "must be finite and > 0"))
+                    }
                 };
                 pos("joint.moment_arm", j.moment_arm)?;
                 pos("joint.inertia", j.inertia)?;
@@ -154,7 +182,11 @@ impl Load {
 
     /// Chains per system: 2 for a joint, 1 otherwise.
     pub fn chains(&self) -> usize {
-        if matches!(self, Load::Joint(_)) { 2 } else { 1 }
+        if matches!(self, Load::Joint(_)) {
+            2
+        } else {
+            1
+        }
     }
 
     /// Tension and stiffness dF/dX of a law-based load at contraction `x`, scaled by `scale`;
@@ -162,7 +194,9 @@ impl Load {
     pub(crate) fn law(&self, x: f64, scale: f64) -> Option<(f64, f64)> {
         match self {
             Load::Constant { force } => Some((force * scale, 0.0)),
-            Load::Spring { stiffness, preload } => Some(((preload + stiffness * x) * scale, stiffness * scale)),
+            Load::Spring { stiffness, preload } => {
+                Some(((preload + stiffness * x) * scale, stiffness * scale))
+            }
             Load::Tabulated { x: xs, force } => {
                 let (f, k) = interp_extend(xs, force, x);
                 Some((f * scale, k * scale))

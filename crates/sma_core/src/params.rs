@@ -116,7 +116,10 @@ impl WireParams {
         set(P::AlphaA, 2.0e-4);
         set(P::RefTemp, 25.0);
         // 12 N over one 0.15 mm wire's section (paper section 3.2, Fig. 4).
-        set(P::BearingStress, 12.0 / (std::f64::consts::PI * 0.15e-3 * 0.15e-3 / 4.0));
+        set(
+            P::BearingStress,
+            12.0 / (std::f64::consts::PI * 0.15e-3 * 0.15e-3 / 4.0),
+        );
         set(P::TripCoefficient, 4.0);
         set(P::FatigueCoefficient, 0.0);
         WireParams { values: v }
@@ -148,25 +151,66 @@ impl WireParams {
     /// Check every value and the relations between them. `wire` is reported in the error.
     pub fn validate_at(&self, wire: Option<usize>) -> Result<()> {
         for (spec, &value) in FIELDS.iter().zip(self.values.iter()) {
-            let below = if spec.min_exclusive { value <= spec.min } else { value < spec.min };
+            let below = if spec.min_exclusive {
+                value <= spec.min
+            } else {
+                value < spec.min
+            };
             if !value.is_finite() || below || value > spec.max {
                 let lo = if spec.min_exclusive { "<" } else { "<=" };
                 return Err(SmaError::InvalidParameter {
                     field: spec.name,
                     value,
-                    allowed: format!("allowed: finite, {} {lo} {} <= {} {}", spec.min, spec.name, spec.max, spec.unit),
+                    allowed: format!(
+                        "allowed: finite, {} {lo} {} <= {} {}",
+                        spec.min, spec.name, spec.max, spec.unit
+                    ),
                     wire,
                 });
             }
         }
         let rel = |field: &'static str, value: f64, ok: bool, allowed: String| -> Result<()> {
-            if ok { Ok(()) } else { Err(SmaError::InvalidParameter { field, value, allowed, wire }) }
+            if ok {
+                Ok(())
+            } else {
+                Err(SmaError::InvalidParameter {
+                    field,
+                    value,
+                    allowed,
+                    wire,
+                })
+            }
         };
-        let (a_s, a_f, m_s, m_f) = (self.get(P::As), self.get(P::Af), self.get(P::Ms), self.get(P::Mf));
-        rel("a_s", a_s, a_s < a_f, format!("allowed: a_s < a_f = {a_f} C"))?;
-        rel("m_f", m_f, m_f < m_s, format!("allowed: m_f < m_s = {m_s} C"))?;
-        rel("m_s", m_s, m_s < a_f, format!("allowed: m_s < a_f = {a_f} C (the hysteresis loop must open)"))?;
-        rel("m_f", m_f, m_f < a_s, format!("allowed: m_f < a_s = {a_s} C (the hysteresis loop must open)"))?;
+        let (a_s, a_f, m_s, m_f) = (
+            self.get(P::As),
+            self.get(P::Af),
+            self.get(P::Ms),
+            self.get(P::Mf),
+        );
+        rel(
+            "a_s",
+            a_s,
+            a_s < a_f,
+            format!("allowed: a_s < a_f = {a_f} C"),
+        )?;
+        rel(
+            "m_f",
+            m_f,
+            m_f < m_s,
+            format!("allowed: m_f < m_s = {m_s} C"),
+        )?;
+        rel(
+            "m_s",
+            m_s,
+            m_s < a_f,
+            format!("allowed: m_s < a_f = {a_f} C (the hysteresis loop must open)"),
+        )?;
+        rel(
+            "m_f",
+            m_f,
+            m_f < a_s,
+            format!("allowed: m_f < a_s = {a_s} C (the hysteresis loop must open)"),
+        )?;
         Ok(())
     }
 
@@ -293,13 +337,25 @@ mod tests {
 
     #[test]
     fn rejects_nan_and_order() {
-        let e = WireParams::table_a1().with(P::Diameter, f64::NAN).validate().unwrap_err();
+        let e = WireParams::table_a1()
+            .with(P::Diameter, f64::NAN)
+            .validate()
+            .unwrap_err();
         assert!(e.to_string().contains("diameter"), "{e}");
-        let e = WireParams::table_a1().with(P::As, 90.0).validate().unwrap_err();
+        let e = WireParams::table_a1()
+            .with(P::As, 90.0)
+            .validate()
+            .unwrap_err();
         assert!(e.to_string().contains("a_s < a_f"), "{e}");
-        let e = WireParams::table_a1().with(P::Mf, 60.0).validate().unwrap_err();
+        let e = WireParams::table_a1()
+            .with(P::Mf, 60.0)
+            .validate()
+            .unwrap_err();
         assert!(e.to_string().contains("m_f"), "{e}");
-        let e = WireParams::table_a1().with(P::Length, 0.0).validate().unwrap_err();
+        let e = WireParams::table_a1()
+            .with(P::Length, 0.0)
+            .validate()
+            .unwrap_err();
         assert!(e.to_string().contains("length"), "{e}");
     }
 }

@@ -113,7 +113,9 @@ const K_FLOOR: f64 = 1e-9;
 pub fn resistance(c: &WireConsts, t: f64, xi: f64, eps: f64) -> f64 {
     let dt = t - c.t_ref;
     let stretch = 1.0 + eps - c.eps_r;
-    (xi * c.r_m * (1.0 + c.alpha_m * dt) + (1.0 - xi) * c.r_a * (1.0 + c.alpha_a * dt)) * stretch * stretch
+    (xi * c.r_m * (1.0 + c.alpha_m * dt) + (1.0 - xi) * c.r_a * (1.0 + c.alpha_a * dt))
+        * stretch
+        * stretch
 }
 
 /// Channel currents (A) with every switch closed, for the given levels.
@@ -147,7 +149,10 @@ fn thermal(ctx: &SystemCtx, y: &[f64], drive: &StepDrive, sc: &mut Scratch) {
         }
         let i = match ctx.kind {
             DriveKind::Current => drive.level[ch],
-            DriveKind::Voltage => drive.level[ch] / (r_strands + ctx.circuit.sampling_resistance + ctx.circuit.lead_resistance),
+            DriveKind::Voltage => {
+                drive.level[ch]
+                    / (r_strands + ctx.circuit.sampling_resistance + ctx.circuit.lead_resistance)
+            }
         };
         let i2f = i * i * drive.factor[ch];
         for w in ch * k..(ch + 1) * k {
@@ -163,7 +168,15 @@ fn thermal(ctx: &SystemCtx, y: &[f64], drive: &StepDrive, sc: &mut Scratch) {
 }
 
 /// Derivatives of one system's state at time `t`.
-pub fn rhs(ctx: &SystemCtx, t: f64, y: &[f64], disc: &[f64], drive: &StepDrive, dy: &mut [f64], sc: &mut Scratch) {
+pub fn rhs(
+    ctx: &SystemCtx,
+    t: f64,
+    y: &[f64],
+    disc: &[f64],
+    drive: &StepDrive,
+    dy: &mut [f64],
+    sc: &mut Scratch,
+) {
     let topo = &ctx.topo;
     thermal(ctx, y, drive, sc);
 
@@ -180,7 +193,11 @@ pub fn rhs(ctx: &SystemCtx, t: f64, y: &[f64], disc: &[f64], drive: &StepDrive, 
             let psi = c.a_m * (t_w - c.m_f) + c.b_m * sig;
             let norm = 1.0 - angle_r.cos();
             let active = q < 0.0 && psi > 0.0 && psi < PI && norm > 1e-12;
-            let dxi_dpsi = if active { -(1.0 - xi_r) * psi.sin() / norm } else { 0.0 };
+            let dxi_dpsi = if active {
+                -(1.0 - xi_r) * psi.sin() / norm
+            } else {
+                0.0
+            };
             lt = c.a_m * dxi_dpsi;
             ls = c.b_m * dxi_dpsi;
             g = 0.0;
@@ -188,7 +205,11 @@ pub fn rhs(ctx: &SystemCtx, t: f64, y: &[f64], disc: &[f64], drive: &StepDrive, 
             let phi = c.a_a * (t_w - c.a_s) + c.b_a * sig;
             let norm = 1.0 + angle_r.cos();
             let active = q > 0.0 && phi > 0.0 && phi < PI && norm > 1e-12;
-            let dxi_dphi = if active { -xi_r * phi.sin() / norm } else { 0.0 };
+            let dxi_dphi = if active {
+                -xi_r * phi.sin() / norm
+            } else {
+                0.0
+            };
             lt = c.a_a * dxi_dphi;
             ls = c.b_a * dxi_dphi;
             g = (c.fatigue + c.trip * (sig * c.inv_bearing - 1.0).max(0.0)).min(1.0);
@@ -240,7 +261,11 @@ pub fn rhs(ctx: &SystemCtx, t: f64, y: &[f64], disc: &[f64], drive: &StepDrive, 
                     -(v + c_sum) / s_sum
                 }
                 Load::Joint(j) => {
-                    let xg_rate = if ch == 0 { j.moment_arm * omega } else { -j.moment_arm * omega };
+                    let xg_rate = if ch == 0 {
+                        j.moment_arm * omega
+                    } else {
+                        -j.moment_arm * omega
+                    };
                     -j.tendon_stiffness * (c_sum + xg_rate) / (1.0 + j.tendon_stiffness * s_sum)
                 }
                 law => {
@@ -261,7 +286,14 @@ pub fn rhs(ctx: &SystemCtx, t: f64, y: &[f64], disc: &[f64], drive: &StepDrive, 
     for (w, c) in ctx.consts.iter().enumerate() {
         let b = w * wv::N;
         let taut = disc[w * wd::N + wd::TAUT] > 0.5;
-        let (lt, ls, d, e, et, q) = (sc.lt[w], sc.ls[w], sc.d[w], sc.e_mod[w], sc.e_tr[w], sc.q[w]);
+        let (lt, ls, d, e, et, q) = (
+            sc.lt[w],
+            sc.ls[w],
+            sc.d[w],
+            sc.e_mod[w],
+            sc.e_tr[w],
+            sc.q[w],
+        );
         let (xidot, epsdot, sigdot);
         if taut {
             let xd = sc.xdot_s[w / wps];
@@ -286,7 +318,9 @@ pub fn rhs(ctx: &SystemCtx, t: f64, y: &[f64], disc: &[f64], drive: &StepDrive, 
     // Joint.
     if let Load::Joint(j) = ctx.load {
         let theta = y[jo];
-        let torque = j.moment_arm * (y[co] - y[co + 1]) - j.damping * omega - j.gravity_torque * theta.cos()
+        let torque = j.moment_arm * (y[co] - y[co + 1])
+            - j.damping * omega
+            - j.gravity_torque * theta.cos()
             - ctx.load_scale * (j.load_torque + j.load_torque_slope * theta);
         dy[jo] = omega;
         dy[jo + 1] = torque / j.inertia;
@@ -298,7 +332,13 @@ pub fn rhs(ctx: &SystemCtx, t: f64, y: &[f64], disc: &[f64], drive: &StepDrive, 
 
 /// Before a step: put every wire on the branch its net heating rate selects, re-anchoring
 /// at the current state when the branch changes (continuous xi, minor loops without jumps).
-pub fn update_branches(ctx: &SystemCtx, y: &[f64], disc: &mut [f64], drive: &StepDrive, sc: &mut Scratch) {
+pub fn update_branches(
+    ctx: &SystemCtx,
+    y: &[f64],
+    disc: &mut [f64],
+    drive: &StepDrive,
+    sc: &mut Scratch,
+) {
     thermal(ctx, y, drive, sc);
     for (w, c) in ctx.consts.iter().enumerate() {
         let b = w * wv::N;
@@ -380,7 +420,11 @@ pub fn project(ctx: &SystemCtx, t: f64, y: &mut [f64], disc: &mut [f64]) {
         let taut = disc[flag] > 0.5;
         let tension = match ctx.load {
             Load::Joint(j) => {
-                let xg = if ch == 0 { j.moment_arm * y[jo] } else { -j.moment_arm * y[jo] };
+                let xg = if ch == 0 {
+                    j.moment_arm * y[jo]
+                } else {
+                    -j.moment_arm * y[jo]
+                };
                 let f0 = joint_pretension(j, ctx.load_scale, ch);
                 Some(f0 + j.tendon_stiffness * (x - xg))
             }
@@ -424,7 +468,8 @@ fn restore_equilibrium(ctx: &SystemCtx, s: usize, y: &mut [f64], disc: &[f64]) {
     let wps = topo.wires_per_sds();
     let (so, co) = (topo.sds_offset(), topo.chain_offset());
     let chain = s / topo.sds_per_chain;
-    let (mut tension, mut stiffness) = (-ctx.silicone_stiffness * y[so + s], ctx.silicone_stiffness);
+    let (mut tension, mut stiffness) =
+        (-ctx.silicone_stiffness * y[so + s], ctx.silicone_stiffness);
     for w in s * wps..(s + 1) * wps {
         if disc[w * wd::N + wd::TAUT] > 0.5 {
             let c = &ctx.consts[w];

@@ -60,8 +60,17 @@ pub struct Topology {
 
 impl Topology {
     /// Validate the counts.
-    pub fn new(chains: usize, sds_per_chain: usize, channels_per_sds: usize, strands_per_channel: usize) -> Result<Self> {
-        for (name, v) in [("sds_per_chain", sds_per_chain), ("channels_per_sds", channels_per_sds), ("strands_per_channel", strands_per_channel)] {
+    pub fn new(
+        chains: usize,
+        sds_per_chain: usize,
+        channels_per_sds: usize,
+        strands_per_channel: usize,
+    ) -> Result<Self> {
+        for (name, v) in [
+            ("sds_per_chain", sds_per_chain),
+            ("channels_per_sds", channels_per_sds),
+            ("strands_per_channel", strands_per_channel),
+        ] {
             if v == 0 || v > 4096 {
                 return Err(SmaError::arg(name, v, "an integer in 1..=4096"));
             }
@@ -69,9 +78,18 @@ impl Topology {
         if !(chains == 1 || chains == 2) {
             return Err(SmaError::arg("chains", chains, "1, or 2 for a joint"));
         }
-        let t = Topology { chains, sds_per_chain, channels_per_sds, strands_per_channel };
+        let t = Topology {
+            chains,
+            sds_per_chain,
+            channels_per_sds,
+            strands_per_channel,
+        };
         if t.wires() > 1 << 20 {
-            return Err(SmaError::arg("wires per system", t.wires(), "at most 1048576"));
+            return Err(SmaError::arg(
+                "wires per system",
+                t.wires(),
+                "at most 1048576",
+            ));
         }
         Ok(t)
     }

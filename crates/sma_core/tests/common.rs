@@ -11,7 +11,10 @@ pub fn spec(n_systems: usize, channels: usize, load: Load) -> BankSpec {
         load,
         load_scale: vec![],
         silicone_stiffness: 0.0,
-        circuit: Circuit { sampling_resistance: 1.0, lead_resistance: 0.0 },
+        circuit: Circuit {
+            sampling_resistance: 1.0,
+            lead_resistance: 0.0,
+        },
         initial_temperature: None,
     }
 }
@@ -21,11 +24,20 @@ pub fn current(bank: &mut Bank, duration: f64, amps: f64, method: Method) {
     let du = [1.0];
     let drive = Drive {
         kind: DriveKind::Current,
-        level: Broadcast { data: &lv, rows: 1, cols: 1 },
-        duty: Broadcast { data: &du, rows: 1, cols: 1 },
+        level: Broadcast {
+            data: &lv,
+            rows: 1,
+            cols: 1,
+        },
+        duty: Broadcast {
+            data: &du,
+            rows: 1,
+            cols: 1,
+        },
         resolved_period: None,
     };
-    bank.advance(duration, &drive, method, &AtomicBool::new(false)).unwrap();
+    bank.advance(duration, &drive, method, &AtomicBool::new(false))
+        .unwrap();
 }
 
 pub fn rk4(dt: f64) -> Method {

@@ -5,7 +5,15 @@ use sma_core::*;
 
 #[test]
 fn eight_wires_bias_spring_contract_3_98_mm() {
-    let mut bank = Bank::new(spec(1, 8, Load::Spring { stiffness: 500.0, preload: 0.0 })).unwrap();
+    let mut bank = Bank::new(spec(
+        1,
+        8,
+        Load::Spring {
+            stiffness: 500.0,
+            preload: 0.0,
+        },
+    ))
+    .unwrap();
     let (mut t_start, mut t_end, mut x) = (f64::NAN, f64::NAN, 0.0);
     let dt = 1e-4;
     let mut prev = 0.0;

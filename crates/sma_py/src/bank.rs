@@ -1,25 +1,35 @@
 //! `amm.WireBank`: many systems of SMA wires advanced together from one Python call.
 
-use crate::conv::{broadcast2, f64_array};
+use crate::conv::{broadcast2, check_levels, f64_array, Int};
 use crate::errors::{amm_error, param_error, CoreError};
 use crate::load::PyLoad;
 use crate::params::PyWireParams;
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyArrayMethods};
-use pyo3::exceptions::PyRuntimeError;
+use pyo3::exceptions::{PyKeyboardInterrupt, PyRuntimeError};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use sma_core::bank::{Bank, BankSpec, Broadcast, Drive};
 use sma_core::params::{field_index, FIELDS};
-use sma_core::topology::wv;
+use sma_core::topology::{wd, wv};
 use sma_core::{Circuit, DriveKind, Load, Method, SmaError, Status, Topology};
 use std::collections::HashMap;
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::{Arc, Mutex};
-use std::time::{Duration, Instant};
+use std::sync::{mpsc, Arc, Mutex};
+use std::time::Duration;
 
 /// Wire-steps above which a call runs on a worker thread while this one watches for Ctrl-C.
 const WATCHED_WORK: f64 = 2.0e5;
+/// How often the watching thread runs Python's signal handlers, s.
+const SIGNAL_POLL: Duration = Duration::from_millis(20);
+/// Most steps one call may need (duration / dt, PWM edges): beyond this a call can never finish.
+const MAX_STEPS_PER_CALL: f64 = 1e12;
+/// A resolved PWM period must exceed this fraction of the largest time reached, so that every
+/// period edge is a distinct float64 time (below it an edge can round onto the current time).
+const PWM_PERIOD_RESOLUTION: f64 = 1e-9;
+/// Bytes per wire of a bank (state, discrete memory, derived constants, initial temperature).
+const BYTES_PER_WIRE: u128 =
+    ((wv::N + wd::N + 1) * 8 + std::mem::size_of::<sma_core::params::WireConsts>()) as u128;
 
 /// Many independent systems of SMA wires (see the package documentation for the topology).
 #[pyclass(module = "amm._core", name = "WireBank")]
@@ -40,49 +50,207 @@ fn panic_message(p: Box<dyn std::any::Any + Send>) -> String {
 
 /// An internal failure reported as `amm.errors.AmmError` (never a crash).
 pub fn internal_error(py: Python<'_>, what: String) -> PyErr {
-    amm_error(py, "AmmError", format!("internal error in the amm core: {what}"), PyRuntimeError::new_err)
+    amm_error(
+        py,
+        "AmmError",
+        format!("internal error in the amm core: {what}"),
+        PyRuntimeError::new_err,
+    )
+}
+
+/// Run `f` (a call into the core), turning a panic into its message.
+fn guarded<T>(f: impl FnOnce() -> T) -> Result<T, String> {
+    catch_unwind(AssertUnwindSafe(f)).map_err(panic_message)
+}
+
+/// Run `f` (a call into the core) so that a panic arrives as `amm.errors.AmmError`.
+fn shielded<T>(py: Python<'_>, f: impl FnOnce() -> T) -> PyResult<T> {
+    guarded(f).map_err(|m| internal_error(py, m))
+}
+
+/// Reserve (and release) `bytes` of address space: `MemoryError` now rather than an abort later.
+fn ensure_memory(bytes: u128, requested: u128, what: &'static str) -> PyResult<()> {
+    let fail = || -> PyErr {
+        CoreError(SmaError::TooLarge {
+            requested,
+            what,
+            allowed: format!("needs about {bytes} bytes, more than can be allocated"),
+        })
+        .into()
+    };
+    let n = usize::try_from(bytes).map_err(|_| fail())?;
+    let mut probe: Vec<u8> = Vec::new();
+    probe.try_reserve_exact(n).map_err(|_| fail())?;
+    Ok(())
 }
 
 impl PyWireBank {
     fn pool(&self, n: usize) -> PyResult<Arc<rayon::ThreadPool>> {
         if n == 0 || n > 1024 {
-            return Err(param_error("threads", n, "an integer in 1..=1024, or None for all cores"));
+            return Err(param_error(
+                "threads",
+                n,
+                "an integer in 1..=1024, or None for all cores",
+            ));
         }
-        let mut pools = self.pools.lock().map_err(|_| PyRuntimeError::new_err("thread pool cache poisoned"))?;
+        let mut pools = self
+            .pools
+            .lock()
+            .map_err(|_| PyRuntimeError::new_err("thread pool cache poisoned"))?;
         if let Some(p) = pools.get(&n) {
             return Ok(p.clone());
         }
-        let p = Arc::new(rayon::ThreadPoolBuilder::new().num_threads(n).build().map_err(|e| PyRuntimeError::new_err(format!("cannot start {n} threads: {e}")))?);
+        let p = Arc::new(
+            rayon::ThreadPoolBuilder::new()
+                .num_threads(n)
+                .build()
+                .map_err(|e| PyRuntimeError::new_err(format!("cannot start {n} threads: {e}")))?,
+        );
         pools.insert(n, p.clone());
         Ok(p)
     }
 
-    fn per_wire<'py>(&self, py: Python<'py>, v: Vec<f64>) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        let cols = self.inner.topology().wires();
-        v.into_pyarray(py).reshape([self.inner.n_systems(), cols])
+    /// Steps one system needs for this call at least (for choosing the watched path), after
+    /// rejecting calls that could never finish: more than `MAX_STEPS_PER_CALL` RK4 steps or PWM
+    /// edges, or a PWM period too short to resolve at the bank's time.
+    fn steps_needed(
+        &self,
+        duration: f64,
+        method: Method,
+        resolved_period: Option<f64>,
+    ) -> PyResult<f64> {
+        if !(duration.is_finite() && duration > 0.0) {
+            return Ok(1.0); // rejected or a no-op in the core
+        }
+        let mut steps: f64 = 1.0;
+        match method {
+            Method::Rk4 { dt } if dt.is_finite() && dt > 0.0 => {
+                let n = duration / dt;
+                if n > MAX_STEPS_PER_CALL {
+                    return Err(param_error("dt", dt, &format!("a step that covers duration = {duration} s in at most {MAX_STEPS_PER_CALL:e} steps (this call needs {n:.3e}); split the call or use a larger dt")));
+                }
+                steps = steps.max(n);
+            }
+            Method::Adaptive { max_steps, .. } => {
+                steps = steps.max((duration / 1e-5).min(max_steps as f64))
+            }
+            Method::Rk4 { .. } => {}
+        }
+        if let Some(p) = resolved_period.filter(|p| p.is_finite() && *p > 0.0) {
+            let edges = 2.0 * duration / p;
+            if edges > MAX_STEPS_PER_CALL {
+                return Err(param_error("pwm_period", p, &format!("a period with at most {MAX_STEPS_PER_CALL:e} switch edges in duration = {duration} s (this call has {edges:.3e})")));
+            }
+            let t_reach = self
+                .inner
+                .time()
+                .iter()
+                .fold(0.0_f64, |a, t| a.max(t.abs()))
+                + duration;
+            let shortest = PWM_PERIOD_RESOLUTION * t_reach.max(1.0);
+            if p < shortest {
+                return Err(param_error("pwm_period", p, &format!(">= {shortest:e} s at the bank's time ({t_reach} s): shorter edges are not distinct float64 times")));
+            }
+            steps = steps.max(edges);
+        }
+        Ok(steps)
     }
 
-    fn per_system<'py>(&self, py: Python<'py>, v: Vec<f64>, cols: usize) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    /// A per-wire readout of the core as an `(n_systems, wires_per_system)` array.
+    fn per_wire<'py>(
+        &self,
+        py: Python<'py>,
+        read: impl FnOnce(&Bank) -> Vec<f64>,
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let cols = self.inner.topology().wires();
+        self.per_system(py, read, cols)
+    }
+
+    /// A readout of the core as an `(n_systems, cols)` array.
+    fn per_system<'py>(
+        &self,
+        py: Python<'py>,
+        read: impl FnOnce(&Bank) -> Vec<f64>,
+        cols: usize,
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let v = shielded(py, || read(&self.inner))?;
+        if v.len() != self.inner.n_systems() * cols {
+            return Err(internal_error(
+                py,
+                format!(
+                    "a readout has {} values, expected {} x {cols}",
+                    v.len(),
+                    self.inner.n_systems()
+                ),
+            ));
+        }
         v.into_pyarray(py).reshape([self.inner.n_systems(), cols])
     }
 }
 
+/// Run `run` on a worker thread while this thread, with the GIL released, wakes every
+/// `SIGNAL_POLL` to run Python's signal handlers. When a handler raises (Ctrl-C), the worker is
+/// cancelled (the core restores the bank) and the handler's exception is returned.
+fn watched<F>(
+    py: Python<'_>,
+    cancel: &AtomicBool,
+    run: F,
+) -> PyResult<Result<Result<(), SmaError>, String>>
+where
+    F: FnOnce(&AtomicBool) -> Result<(), SmaError> + Send,
+{
+    std::thread::scope(|s| {
+        let (done_tx, done_rx) = mpsc::channel::<()>();
+        let handle = s.spawn(move || {
+            let r = guarded(|| run(cancel));
+            let _ = done_tx.send(());
+            r
+        });
+        loop {
+            let finished = py.detach(|| {
+                !matches!(
+                    done_rx.recv_timeout(SIGNAL_POLL),
+                    Err(mpsc::RecvTimeoutError::Timeout)
+                )
+            });
+            if finished {
+                break;
+            }
+            if let Err(e) = py.check_signals() {
+                cancel.store(true, Ordering::Relaxed);
+                let late = py.detach(|| handle.join());
+                if matches!(late, Ok(Ok(Ok(())))) && e.is_instance_of::<PyKeyboardInterrupt>(py) {
+                    // The call finished before it saw the cancel: keep its result and let the
+                    // interrupt arrive just after the call instead of inside it.
+                    py.import("_thread")?.call_method0("interrupt_main")?;
+                    return Ok(Ok(Ok(())));
+                }
+                return Err(e);
+            }
+        }
+        Ok(py
+            .detach(|| handle.join())
+            .unwrap_or_else(|p| Err(panic_message(p))))
+    })
+}
+
 fn core_load(load: Option<PyRef<'_, PyLoad>>) -> Load {
-    load.map(|l| l.inner.clone()).unwrap_or(Load::Constant { force: 0.0 })
+    load.map(|l| l.inner.clone())
+        .unwrap_or(Load::Constant { force: 0.0 })
 }
 
 #[pymethods]
 impl PyWireBank {
     #[new]
-    #[pyo3(signature = (params=None, n_systems=1, *, sds_per_chain=1, channels_per_sds=1, strands_per_channel=1, load=None, silicone_stiffness=0.0, sampling_resistance=1.0, lead_resistance=0.0, overrides=None, load_scale=None, initial_temperature=None))]
+    #[pyo3(signature = (params=None, n_systems=Int::new(1), *, sds_per_chain=Int::new(1), channels_per_sds=Int::new(1), strands_per_channel=Int::new(1), load=None, silicone_stiffness=0.0, sampling_resistance=1.0, lead_resistance=0.0, overrides=None, load_scale=None, initial_temperature=None))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         py: Python<'_>,
         params: Option<PyWireParams>,
-        n_systems: i64,
-        sds_per_chain: i64,
-        channels_per_sds: i64,
-        strands_per_channel: i64,
+        n_systems: Int,
+        sds_per_chain: Int,
+        channels_per_sds: Int,
+        strands_per_channel: Int,
         load: Option<PyRef<'_, PyLoad>>,
         silicone_stiffness: f64,
         sampling_resistance: f64,
@@ -91,34 +259,62 @@ impl PyWireBank {
         load_scale: Option<&Bound<'_, PyAny>>,
         initial_temperature: Option<f64>,
     ) -> PyResult<Self> {
-        let count = |name: &str, v: i64| -> PyResult<usize> {
-            if v < 1 {
-                return Err(param_error(name, v, "an integer >= 1"));
-            }
+        let count = |name: &str, v: &Int, hi: i128| -> PyResult<usize> {
+            let v = v.within(name, 1, hi, &format!("an integer in 1..={hi}"))?;
             usize::try_from(v).map_err(|_| param_error(name, v, "an integer that fits in memory"))
         };
-        let n_systems = count("n_systems", n_systems)?;
+        let n_systems = count("n_systems", &n_systems, i128::from(u32::MAX) << 24)?;
         let load = core_load(load);
-        let topology = Topology::new(load.chains(), count("sds_per_chain", sds_per_chain)?, count("channels_per_sds", channels_per_sds)?, count("strands_per_channel", strands_per_channel)?).map_err(CoreError)?;
+        let topology = Topology::new(
+            load.chains(),
+            count("sds_per_chain", &sds_per_chain, 4096)?,
+            count("channels_per_sds", &channels_per_sds, 4096)?,
+            count("strands_per_channel", &strands_per_channel, 4096)?,
+        )
+        .map_err(CoreError)?;
         let n_wires = (n_systems as u128) * (topology.wires() as u128);
-        if n_wires > (sma_core::bank::MAX_BANK_BYTES / 256) {
-            return Err(CoreError(SmaError::TooLarge { requested: n_wires, what: "wires", allowed: format!("at most {}", sma_core::bank::MAX_BANK_BYTES / 256) }).into());
+        let bytes = n_wires * BYTES_PER_WIRE + n_systems as u128 * 128;
+        if bytes > sma_core::bank::MAX_BANK_BYTES {
+            return Err(CoreError(SmaError::TooLarge {
+                requested: n_wires,
+                what: "wires",
+                allowed: format!(
+                    "needs {bytes} bytes; at most {}",
+                    sma_core::bank::MAX_BANK_BYTES
+                ),
+            })
+            .into());
         }
+        ensure_memory(bytes, n_wires, "wires")?;
         let mut base = params.map(|p| p.inner).unwrap_or_default();
         let mut per_wire = Vec::new();
         if let Some(ov) = overrides {
             for (k, v) in ov.iter() {
-                let name: String = k.extract()?;
+                let name: String = k.extract().map_err(|_| {
+                    pyo3::exceptions::PyTypeError::new_err(format!(
+                        "`overrides` keys must be wire parameter names (str), got {}",
+                        k.repr().map(|r| r.to_string()).unwrap_or_default()
+                    ))
+                })?;
                 let idx = field_index(&name).map_err(CoreError)?;
                 let (vals, shape) = f64_array(py, &v, &format!("overrides[{name:?}]"))?;
                 if shape.is_empty() {
                     if let Some(slot) = base.values.get_mut(idx) {
                         *slot = vals.first().copied().unwrap_or(f64::NAN);
                     }
-                } else if vals.len() as u128 == n_wires && (shape.len() == 1 || (shape.len() == 2 && shape.first() == Some(&n_systems))) {
+                } else if vals.len() as u128 == n_wires
+                    && (shape.len() == 1 || (shape.len() == 2 && shape.first() == Some(&n_systems)))
+                {
                     per_wire.push((idx, vals));
                 } else {
-                    return Err(param_error(&format!("overrides[{name:?}]"), format!("shape {shape:?}"), &format!("a scalar, ({n_wires},) or ({n_systems}, {})", topology.wires())));
+                    return Err(param_error(
+                        &format!("overrides[{name:?}]"),
+                        format!("shape {shape:?}"),
+                        &format!(
+                            "a scalar, ({n_wires},) or ({n_systems}, {})",
+                            topology.wires()
+                        ),
+                    ));
                 }
             }
         }
@@ -126,10 +322,16 @@ impl PyWireBank {
             None => vec![],
             Some(obj) => {
                 let (v, shape) = f64_array(py, obj, "load_scale")?;
-                if shape.is_empty() {
-                    vec![v.first().copied().unwrap_or(f64::NAN); n_systems]
-                } else {
-                    v
+                match shape.as_slice() {
+                    [] => vec![v.first().copied().unwrap_or(f64::NAN); n_systems],
+                    [n] if *n == n_systems => v,
+                    _ => {
+                        return Err(param_error(
+                            "load_scale",
+                            format!("an array of shape {shape:?}"),
+                            &format!("a scalar or one value per system, shape ({n_systems},)"),
+                        ))
+                    }
                 }
             }
         };
@@ -141,11 +343,20 @@ impl PyWireBank {
             load,
             load_scale,
             silicone_stiffness,
-            circuit: Circuit { sampling_resistance, lead_resistance },
+            circuit: Circuit {
+                sampling_resistance,
+                lead_resistance,
+            },
             initial_temperature,
         };
-        let inner = py.detach(|| Bank::new(spec)).map_err(CoreError)?;
-        Ok(PyWireBank { inner, pools: Mutex::new(HashMap::new()) })
+        let inner = py
+            .detach(|| guarded(|| Bank::new(spec)))
+            .map_err(|m| internal_error(py, m))?
+            .map_err(CoreError)?;
+        Ok(PyWireBank {
+            inner,
+            pools: Mutex::new(HashMap::new()),
+        })
     }
 
     /// Advance every system by ``duration`` seconds.
@@ -156,7 +367,10 @@ impl PyWireBank {
     /// ``duty*pwm_period`` at the start of every period (periods start at the call's start).
     /// ``method="rk4"`` with step ``dt`` or ``"adaptive"`` (Dormand-Prince 5(4), per-system steps,
     /// ``rtol``, ``atol``). With ``strict=True`` a failed system raises ``SolverError``.
-    #[pyo3(signature = (duration, *, current=None, voltage=None, duty=None, pwm="averaged", pwm_period=None, method="rk4", dt=1e-4, rtol=1e-6, atol=1e-6, max_steps=1_000_000, h_min=1e-12, h_max=None, strict=false, threads=None))]
+    #[pyo3(signature = (duration, *, current=None, voltage=None, duty=None, pwm="averaged", pwm_period=None, method="rk4", dt=1e-4, rtol=1e-6, atol=1e-6, max_steps=Int::new(1_000_000), h_min=1e-12, h_max=None, strict=false, threads=None))]
+    #[pyo3(
+        text_signature = "(self, duration, *, current=None, voltage=None, duty=None, pwm='averaged', pwm_period=None, method='rk4', dt=1e-4, rtol=1e-6, atol=1e-6, max_steps=1000000, h_min=1e-12, h_max=None, strict=False, threads=None)"
+    )]
     #[allow(clippy::too_many_arguments)]
     fn advance(
         &mut self,
@@ -171,21 +385,31 @@ impl PyWireBank {
         dt: f64,
         rtol: f64,
         atol: f64,
-        max_steps: i64,
+        max_steps: Int,
         h_min: f64,
         h_max: Option<f64>,
         strict: bool,
-        threads: Option<i64>,
+        threads: Option<Int>,
     ) -> PyResult<()> {
         let n_sys = self.inner.n_systems();
         let n_ch = self.inner.topology().channels();
         let (kind, level_obj) = match (current, voltage) {
-            (Some(_), Some(_)) => return Err(param_error("current/voltage", "both given", "give either current= or voltage=, not both")),
+            (Some(_), Some(_)) => {
+                return Err(param_error(
+                    "current/voltage",
+                    "both given",
+                    "give either current= or voltage=, not both",
+                ))
+            }
             (Some(c), None) => (DriveKind::Current, Some(c)),
             (None, Some(v)) => (DriveKind::Voltage, Some(v)),
             (None, None) => (DriveKind::Current, None),
         };
-        let name = if kind == DriveKind::Voltage { "voltage" } else { "current" };
+        let name = if kind == DriveKind::Voltage {
+            "voltage"
+        } else {
+            "current"
+        };
         let (level, lr, lc) = match level_obj {
             Some(o) => broadcast2(py, o, name, n_sys, n_ch)?,
             None => (vec![0.0], 1, 1),
@@ -196,65 +420,101 @@ impl PyWireBank {
         };
         let resolved_period = match pwm {
             "averaged" => None,
-            "resolved" => Some(pwm_period.ok_or_else(|| param_error("pwm_period", "None", "a period in seconds when pwm=\"resolved\""))?),
-            other => return Err(param_error("pwm", format!("{other:?}"), "\"averaged\" or \"resolved\"")),
+            "resolved" => Some(pwm_period.ok_or_else(|| {
+                param_error(
+                    "pwm_period",
+                    "None",
+                    "a period in seconds when pwm=\"resolved\"",
+                )
+            })?),
+            other => {
+                return Err(param_error(
+                    "pwm",
+                    format!("{other:?}"),
+                    "\"averaged\" or \"resolved\"",
+                ))
+            }
         };
-        let max_steps = u64::try_from(max_steps).map_err(|_| param_error("max_steps", max_steps, "an integer >= 1"))?;
+        let max_steps =
+            max_steps.within("max_steps", 1, i128::from(u64::MAX), "an integer >= 1")?;
+        let max_steps = u64::try_from(max_steps)
+            .map_err(|_| param_error("max_steps", max_steps, "an integer >= 1"))?;
         let method = match method {
             "rk4" => Method::Rk4 { dt },
-            "adaptive" => Method::Adaptive { rtol, atol, max_steps, h_min, h_max: h_max.unwrap_or(f64::INFINITY) },
-            other => return Err(param_error("method", format!("{other:?}"), "\"rk4\" or \"adaptive\"")),
+            "adaptive" => Method::Adaptive {
+                rtol,
+                atol,
+                max_steps,
+                h_min,
+                h_max: h_max.unwrap_or(f64::INFINITY),
+            },
+            other => {
+                return Err(param_error(
+                    "method",
+                    format!("{other:?}"),
+                    "\"rk4\" or \"adaptive\"",
+                ))
+            }
         };
         let pool = match threads {
-            Some(n) => Some(self.pool(usize::try_from(n).map_err(|_| param_error("threads", n, "an integer in 1..=1024"))?)?),
+            Some(n) => {
+                let n = n.within(
+                    "threads",
+                    1,
+                    1024,
+                    "an integer in 1..=1024, or None for all cores",
+                )?;
+                Some(
+                    self.pool(
+                        usize::try_from(n)
+                            .map_err(|_| param_error("threads", n, "an integer in 1..=1024"))?,
+                    )?,
+                )
+            }
             None => None,
         };
-        let step_guess = match method {
-            Method::Rk4 { dt } if dt > 0.0 => dt,
-            _ => 1e-4,
-        };
-        let work = (n_sys * self.inner.topology().wires()) as f64 * (duration / step_guess).max(1.0);
+        let steps = self.steps_needed(duration, method, resolved_period)?;
+        let work = (n_sys * self.inner.topology().wires()) as f64 * steps;
         let bank = &mut self.inner;
         let cancel = AtomicBool::new(false);
-        let mut run = |cancel: &AtomicBool| -> Result<(), SmaError> {
-            let drive = Drive { kind, level: Broadcast { data: &level, rows: lr, cols: lc }, duty: Broadcast { data: &duty_v, rows: dr, cols: dc }, resolved_period };
+        let run = |cancel: &AtomicBool| -> Result<(), SmaError> {
+            let drive = Drive {
+                kind,
+                level: Broadcast {
+                    data: &level,
+                    rows: lr,
+                    cols: lc,
+                },
+                duty: Broadcast {
+                    data: &duty_v,
+                    rows: dr,
+                    cols: dc,
+                },
+                resolved_period,
+            };
             match &pool {
                 Some(p) => p.install(|| bank.advance(duration, &drive, method, cancel)),
                 None => bank.advance(duration, &drive, method, cancel),
             }
         };
-        let outcome = if work < WATCHED_WORK || !work.is_finite() {
-            py.detach(|| catch_unwind(AssertUnwindSafe(|| run(&cancel))))
+        let outcome = if work < WATCHED_WORK {
+            py.detach(|| guarded(|| run(&cancel)))
         } else {
-            std::thread::scope(|s| {
-                let handle = s.spawn(|| catch_unwind(AssertUnwindSafe(|| run(&cancel))));
-                loop {
-                    let finished = py.detach(|| {
-                        let start = Instant::now();
-                        while !handle.is_finished() && start.elapsed() < Duration::from_millis(20) {
-                            std::thread::sleep(Duration::from_micros(500));
-                        }
-                        handle.is_finished()
-                    });
-                    if finished {
-                        break;
-                    }
-                    if let Err(e) = py.check_signals() {
-                        cancel.store(true, Ordering::Relaxed);
-                        let _ = py.detach(|| handle.join());
-                        return Err(e);
-                    }
-                }
-                Ok(handle.join().unwrap_or_else(Err))
-            })?
+            watched(py, &cancel, run)?
         };
         match outcome {
-            Err(p) => Err(internal_error(py, panic_message(p))),
+            Err(message) => Err(internal_error(py, message)),
             Ok(Err(e)) => Err(CoreError(e).into()),
             Ok(Ok(())) => {
                 if strict {
                     if let Some((system, time, status, count)) = self.inner.first_failure() {
-                        return Err(CoreError(SmaError::SystemFailed { count, system, time, status: status.name() }).into());
+                        return Err(CoreError(SmaError::SystemFailed {
+                            count,
+                            system,
+                            time,
+                            status: status.name(),
+                        })
+                        .into());
                     }
                 }
                 Ok(())
@@ -264,7 +524,10 @@ impl PyWireBank {
 
     /// A deep copy (state, parameters, load).
     fn copy(&self) -> Self {
-        PyWireBank { inner: self.inner.clone(), pools: Mutex::new(HashMap::new()) }
+        PyWireBank {
+            inner: self.inner.clone(),
+            pools: Mutex::new(HashMap::new()),
+        }
     }
 
     /// Number of systems.
@@ -296,7 +559,12 @@ impl PyWireBank {
     #[getter]
     fn topology(&self) -> (usize, usize, usize, usize) {
         let t = self.inner.topology();
-        (t.chains, t.sds_per_chain, t.channels_per_sds, t.strands_per_channel)
+        (
+            t.chains,
+            t.sds_per_chain,
+            t.channels_per_sds,
+            t.strands_per_channel,
+        )
     }
     /// Total number of wires.
     #[getter]
@@ -316,7 +584,9 @@ impl PyWireBank {
     /// The load law.
     #[getter]
     fn load(&self) -> PyLoad {
-        PyLoad { inner: self.inner.load().clone() }
+        PyLoad {
+            inner: self.inner.load().clone(),
+        }
     }
     /// Time of every system, s.
     #[getter]
@@ -326,67 +596,68 @@ impl PyWireBank {
     /// Temperature of every wire, C, shape (n_systems, wires_per_system).
     #[getter]
     fn temperature<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        self.per_wire(py, self.inner.wire_var(wv::T))
+        self.per_wire(py, |b| b.wire_var(wv::T))
     }
     /// Martensite fraction of every wire.
     #[getter]
     fn martensite_fraction<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        self.per_wire(py, self.inner.wire_var(wv::XI))
+        self.per_wire(py, |b| b.wire_var(wv::XI))
     }
     /// Strain of every wire (eps_r = stretched martensite).
     #[getter]
     fn strain<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        self.per_wire(py, self.inner.wire_var(wv::EPS))
+        self.per_wire(py, |b| b.wire_var(wv::EPS))
     }
     /// Stress of every wire, Pa.
     #[getter]
     fn stress<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        self.per_wire(py, self.inner.wire_var(wv::SIG))
+        self.per_wire(py, |b| b.wire_var(wv::SIG))
     }
     /// Unrecoverable strain accumulated by every wire.
     #[getter]
     fn plastic_strain<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        self.per_wire(py, self.inner.wire_var(wv::EPS_P))
+        self.per_wire(py, |b| b.wire_var(wv::EPS_P))
     }
     /// Electrical energy into every wire since the start, J.
     #[getter]
     fn energy_electrical<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        self.per_wire(py, self.inner.wire_var(wv::E_EL))
+        self.per_wire(py, |b| b.wire_var(wv::E_EL))
     }
     /// Heat lost by every wire to the surroundings, J.
     #[getter]
     fn energy_lost<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        self.per_wire(py, self.inner.wire_var(wv::E_LOSS))
+        self.per_wire(py, |b| b.wire_var(wv::E_LOSS))
     }
     /// Latent heat absorbed by every wire (negative when released), J.
     #[getter]
     fn energy_latent<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        self.per_wire(py, self.inner.wire_var(wv::E_LAT))
+        self.per_wire(py, |b| b.wire_var(wv::E_LAT))
     }
     /// Sensible heat stored since the start, rho c V (T - T_init), J.
     #[getter]
     fn stored_heat<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        self.per_wire(py, self.inner.stored_heat())
+        self.per_wire(py, |b| b.stored_heat())
     }
     /// Electrical resistance of every wire, ohm.
     #[getter]
     fn resistance<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        self.per_wire(py, self.inner.resistance())
+        self.per_wire(py, |b| b.resistance())
     }
     /// Contraction of every wire, L0 (eps_r - eps), m.
     #[getter]
     fn contraction<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        self.per_wire(py, self.inner.wire_contraction())
+        self.per_wire(py, |b| b.wire_contraction())
     }
     /// Whether every wire carries load.
     #[getter]
     fn taut<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        Ok(self.per_wire(py, self.inner.taut())?.call_method1("astype", ("bool",))?)
+        self.per_wire(py, |b| b.taut())?
+            .call_method1("astype", ("bool",))
     }
     /// Highest temperature of every wire at any step end since the start or ``reset_peaks()``, C.
     #[getter]
     fn peak_temperature<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        self.per_wire(py, self.inner.peak_temperature())
+        self.per_wire(py, |b| b.peak_temperature())
     }
     /// Restart the peak temperatures from the current temperatures.
     fn reset_peaks(&mut self) {
@@ -395,25 +666,26 @@ impl PyWireBank {
     /// Branch of every wire: 0 heating (M -> A), 1 cooling (A -> M).
     #[getter]
     fn branch<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        Ok(self.per_wire(py, self.inner.branch())?.call_method1("astype", ("int8",))?)
+        self.per_wire(py, |b| b.branch())?
+            .call_method1("astype", ("int8",))
     }
     /// Contraction of every SDS, m, shape (n_systems, sds_per_system).
     #[getter]
     fn sds_contraction<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
         let c = self.inner.topology().sds();
-        self.per_system(py, self.inner.sds_contraction(), c)
+        self.per_system(py, |b| b.sds_contraction(), c)
     }
     /// Contraction of every chain, m, shape (n_systems, chains_per_system).
     #[getter]
     fn displacement<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
         let c = self.inner.topology().chains;
-        self.per_system(py, self.inner.chain_contraction(), c)
+        self.per_system(py, |b| b.chain_contraction(), c)
     }
     /// Tension of every chain, N, shape (n_systems, chains_per_system).
     #[getter]
     fn force<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
         let c = self.inner.topology().chains;
-        self.per_system(py, self.inner.chain_force(), c)
+        self.per_system(py, |b| b.chain_force(), c)
     }
     /// Joint angle of every system, rad (0 without a joint).
     #[getter]
@@ -429,22 +701,43 @@ impl PyWireBank {
     #[getter]
     fn channel_resistance<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
         let c = self.inner.topology().channels();
-        self.per_system(py, self.inner.channel_resistance(), c)
+        self.per_system(py, |b| b.channel_resistance(), c)
     }
     /// Current of every channel with its switch closed at supply ``voltage`` (V), A.
-    fn channel_current<'py>(&self, py: Python<'py>, voltage: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    fn channel_current<'py>(
+        &self,
+        py: Python<'py>,
+        voltage: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
         let (n, c) = (self.inner.n_systems(), self.inner.topology().channels());
         let (data, rows, cols) = broadcast2(py, voltage, "voltage", n, c)?;
-        let out = self.inner.channel_current(DriveKind::Voltage, Broadcast { data: &data, rows, cols });
-        self.per_system(py, out, c)
+        check_levels("voltage", &data, 0.0, f64::INFINITY, "finite, >= 0 V")?;
+        self.per_system(
+            py,
+            |b| {
+                b.channel_current(
+                    DriveKind::Voltage,
+                    Broadcast {
+                        data: &data,
+                        rows,
+                        cols,
+                    },
+                )
+            },
+            c,
+        )
     }
     /// Voltage across every channel's sampling resistor with its switch closed at ``voltage``, V.
-    fn sampling_voltage<'py>(&self, py: Python<'py>, voltage: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    fn sampling_voltage<'py>(
+        &self,
+        py: Python<'py>,
+        voltage: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
         let r = self.inner.circuit().sampling_resistance;
         let i = self.channel_current(py, voltage)?;
         let out: Vec<f64> = i.readonly().as_array().iter().map(|x| x * r).collect();
         let c = self.inner.topology().channels();
-        self.per_system(py, out, c)
+        self.per_system(py, |_| out, c)
     }
     /// Status code of every system: 0 ok, 1 step budget exhausted, 2 step below minimum, 3 non-finite.
     #[getter]
@@ -474,7 +767,15 @@ impl PyWireBank {
     /// Names of the status codes.
     #[staticmethod]
     fn status_names() -> Vec<&'static str> {
-        [Status::Ok, Status::StepBudget, Status::StepTooSmall, Status::NonFinite].iter().map(|s| s.name()).collect()
+        [
+            Status::Ok,
+            Status::StepBudget,
+            Status::StepTooSmall,
+            Status::NonFinite,
+        ]
+        .iter()
+        .map(|s| s.name())
+        .collect()
     }
     fn __repr__(&self) -> String {
         let t = self.inner.topology();
@@ -493,6 +794,7 @@ pub fn parameter_names() -> Vec<&'static str> {
 
 /// Test hook: panic inside a rayon worker; the panic must arrive as ``amm.errors.AmmError``.
 #[pyfunction]
+#[allow(clippy::panic)] // the injected fault is the point of this hook
 pub fn _panic_in_worker_for_tests(py: Python<'_>) -> PyResult<()> {
     use rayon::prelude::*;
     let r = py.detach(|| {

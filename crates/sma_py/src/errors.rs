@@ -28,12 +28,16 @@ impl From<CoreError> for PyErr {
     fn from(e: CoreError) -> PyErr {
         let msg = e.0.to_string();
         Python::attach(|py| match e.0 {
-            SmaError::InvalidParameter { .. } | SmaError::UnknownParameter(_) | SmaError::InvalidArgument { .. } => {
+            SmaError::InvalidParameter { .. }
+            | SmaError::UnknownParameter(_)
+            | SmaError::InvalidArgument { .. } => {
                 amm_error(py, "ParameterError", msg, PyValueError::new_err)
             }
             SmaError::TooLarge { .. } => PyMemoryError::new_err(msg),
             SmaError::Cancelled => pyo3::exceptions::PyKeyboardInterrupt::new_err(msg),
-            SmaError::SystemFailed { .. } => amm_error(py, "SolverError", msg, PyRuntimeError::new_err),
+            SmaError::SystemFailed { .. } => {
+                amm_error(py, "SolverError", msg, PyRuntimeError::new_err)
+            }
         })
     }
 }

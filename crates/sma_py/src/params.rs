@@ -21,7 +21,11 @@ fn preset(name: &str) -> PyResult<CoreParams> {
     match name {
         "table_a1" => Ok(CoreParams::table_a1()),
         "flexinol_lt_006" => Ok(CoreParams::flexinol_lt_006()),
-        other => Err(crate::errors::param_error("preset", format!("{other:?}"), "\"table_a1\" or \"flexinol_lt_006\"")),
+        other => Err(crate::errors::param_error(
+            "preset",
+            format!("{other:?}"),
+            "\"table_a1\" or \"flexinol_lt_006\"",
+        )),
     }
 }
 
@@ -30,8 +34,19 @@ fn apply(mut p: CoreParams, fields: Option<&Bound<'_, PyDict>>) -> PyResult<Core
         for (k, v) in f.iter() {
             let name: String = k.extract()?;
             let idx = field_index(&name).map_err(CoreError)?;
+            if v.is_instance_of::<pyo3::types::PyBool>() {
+                return Err(pyo3::exceptions::PyTypeError::new_err(format!(
+                    "wire parameter `{name}` must be a number, got bool"
+                )));
+            }
             let value: f64 = v.extract().map_err(|_| {
-                pyo3::exceptions::PyTypeError::new_err(format!("wire parameter `{name}` must be a number, got {}", v.get_type().name().map(|n| n.to_string()).unwrap_or_default()))
+                pyo3::exceptions::PyTypeError::new_err(format!(
+                    "wire parameter `{name}` must be a number, got {}",
+                    v.get_type()
+                        .name()
+                        .map(|n| n.to_string())
+                        .unwrap_or_default()
+                ))
             })?;
             if let Some(slot) = p.values.get_mut(idx) {
                 *slot = value;
@@ -47,25 +62,33 @@ impl PyWireParams {
     #[new]
     #[pyo3(signature = (preset_name="table_a1", **fields))]
     fn new(preset_name: &str, fields: Option<&Bound<'_, PyDict>>) -> PyResult<Self> {
-        Ok(PyWireParams { inner: apply(preset(preset_name)?, fields)? })
+        Ok(PyWireParams {
+            inner: apply(preset(preset_name)?, fields)?,
+        })
     }
 
     /// The paper's Table A1 (Jia et al.) with h0 = 100 W/(m^2 K) and MODEL.md's resistivities.
     #[staticmethod]
     fn table_a1() -> Self {
-        PyWireParams { inner: CoreParams::table_a1() }
+        PyWireParams {
+            inner: CoreParams::table_a1(),
+        }
     }
 
     /// Dynalloy Flexinol LT 0.006 in: vendor temperatures 68/78/52/42 C and 51 ohm/m.
     #[staticmethod]
     fn flexinol_lt_006() -> Self {
-        PyWireParams { inner: CoreParams::flexinol_lt_006() }
+        PyWireParams {
+            inner: CoreParams::flexinol_lt_006(),
+        }
     }
 
     /// A validated copy with the given fields replaced.
     #[pyo3(signature = (**fields))]
     fn replace(&self, fields: Option<&Bound<'_, PyDict>>) -> PyResult<Self> {
-        Ok(PyWireParams { inner: apply(self.inner, fields)? })
+        Ok(PyWireParams {
+            inner: apply(self.inner, fields)?,
+        })
     }
 
     /// Every field as a dict of floats.
@@ -82,7 +105,18 @@ impl PyWireParams {
     fn fields<'py>(py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let d = PyDict::new(py);
         for spec in FIELDS {
-            d.set_item(spec.name, PyTuple::new(py, [spec.unit.into_pyobject(py)?.into_any(), spec.doc.into_pyobject(py)?.into_any(), spec.min.into_pyobject(py)?.into_any(), spec.max.into_pyobject(py)?.into_any()])?)?;
+            d.set_item(
+                spec.name,
+                PyTuple::new(
+                    py,
+                    [
+                        spec.unit.into_pyobject(py)?.into_any(),
+                        spec.doc.into_pyobject(py)?.into_any(),
+                        spec.min.into_pyobject(py)?.into_any(),
+                        spec.max.into_pyobject(py)?.into_any(),
+                    ],
+                )?,
+            )?;
         }
         Ok(d)
     }
@@ -102,24 +136,54 @@ impl PyWireParams {
     fn __getattr__(&self, name: &str) -> PyResult<f64> {
         match field_index(name) {
             Ok(i) => Ok(self.inner.values.get(i).copied().unwrap_or(f64::NAN)),
-            Err(_) => Err(PyAttributeError::new_err(format!("'WireParams' has no attribute '{name}'"))),
+            Err(_) => Err(PyAttributeError::new_err(format!(
+                "'WireParams' has no attribute '{name}'"
+            ))),
         }
     }
 
     fn __dir__(&self) -> Vec<&'static str> {
         let mut v: Vec<&'static str> = FIELDS.iter().map(|f| f.name).collect();
-        v.extend(["replace", "to_dict", "fields", "table_a1", "flexinol_lt_006", "area", "resistance"]);
+        v.extend([
+            "replace",
+            "to_dict",
+            "fields",
+            "table_a1",
+            "flexinol_lt_006",
+            "area",
+            "resistance",
+        ]);
         v
     }
 
     fn __repr__(&self) -> String {
-        let body: Vec<String> = FIELDS.iter().zip(self.inner.values.iter()).map(|(s, v)| format!("{}={v:?}", s.name)).collect();
+        let body: Vec<String> = FIELDS
+            .iter()
+            .zip(self.inner.values.iter())
+            .map(|(s, v)| format!("{}={v:?}", s.name))
+            .collect();
         format!("WireParams({})", body.join(", "))
     }
 
-    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<(Bound<'py, PyAny>, (String,), Bound<'py, PyDict>)> {
-        let cls = py.get_type::<PyWireParams>().getattr("_from_dict")?;
-        Ok((cls, ("table_a1".to_string(),), self.to_dict(py)?))
+    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<(Bound<'py, PyAny>, (Vec<f64>,))> {
+        let rebuild = py.get_type::<PyWireParams>().getattr("_from_values")?;
+        Ok((rebuild, (self.inner.values.to_vec(),)))
+    }
+
+    /// Rebuild (and validate) from every value in field order: the inverse of pickling.
+    #[staticmethod]
+    fn _from_values(values: Vec<f64>) -> PyResult<Self> {
+        let values: [f64; sma_core::params::N_PARAMS] =
+            values.try_into().map_err(|v: Vec<f64>| {
+                crate::errors::param_error(
+                    "values",
+                    format!("{} values", v.len()),
+                    &format!("{} values, one per field", FIELDS.len()),
+                )
+            })?;
+        let inner = CoreParams { values };
+        inner.validate().map_err(CoreError)?;
+        Ok(PyWireParams { inner })
     }
 
     #[staticmethod]
