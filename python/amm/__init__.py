@@ -7,9 +7,15 @@ the `amm` command line. Units are SI with temperatures in degrees Celsius.
 
 from ._core import Load, WireBank, WireParams, __version__, parameter_names
 from .errors import AmmError, ConfigError, ParameterError, SelectionError, SolverError
+from .matrix import AMM, DriveElectronics, LoadLaw, compute_envelope, select_matrix  # issue 3
 from .simulate import Trace, simulate
 
 __all__ = [
+    "AMM",  # issue 3
+    "DriveElectronics",  # issue 3
+    "LoadLaw",  # issue 3
+    "compute_envelope",  # issue 3
+    "select_matrix",  # issue 3
     "AmmError",
     "ConfigError",
     "Load",

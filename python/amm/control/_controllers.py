@@ -1,0 +1,158 @@
+"""Controllers: duty laws that see only the measured sampling voltage, vectorised over AMMs.
+
+Every controller works on arrays of shape `(n_amms, channels)`. `mask` (broadcastable to that
+shape, e.g. `AMM.selection_mask(n, m)`) selects the driven channels; the others get duty 0.
+"""
+
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from ..errors import ParameterError
+from ._selfsensing import TransformationDetector
+
+
+@dataclass
+class Measurement:
+    """What the controller sees after a PWM period: measured sampling voltage (V, NaN where the
+    switch was not on long enough to sample) and the sample's index and time."""
+
+    time: float
+    index: int
+    voltage: NDArray[np.float64]
+    valid: NDArray[np.bool_]
+
+
+class Controller(ABC):
+    """A duty law over an ensemble. `reset(shape)` before a run, `duty(m)` once per period
+    (with the previous period's measurement; `None` before the first sample)."""
+
+    mask: NDArray[np.bool_]
+
+    def __init__(self, mask: ArrayLike = True) -> None:
+        self._mask_in = np.asarray(mask, dtype=bool)
+        self.mask = self._mask_in
+
+    def reset(self, shape: tuple[int, int]) -> None:
+        """Prepare for arrays of `shape`."""
+        self.mask = np.broadcast_to(self._mask_in, shape).copy()
+
+    @abstractmethod
+    def duty(self, t: float, measurement: Measurement | None) -> NDArray[np.float64]:
+        """Duty of every channel for the next period, in [0, 1]."""
+
+
+class OpenLoop(Controller):
+    """Fixed duty on the masked channels for `on_time` seconds from the start, then 0."""
+
+    def __init__(self, mask: ArrayLike = True, duty: ArrayLike = 1.0, on_time: float = np.inf) -> None:
+        super().__init__(mask)
+        self.level = np.asarray(duty, dtype=float)
+        self.on_time = on_time
+        self._t0: float | None = None
+
+    def reset(self, shape: tuple[int, int]) -> None:
+        super().reset(shape)
+        self._t0 = None
+
+    def duty(self, t: float, measurement: Measurement | None) -> NDArray[np.float64]:
+        if self._t0 is None:
+            self._t0 = t
+        on = (t - self._t0) < self.on_time - 1e-12
+        return np.where(self.mask & on, self.level, 0.0)
+
+
+class SelfSensingHeater(Controller):
+    """Resistance self-feedback heating (paper 4.4): full duty on the masked channels until the
+    detector confirms point B, then off (per channel). `detector` holds A and B afterwards."""
+
+    def __init__(
+        self, mask: ArrayLike = True, detector: TransformationDetector | None = None, heat_duty: float = 1.0
+    ) -> None:
+        super().__init__(mask)
+        self.detector = detector or TransformationDetector()
+        self.heat_duty = heat_duty
+
+    def reset(self, shape: tuple[int, int]) -> None:
+        super().reset(shape)
+        self.detector.reset(shape)
+
+    def duty(self, t: float, measurement: Measurement | None) -> NDArray[np.float64]:
+        if measurement is not None:
+            self.detector.update(measurement.time, measurement.voltage, measurement.valid)
+        return np.where(self.mask & ~self.detector.b_found, self.heat_duty, 0.0)
+
+
+class PDHolder(Controller):
+    """Holding by PD on the PWM duty (paper eq. 9 and Fig. 11-12).
+
+    `V_d = V_max - eps_c (V_max - V_min)` from a calibration (`v_min`, `v_max`: per channel or
+    scalars, e.g. a `SelfSensingHeater`'s detector after one heating). The set heats at
+    `heat_duty` until the detector confirms point A (before A the sampling voltage falls while
+    the martensite warms, so a PD on it would not start), then
+
+        e = (V_d - V_f) / (V_max - V_min),   duty = clip(kp e + kd de/dt, probe_duty, 1)
+
+    with `V_f` and its slope from the detector's least-squares filter. The error is normalised
+    by the swing, so the gains do not depend on the supply or the ADC gain. Without an integral
+    term the loop settles with a small steady error below `V_d`, as in Fig. 12. `probe_duty` is
+    the minimum on-time that keeps the ADC sampling (a channel with the switch open has no
+    sampling voltage).
+    """
+
+    def __init__(
+        self,
+        mask: ArrayLike = True,
+        *,
+        eps_c: ArrayLike = 0.5,
+        v_min: ArrayLike,
+        v_max: ArrayLike,
+        kp: float = 5.0,
+        kd: float = 0.05,
+        probe_duty: float = 0.01,
+        heat_duty: float = 1.0,
+        detector: TransformationDetector | None = None,
+    ) -> None:
+        super().__init__(mask)
+        eps = np.asarray(eps_c, dtype=float)
+        if np.any((eps < 0) | (eps > 1)) or np.isnan(eps).any():
+            raise ParameterError(f"invalid `eps_c`: {eps.tolist()} (allowed: [0, 1], paper eq. 9)")
+        if not 0.0 <= probe_duty <= 1.0:
+            raise ParameterError(f"invalid `probe_duty`: {probe_duty} (allowed: [0, 1])")
+        self.eps_c = eps
+        self.v_min_cal = np.asarray(v_min, dtype=float)
+        self.v_max_cal = np.asarray(v_max, dtype=float)
+        self.kp, self.kd = float(kp), float(kd)
+        self.probe_duty, self.heat_duty = float(probe_duty), float(heat_duty)
+        self.detector = detector or TransformationDetector()
+
+    @property
+    def v_desired(self) -> NDArray[np.float64]:
+        """The reference `V_d` of every channel (eq. 9), V."""
+        return self.v_max_cal - self.eps_c * (self.v_max_cal - self.v_min_cal)
+
+    def reset(self, shape: tuple[int, int]) -> None:
+        super().reset(shape)
+        self.detector.reset(shape)
+        swing = np.broadcast_to(self.v_max_cal - self.v_min_cal, shape)
+        usable = self.mask & np.isfinite(swing) & (swing > 0)
+        self.mask = usable
+        self._swing = np.where(usable, swing, 1.0)
+        self._vd = np.broadcast_to(self.v_desired, shape).copy()
+        self.error = np.full(shape, np.nan)
+
+    def duty(self, t: float, measurement: Measurement | None) -> NDArray[np.float64]:
+        if measurement is not None:
+            self.detector.update(measurement.time, measurement.voltage, measurement.valid)
+        det = self.detector
+        e = (self._vd - det.smoothed) / self._swing
+        self.error = np.where(self.mask, e, np.nan)
+        de = -det.slope / self._swing
+        u = self.kp * e + self.kd * np.nan_to_num(de)
+        holding = det.a_found & np.isfinite(e)
+        u = np.where(holding, np.clip(u, self.probe_duty, 1.0), self.heat_duty)
+        return np.where(self.mask, u, 0.0)

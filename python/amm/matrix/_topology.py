@@ -1,0 +1,181 @@
+"""The artificial muscle matrix (AMM): `m` SDSs in series, `n` channels (sets) in parallel each.
+
+What a "set" is (a modelling choice). The paper (section 4.1) gives 11.5 ohm per set of SMA
+wires at room temperature. One 80 mm strand of 0.15 mm wire is 57 ohm/m x 0.08 m = 4.56 ohm
+(Table A1), so a set must be more than one strand. We model a set (= one channel CHi of one SDS)
+as one wire looped `strands_per_channel = 2` times through the SDS: two 80 mm strands,
+electrically in series (9.12 ohm) and mechanically in parallel (both span the SDS plates), plus
+`lead_resistance = 2.38 ohm` of PCB traces, contacts and transistor so the set measures 11.5 ohm.
+The default sampling resistor (1 ohm, MODEL.md section 3) then gives 14 V / 12.5 ohm = 1.12 A,
+close to Table A1's 1.2 A. Every strand of an SDS shares the SDS's displacement (rigid plates);
+the load is shared by the strands in tension; unheated strands go slack when the heated ones
+contract and pick up load again when the SDS re-extends to their length; SDSs in series share
+the force. All of this is done by the Rust core (`WireBank`); this module names the topology.
+
+Channel `c` of an AMM is `sds * n + channel` (the core's order); strand `s` of it is wire
+`c * strands_per_channel + s`.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from .._core import Load, WireBank, WireParams
+from ..errors import ParameterError
+from ._drive import DriveElectronics
+
+#: Resistance of one set of SMA wires at room temperature (Jia et al., section 4.1), ohm.
+PAPER_SET_RESISTANCE = 11.5
+#: The paper's demo matrix (Jia et al., sections 1 and 5): 4 SDSs of 4 channels.
+PAPER_N = 4
+PAPER_M = 4
+#: Strands per set in our model of a set (see the module docstring).
+DEFAULT_STRANDS_PER_CHANNEL = 2
+
+
+def _default_params() -> WireParams:
+    return WireParams.table_a1()
+
+
+@dataclass(frozen=True)
+class AMM:
+    """Topology and electronics of one artificial muscle matrix (build many with `build`).
+
+    `n` channels (sets) per SDS, `m` SDSs in series, `strands_per_channel` strands per set.
+    `lead_resistance=None` picks the lead resistance that makes a cold set measure
+    `set_resistance` (11.5 ohm by default), never less than 0. `silicone_stiffness` is the
+    Ecoflex stiffness per SDS (N/m, in parallel with the wires).
+    """
+
+    n: int = PAPER_N
+    m: int = PAPER_M
+    strands_per_channel: int = DEFAULT_STRANDS_PER_CHANNEL
+    params: WireParams = field(default_factory=_default_params)
+    drive: DriveElectronics = field(default_factory=DriveElectronics)
+    set_resistance: float = PAPER_SET_RESISTANCE
+    lead_resistance: float | None = None
+    silicone_stiffness: float = 0.0
+
+    def __post_init__(self) -> None:
+        for name in ("n", "m", "strands_per_channel"):
+            v = getattr(self, name)
+            if int(v) != v or v < 1:
+                raise ParameterError(f"invalid `{name}`: {v} (allowed: integer >= 1)")
+        if not (np.isfinite(self.set_resistance) and self.set_resistance > 0):
+            raise ParameterError(f"invalid `set_resistance`: {self.set_resistance} (allowed: > 0 ohm)")
+        if self.lead_resistance is not None and not (
+            np.isfinite(self.lead_resistance) and self.lead_resistance >= 0
+        ):
+            raise ParameterError(f"invalid `lead_resistance`: {self.lead_resistance} (allowed: >= 0 ohm)")
+
+    # ----- derived quantities -------------------------------------------------------------
+    @property
+    def channels(self) -> int:
+        """Channels (sets) per AMM, `n * m`."""
+        return self.n * self.m
+
+    @property
+    def wires(self) -> int:
+        """Strands per AMM."""
+        return self.n * self.m * self.strands_per_channel
+
+    @property
+    def strand_resistance(self) -> float:
+        """Cold resistance of one strand (stretched martensite at the reference temperature), ohm."""
+        return float(self.params.resistance)
+
+    @property
+    def leads(self) -> float:
+        """Lead resistance per channel actually used, ohm."""
+        if self.lead_resistance is not None:
+            return float(self.lead_resistance)
+        return max(0.0, self.set_resistance - self.strands_per_channel * self.strand_resistance)
+
+    @property
+    def cold_set_resistance(self) -> float:
+        """Strands plus leads of one set, cold, ohm (11.5 by default)."""
+        return self.strands_per_channel * self.strand_resistance + self.leads
+
+    @property
+    def cold_current(self) -> float:
+        """Channel current at the supply voltage with cold wires, A (1.12 A by default)."""
+        return float(self.drive.current(self.cold_set_resistance))
+
+    @property
+    def cold_sampling_voltage(self) -> float:
+        """Sampling voltage at the supply voltage with cold wires, V."""
+        return float(self.drive.sampling_voltage(self.cold_set_resistance))
+
+    def replace(self, **changes: Any) -> AMM:
+        """A copy with fields replaced (`dataclasses.replace`)."""
+        import dataclasses
+
+        return dataclasses.replace(self, **changes)
+
+    # ----- indexing -----------------------------------------------------------------------
+    def channel_index(self, sds: ArrayLike, channel: ArrayLike) -> NDArray[np.int64]:
+        """Index of channel `channel` (0-based, CH1 = 0) of SDS `sds` in the channel arrays."""
+        s = np.asarray(sds, dtype=np.int64)
+        c = np.asarray(channel, dtype=np.int64)
+        if np.any((s < 0) | (s >= self.m)) or np.any((c < 0) | (c >= self.n)):
+            raise ParameterError(
+                f"invalid channel address ({s.tolist()}, {c.tolist()}) for an AMM of n={self.n}, m={self.m}"
+            )
+        return s * self.n + c
+
+    def selection_mask(self, n_active: ArrayLike, m_active: ArrayLike) -> NDArray[np.bool_]:
+        """Which channels the number sequence `(n_active, m_active)` drives: CH1..CHn_active of
+        SDS 1..m_active. Scalars give shape `(channels,)`; arrays of `k` sequences (one per AMM)
+        give `(k, channels)`. Vectorised: no Python loop over AMMs."""
+        na = np.asarray(n_active)
+        ma = np.asarray(m_active)
+        bad_n = (na < 0) | (na > self.n) | (na != np.round(na))
+        bad_m = (ma < 0) | (ma > self.m) | (ma != np.round(ma))
+        if np.any(bad_n) or np.any(bad_m):
+            raise ParameterError(
+                f"invalid number sequence (n={na.tolist()}, m={ma.tolist()}) "
+                f"(allowed: integers 0..{self.n} and 0..{self.m})"
+            )
+        c = np.arange(self.channels)
+        sds, ch = c // self.n, c % self.n
+        return (ch < na[..., None]) & (sds < ma[..., None])
+
+    def channel_view(self, per_wire: ArrayLike) -> NDArray[np.float64]:
+        """Reshape a per-wire array `(n_amms, wires)` to `(n_amms, channels, strands)`."""
+        a = np.asarray(per_wire, dtype=float)
+        return a.reshape(a.shape[0], self.channels, self.strands_per_channel)
+
+    # ----- building -----------------------------------------------------------------------
+    def build(
+        self,
+        n_amms: int = 1,
+        *,
+        load: Load | None = None,
+        load_scale: ArrayLike | None = None,
+        overrides: Mapping[str, ArrayLike] | None = None,
+        initial_temperature: ArrayLike | None = None,
+    ) -> WireBank:
+        """A `WireBank` of `n_amms` independent AMMs (each one chain of `m` SDSs; two chains
+        with `Load.joint`). `load_scale` (one per AMM) multiplies the load force; `overrides`
+        give any `WireParams` field per wire (shape `(n_amms * wires * chains,)`)."""
+        kwargs: dict[str, Any] = {
+            "sds_per_chain": self.m,
+            "channels_per_sds": self.n,
+            "strands_per_channel": self.strands_per_channel,
+            "load": load if load is not None else Load.constant(0.0),
+            "silicone_stiffness": self.silicone_stiffness,
+            "sampling_resistance": self.drive.sampling_resistance,
+            "lead_resistance": self.leads,
+        }
+        if load_scale is not None:
+            kwargs["load_scale"] = np.asarray(load_scale, dtype=float)
+        if overrides is not None:
+            kwargs["overrides"] = {k: np.asarray(v, dtype=float) for k, v in overrides.items()}
+        if initial_temperature is not None:
+            kwargs["initial_temperature"] = initial_temperature
+        return WireBank(self.params, int(n_amms), **kwargs)
