@@ -12,13 +12,11 @@ from .simulate import Trace, simulate
 
 __all__ = [
     "AMM",  # issue 3
-    "DriveElectronics",  # issue 3
-    "LoadLaw",  # issue 3
-    "compute_envelope",  # issue 3
-    "select_matrix",  # issue 3
     "AmmError",
     "ConfigError",
+    "DriveElectronics",  # issue 3
     "Load",
+    "LoadLaw",  # issue 3
     "ParameterError",
     "SelectionError",
     "SolverError",
@@ -26,6 +24,8 @@ __all__ = [
     "WireBank",
     "WireParams",
     "__version__",
+    "compute_envelope",  # issue 3
     "parameter_names",
+    "select_matrix",  # issue 3
     "simulate",
 ]
