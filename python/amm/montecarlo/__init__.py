@@ -1,0 +1,56 @@
+"""Monte Carlo fatigue and overheat studies of drive strategies on scattered AMMs.
+
+Define a `Study` (TOML or Python), run it with `run_study` (in process, or on Dask with
+`scheduler=`), read the per-sample tables and the summary. See `study`, `distributions`,
+`strategies`, `runner`, `store`, `summary`, `report`.
+"""
+
+from .distributions import Distribution, sample_inputs, wire_overrides
+from .run import StudyRun, run_study
+from .runner import COLUMNS, run_chunk, run_chunk_arrays
+from .store import ChunkStore, load_results
+from .strategies import (
+    Command,
+    Observation,
+    PDHoldStrategy,
+    PulseStrategy,
+    SelfSensingStrategy,
+    Strategy,
+    UserStrategy,
+    strategy_from_dict,
+)
+from .study import AmmSpec, LifeLaw, LoadSpec, SolverSpec, Study, Thresholds, Watchdog
+from .summary import clopper_pearson_interval, spearman, summarize, weibull_fit, wilson_interval
+
+__all__ = [
+    "COLUMNS",
+    "AmmSpec",
+    "ChunkStore",
+    "Command",
+    "Distribution",
+    "LifeLaw",
+    "LoadSpec",
+    "Observation",
+    "PDHoldStrategy",
+    "PulseStrategy",
+    "SelfSensingStrategy",
+    "SolverSpec",
+    "Strategy",
+    "Study",
+    "StudyRun",
+    "Thresholds",
+    "UserStrategy",
+    "Watchdog",
+    "clopper_pearson_interval",
+    "load_results",
+    "run_chunk",
+    "run_chunk_arrays",
+    "run_study",
+    "sample_inputs",
+    "spearman",
+    "strategy_from_dict",
+    "summarize",
+    "weibull_fit",
+    "wilson_interval",
+    "wire_overrides",
+]

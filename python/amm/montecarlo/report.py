@@ -1,0 +1,144 @@
+"""The study report: histograms and CDFs of peak temperature and life, stroke degradation,
+sensitivities, the strategies compared, and a summary table (`report/report.md` + PNG figures)."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from .store import load_results
+from .study import Study
+
+
+def _fmt(v: Any, digits: int = 3) -> str:
+    if isinstance(v, float):
+        if math.isnan(v):
+            return "-"
+        if math.isinf(v):
+            return "inf"
+        return f"{v:.{digits}g}"
+    return str(v)
+
+
+def comparison_text(summary: Mapping[str, Any]) -> list[str]:
+    """Sentences comparing every strategy's overheat probability with the first strategy's."""
+    comp = summary["comparison"]
+    ref = comp[0]
+    lines = []
+    for c in comp[1:]:
+        p, p0 = c["overheat_probability"], ref["overheat_probability"]
+        rel = f" ({100 * c['reduction']:.0f} % lower)" if p0 > 0 and p < p0 else ""
+        word = "lower" if p < p0 else ("higher" if p > p0 else "the same as")
+        lines.append(f"`{c['strategy']}` overheats with probability {p:.3f}, {word} "
+                     f"{'than ' if word != 'the same as' else ''}`{ref['strategy']}` ({p0:.3f}): "
+                     f"a difference of {100 * (p - p0):+.1f} percentage points{rel}.")
+    return lines
+
+
+def figures(study: Study, tables: Mapping[str, Any], summary: Mapping[str, Any]) -> dict[str, Any]:
+    """The report's matplotlib figures by file stem."""
+    import matplotlib
+
+    matplotlib.use("Agg", force=False)
+    import matplotlib.pyplot as plt
+
+    figs: dict[str, Any] = {}
+    fig, ax = plt.subplots(figsize=(7, 4))
+    for s, df in tables.items():
+        ax.hist(df["peak_temperature"], bins=40, alpha=0.5, label=s)
+    ax.axvline(study.thresholds.ageing_temperature, color="k", ls="--", lw=1, label="ageing threshold")
+    ax.set_xlabel("peak wire temperature (C)")
+    ax.set_ylabel("samples")
+    ax.legend()
+    figs["hist_peak_temperature"] = fig
+    fig, axs = plt.subplots(1, 2, figsize=(11, 4))
+    for s, df in tables.items():
+        x = np.sort(df["peak_temperature"].to_numpy())
+        axs[0].step(x, np.arange(1, len(x) + 1) / len(x), where="post", label=s)
+        life = np.sort(df["cycles_to_failure"].to_numpy())
+        life = life[np.isfinite(life)]
+        if len(life):
+            axs[1].step(life, np.arange(1, len(life) + 1) / len(df), where="post", label=s)
+    axs[0].set_xlabel("peak wire temperature (C)")
+    axs[0].set_ylabel("CDF")
+    axs[1].set_xscale("log")
+    axs[1].set_xlabel("predicted cycles to failure")
+    axs[1].set_ylabel("CDF")
+    axs[0].legend()
+    figs["cdf_peak_temperature_life"] = fig
+    fig, ax = plt.subplots(figsize=(7, 4))
+    for s, st in summary["strategies"].items():
+        curve = np.asarray(st["stroke"]["per_cycle_mean"]) * 1e3
+        ax.plot(np.arange(1, len(curve) + 1), curve, marker=".", label=s)
+    ax.set_xlabel("cycle")
+    ax.set_ylabel("mean stroke (mm)")
+    ax.legend()
+    figs["stroke_degradation"] = fig
+    fig, ax = plt.subplots(figsize=(7, 4))
+    names = list(summary["strategies"])
+    p = [summary["strategies"][s]["overheat"]["probability"] for s in names]
+    lo = [summary["strategies"][s]["overheat"]["clopper_pearson"][0] for s in names]
+    hi = [summary["strategies"][s]["overheat"]["clopper_pearson"][1] for s in names]
+    ax.bar(names, p, yerr=[np.subtract(p, lo), np.subtract(hi, p)], capsize=4, color="tab:red", alpha=0.7)
+    ax.set_ylabel("overheat probability (95 % Clopper-Pearson)")
+    ax.set_ylim(0, 1.05)
+    figs["overheat_comparison"] = fig
+    return figs
+
+
+def write_report(study: Study, directory: str | Path, summary: Mapping[str, Any],
+                 tables: Mapping[str, Any] | None = None) -> Path:
+    """Write `report/report.md` with its figures; returns the Markdown path."""
+    import matplotlib.pyplot as plt
+
+    d = Path(directory) / "report"
+    d.mkdir(parents=True, exist_ok=True)
+    tables = tables if tables is not None else load_results(directory)
+    figs = figures(study, tables, summary)
+    for stem, fig in figs.items():
+        fig.tight_layout()
+        fig.savefig(d / f"{stem}.png", dpi=100, metadata={"Software": None})
+        plt.close(fig)
+    th = study.thresholds
+    lines = [f"# Monte Carlo study `{study.name}`", "",
+             f"{study.samples} AMMs ({study.amm.sds} SDS x {study.amm.channels} channels x "
+             f"{study.amm.strands} strands = {study.amm.wires} wires each), {study.cycles} cycles, seed "
+             f"{study.seed}; fingerprint `{summary['fingerprint'][:16]}`.",
+             f"Overheating: peak above `A_f + sigma/C_A + {th.overheat_margin} C`; ageing threshold "
+             f"{th.ageing_temperature} C. Life: Basquin through ({study.life.stress1 / 1e6:.0f} MPa, "
+             f"{study.life.cycles1:.0e}) and ({study.life.stress2 / 1e6:.0f} MPa, {study.life.cycles2:.0e}), "
+             f"exponent {study.life.exponent:.2f}, Miner's rule.", "",
+             "## Strategies compared", "", *comparison_text(summary), "",
+             "| strategy | P(overheat) | 95 % CI (Clopper-Pearson) | 95 % CI (Wilson) | peak T p50 / p95 (C) "
+             "| time > A_f+margin (s) | longest on (s) | stroke 1st (mm) | stroke loss | Weibull shape "
+             "| B10 life (cycles) | watchdog breaches (on/T/I) |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    for s, st in summary["strategies"].items():
+        o = st["overheat"]
+        lines.append(
+            f"| {s} | {o['probability']:.3f} ({o['count']}/{st['samples']}) | "
+            f"[{o['clopper_pearson'][0]:.3f}, {o['clopper_pearson'][1]:.3f}] | "
+            f"[{o['wilson'][0]:.3f}, {o['wilson'][1]:.3f}] | "
+            f"{st['peak_temperature']['p50']:.1f} / {st['peak_temperature']['p95']:.1f} | "
+            f"{_fmt(st['time_above_af_mean'])} | {_fmt(st['longest_on_time_max'])} | "
+            f"{1e3 * st['stroke']['first_mean']:.2f} | {_fmt(st['stroke']['loss_mean'])} | "
+            f"{_fmt(st['life']['shape'])} | {_fmt(st['life']['b10'])} | "
+            f"{st['breaches']['on_time']}/{st['breaches']['temperature']}/{st['breaches']['current']} |")
+    lines += ["", "## Sensitivities (Spearman rank correlation)", ""]
+    for s, st in summary["strategies"].items():
+        sens = st["sensitivity"]
+        ins = sorted(next(iter(sens.values())).keys()) if sens else []
+        if not ins:
+            continue
+        lines += [f"### {s}", "", "| output | " + " | ".join(ins) + " |", "|---" * (len(ins) + 1) + "|"]
+        for o, row in sens.items():
+            lines.append(f"| {o} | " + " | ".join(_fmt(row[i], 2) for i in ins) + " |")
+        lines.append("")
+    lines += ["## Figures", ""] + [f"![{stem}]({stem}.png)" for stem in figs] + [""]
+    path = d / "report.md"
+    path.write_text("\n".join(lines))
+    return path

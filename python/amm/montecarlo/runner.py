@@ -1,0 +1,290 @@
+"""The batched runner: one `WireBank` per chunk of samples, one core call per control period.
+
+`run_chunk(study, strategy, start, stop)` draws samples `start..stop-1` (each from its own random
+stream), builds one bank with `n_systems = stop - start` and per-wire overrides, drives every
+cycle of the strategy and returns the per-sample outputs as a `pyarrow.Table` (see `COLUMNS`).
+The core is deterministic per system, so a sample's row is bit-identical whatever chunk it runs
+in, the thread count or the worker.
+
+Time above a threshold is integrated between record points (every `solver.record_interval`
+while heating, and at 0.02, 0.1, 0.3, 1, 2.5 s and the end of the cooling phase), interpolating
+linearly while heating and exponentially (Newtonian cooling towards the ambient) while cooling.
+Peak temperatures come from the core's per-step `peak_temperature`.
+"""
+
+from __future__ import annotations
+
+import copy
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from .._core import WireBank
+from .distributions import sample_inputs, wire_overrides
+from .strategies import Command, Observation, Strategy
+from .study import Study
+
+FloatArray = NDArray[np.float64]
+
+#: Cooling record points, s after the heating phase ends.
+COOL_POINTS = (0.02, 0.1, 0.3, 1.0, 2.5)
+#: Duty at or above which a channel counts as switched fully on (longest on-time, watchdog).
+ON_DUTY = 0.999
+
+#: Wire status bits in `wire_status`.
+WIRE_OVERHEATED = 1
+WIRE_AGED = 2
+WIRE_LIFE_EXHAUSTED = 4
+WIRE_PLASTIC = 8
+WIRE_SOLVER_FAILED = 16
+
+#: Output columns (besides `sample` and the `in_*` inputs), with their meaning.
+COLUMNS = {
+    "peak_temperature": "highest wire temperature over all cycles, C",
+    "peak_temperature_first": "highest wire temperature in the first cycle, C",
+    "overheated": "some wire exceeded A_f + sigma/C_A + margin in some cycle",
+    "overheat_cycles": "cycles in which some wire overheated",
+    "overheated_wires": "wires that overheated at least once",
+    "time_above_af": "longest total time of a wire above A_f + sigma/C_A + margin, s",
+    "time_above_ageing": "longest total time of a wire above the ageing threshold, s",
+    "longest_on_time": "longest continuous full-on time of a channel, s",
+    "stroke_first": "stroke of the first cycle (max contraction - start), m",
+    "stroke_last": "stroke of the last cycle, m",
+    "stroke_loss": "1 - stroke_last/stroke_first",
+    "stroke_per_cycle": "stroke of every cycle, m (list)",
+    "residual_strain": "largest plastic strain of a wire at the end",
+    "residual_displacement": "chain contraction at the end of the last cycle, m",
+    "max_stress": "highest wire stress, Pa",
+    "damage": "Miner damage of the most damaged wire",
+    "cycles_to_failure": "predicted cycles to failure, cycles/damage",
+    "energy_electrical": "electrical energy into the AMM, J",
+    "breach_on_time": "cycles with a max-on-time watchdog breach",
+    "breach_on_time_first": "first cycle with that breach (-1 none)",
+    "breach_on_time_peak": "longest on-time at a breach, s",
+    "breach_temperature": "cycles with an over-temperature breach",
+    "breach_temperature_first": "first such cycle (-1 none)",
+    "breach_temperature_peak": "highest temperature at a breach, C",
+    "breach_current": "cycles with an over-current breach",
+    "breach_current_first": "first such cycle (-1 none)",
+    "breach_current_peak": "highest channel current at a breach, A",
+    "status": "system status (0 ok; WireBank.status_names())",
+    "fail_time": "time the system failed, s (NaN if not)",
+    "wire_status": "per-wire status bits: 1 overheated, 2 above ageing, 4 life exhausted, 8 plastic, 16 solver",
+}
+
+
+def _time_above(t0: FloatArray, t1: FloatArray, th: FloatArray, h: float, ambient: FloatArray,
+                cooling: bool) -> FloatArray:
+    """Time within a step of length `h` that the temperature spends above `th`, given its values
+    `t0`, `t1` at the ends (linear, or exponential towards `ambient` when cooling)."""
+    hi, lo = np.maximum(t0, t1), np.minimum(t0, t1)
+    frac = np.where(hi <= th, 0.0, np.where(lo >= th, 1.0, 0.0))
+    cross = (hi > th) & (lo < th)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        lin = (hi - th) / (hi - lo)
+        if cooling:
+            ok = cross & (t0 > t1) & (t1 > ambient) & (th > ambient)
+            ex = np.log((t0 - ambient) / (th - ambient)) / np.log((t0 - ambient) / (t1 - ambient))
+            lin = np.where(ok, ex, lin)
+    frac = np.where(cross, np.clip(lin, 0.0, 1.0), frac)
+    return frac * h
+
+
+class _ChunkRun:
+    """State of one chunk while it runs (internal)."""
+
+    def __init__(self, study: Study, strategy: Strategy, start: int, stop: int, threads: int | None):
+        self.study, self.threads = study, threads
+        self.strategy = copy.deepcopy(strategy)  # per-chunk controller state
+        a = study.amm
+        self.samples = np.arange(start, stop, dtype=np.int64)
+        n, w = len(self.samples), a.wires
+        self.n, self.w, self.ch = n, w, a.n_channels
+        params = study.wire_params()
+        self.values = sample_inputs(study.seed, self.samples, study.inputs, w)
+        ov = wire_overrides(self.values, params, n, w)
+        load_scale = self.values["load_scale"][:, 0] if "load_scale" in self.values else None
+        self.supply = strategy.voltage * (self.values["supply_voltage"] if "supply_voltage" in self.values
+                                          else np.ones((n, 1)))
+        self.bank = WireBank(params, n, sds_per_chain=a.sds, channels_per_sds=a.channels,
+                             strands_per_channel=a.strands, load=a.load.build(),
+                             silicone_stiffness=a.silicone_stiffness,
+                             sampling_resistance=a.sampling_resistance, lead_resistance=a.lead_resistance,
+                             overrides=ov or None, load_scale=load_scale)
+
+        def wire_field(f: str) -> FloatArray:
+            return ov[f] if f in ov else np.full((n, w), float(getattr(params, f)))
+
+        self.a_f, self.c_a = wire_field("a_f"), wire_field("c_a")
+        self.ambient = wire_field("ambient_temperature")
+        th = study.thresholds
+        self.age_th = np.full((n, w), th.ageing_temperature)
+        # accumulators
+        self.t_af = np.zeros((n, w))
+        self.t_age = np.zeros((n, w))
+        self.over_ever = np.zeros((n, w), dtype=bool)
+        self.aged_ever = np.zeros((n, w), dtype=bool)
+        self.overheat_cycles = np.zeros(n, dtype=np.int64)
+        self.peak = np.full(n, -np.inf)
+        self.peak_first = np.full(n, np.nan)
+        self.max_stress = np.zeros(n)
+        self.damage = np.zeros((n, w))
+        self.longest_on = np.zeros(n)
+        self.run_on = np.zeros((n, self.ch))
+        self.stroke = np.zeros((n, study.cycles))
+        self.breach = {k: (np.zeros(n, dtype=np.int64), np.full(n, -1, dtype=np.int64), np.zeros(n))
+                       for k in ("on_time", "temperature", "current")}
+
+    # -- one record step ------------------------------------------------------------------------
+    def _advance(self, h: float, duty: FloatArray | None, cooling: bool) -> None:
+        b, sol = self.bank, self.study.solver
+        t_before = b.temperature
+        if cooling:
+            b.advance(h, method="adaptive", rtol=sol.rtol, atol=sol.atol, h_max=sol.h_max, threads=self.threads)
+        else:
+            assert duty is not None
+            dt = min(self.strategy.dt, h)
+            b.advance(h, voltage=self.supply, duty=duty, method="rk4", dt=h / max(1, round(h / dt)),
+                      threads=self.threads)
+        t_after = b.temperature
+        af_th = self.a_f + self._sigma_cyc / self.c_a + self.study.thresholds.overheat_margin
+        self._t_af_cyc += _time_above(t_before, t_after, af_th, h, self.ambient, cooling)
+        self.t_age += _time_above(t_before, t_after, self.age_th, h, self.ambient, cooling)
+        self._sigma_cyc = np.maximum(self._sigma_cyc, b.stress)
+        self._xmax = np.maximum(self._xmax, b.displacement[:, 0])
+
+    def _heat_period(self, cmd: Command, done: NDArray[np.bool_], cut: NDArray[np.bool_], period: float,
+                     cycle: int) -> None:
+        wd, rec = self.study.watchdog, self.study.solver.record_interval
+        duty = np.where(done[:, None] | cut, 0.0, cmd.duty)
+        pieces = max(1, int(np.ceil(period / rec - 1e-9)))
+        h = period / pieces
+        for _ in range(pieces):
+            self._advance(h, duty, cooling=False)
+            on = duty >= ON_DUTY
+            self.run_on = np.where(on, self.run_on + h, 0.0)
+            self.longest_on = np.maximum(self.longest_on, self.run_on.max(axis=1))
+            breach_ch = np.zeros_like(on)
+            if wd.max_on_time > 0:
+                b = self.run_on > wd.max_on_time + 1e-12
+                self._flag("on_time", b.any(axis=1), self.run_on.max(axis=1), cycle)
+                breach_ch |= b
+            if wd.max_temperature > 0:
+                tch = self.bank.temperature.reshape(self.n, self.ch, -1).max(axis=2)
+                b = (tch > wd.max_temperature) & (duty > 0)
+                self._flag("temperature", b.any(axis=1), tch.max(axis=1), cycle)
+                breach_ch |= b
+            if wd.max_current > 0:
+                cur = np.asarray(self.bank.channel_current(self.supply)) * (duty > 0)
+                b = cur > wd.max_current
+                self._flag("current", b.any(axis=1), cur.max(axis=1), cycle)
+                breach_ch |= b
+            if wd.enforce and breach_ch.any():
+                cut |= breach_ch
+                duty = np.where(cut, 0.0, duty)
+
+    def _flag(self, kind: str, hit: NDArray[np.bool_], value: FloatArray, cycle: int) -> None:
+        count, first, peak = self.breach[kind]
+        newc = hit & ~self._breached[kind]
+        self._breached[kind] |= hit
+        count += newc
+        first[:] = np.where(hit & (first < 0), cycle, first)
+        peak[:] = np.where(hit, np.maximum(peak, value), peak)
+
+    def run_cycle(self, cycle: int) -> None:
+        """Heating phase (strategy commands), then cooling to the cycle end."""
+        b, s = self.bank, self.strategy
+        b.reset_peaks()
+        x0 = b.displacement[:, 0].copy()
+        self._xmax = x0.copy()
+        self._sigma_cyc = b.stress.copy()
+        self._t_af_cyc = np.zeros((self.n, self.w))
+        self._breached = {k: np.zeros(self.n, dtype=bool) for k in self.breach}
+        self.run_on[:] = 0.0
+        s.begin_cycle(self.n, self.ch, cycle)
+        done = np.zeros(self.n, dtype=bool)
+        cut = np.zeros((self.n, self.ch), dtype=bool)
+        t = 0.0
+        while t < s.heat_window - 1e-12 and not done.all():
+            vs = np.asarray(b.sampling_voltage(self.supply))
+            cmd = s.command(Observation(cycle, t, vs, self.supply, self.samples))
+            period = min(cmd.period, s.heat_window - t)
+            self._heat_period(cmd, done, cut, period, cycle)
+            done |= cmd.done
+            t += period
+        self.run_on[:] = 0.0
+        rest = s.cycle_time - t
+        edges = [p for p in COOL_POINTS if p < rest - 1e-9] + [rest]
+        prev = 0.0
+        for e in edges:
+            if e - prev > 1e-12:
+                self._advance(e - prev, None, cooling=True)
+            prev = e
+        peak_w = b.peak_temperature
+        af_th = self.a_f + self._sigma_cyc / self.c_a + self.study.thresholds.overheat_margin
+        over = peak_w > af_th
+        self.over_ever |= over
+        self.aged_ever |= peak_w > self.age_th
+        self.overheat_cycles += over.any(axis=1)
+        self.t_af += self._t_af_cyc
+        pmax = peak_w.max(axis=1)
+        self.peak = np.maximum(self.peak, pmax)
+        if cycle == 0:
+            self.peak_first = pmax
+        self.max_stress = np.maximum(self.max_stress, self._sigma_cyc.max(axis=1))
+        self.damage += 1.0 / self.study.life.cycles_to_failure(self._sigma_cyc)
+        self.stroke[:, cycle] = self._xmax - x0
+
+    def results(self) -> dict[str, Any]:
+        """Per-sample outputs."""
+        b, n = self.bank, self.n
+        plastic = b.plastic_strain
+        dmax = self.damage.max(axis=1)
+        status = np.asarray(b.status).astype(np.int64)
+        ws = (WIRE_OVERHEATED * self.over_ever + WIRE_AGED * self.aged_ever
+              + WIRE_LIFE_EXHAUSTED * (self.damage >= 1.0) + WIRE_PLASTIC * (plastic > 0)
+              + WIRE_SOLVER_FAILED * (status != 0)[:, None]).astype(np.uint8)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            life = np.where(dmax > 0, self.study.cycles / dmax, np.inf)
+            loss = np.where(self.stroke[:, 0] > 0, 1.0 - self.stroke[:, -1] / self.stroke[:, 0], np.nan)
+        out: dict[str, Any] = {"sample": self.samples}
+        for name, v in self.values.items():
+            out[f"in_{name}"] = v.mean(axis=1)
+        out.update({
+            "peak_temperature": self.peak, "peak_temperature_first": self.peak_first,
+            "overheated": self.over_ever.any(axis=1), "overheat_cycles": self.overheat_cycles,
+            "overheated_wires": self.over_ever.sum(axis=1).astype(np.int64),
+            "time_above_af": self.t_af.max(axis=1), "time_above_ageing": self.t_age.max(axis=1),
+            "longest_on_time": self.longest_on,
+            "stroke_first": self.stroke[:, 0], "stroke_last": self.stroke[:, -1], "stroke_loss": loss,
+            "stroke_per_cycle": list(self.stroke),
+            "residual_strain": plastic.max(axis=1), "residual_displacement": b.displacement[:, 0].copy(),
+            "max_stress": self.max_stress, "damage": dmax, "cycles_to_failure": life,
+            "energy_electrical": b.energy_electrical.sum(axis=1),
+        })
+        for k, (count, first, peak) in self.breach.items():
+            out[f"breach_{k}"], out[f"breach_{k}_first"], out[f"breach_{k}_peak"] = count, first, peak
+        out["status"] = status
+        out["fail_time"] = np.asarray(b.fail_time, dtype=np.float64)
+        out["wire_status"] = list(ws)
+        assert all(len(v) == n for v in out.values())
+        return out
+
+
+def run_chunk_arrays(study: Study, strategy: str, start: int, stop: int,
+                     threads: int | None = None) -> dict[str, Any]:
+    """Run samples `start..stop-1` of `study` under `strategy`; the outputs as a dict of columns."""
+    s = study.strategy(strategy)
+    run = _ChunkRun(study, s, start, stop, threads)
+    for c in range(study.cycles):
+        run.run_cycle(c)
+    return run.results()
+
+
+def run_chunk(study: Study, strategy: str, start: int, stop: int, threads: int | None = None) -> Any:
+    """Run samples `start..stop-1` under `strategy`; the outputs as a `pyarrow.Table` (one row per
+    sample, columns `sample`, `in_<input>`, then `COLUMNS`)."""
+    from .store import to_table
+
+    return to_table(run_chunk_arrays(study, strategy, start, stop, threads))
