@@ -1,0 +1,437 @@
+"""The outer angle loop of the bionic ankle (paper Fig. 11), vectorised over an ensemble.
+
+From a desired angle `theta_d` (positive: dorsiflexion, negative: plantarflexion) and the load:
+
+1. **Choose `(n, m)`** (`select_nm`): `n` wire sets per SDS from the tendon force the set-point
+   needs (at most `force_per_strand` per loaded strand), then the fewest SDSs `m` whose simulated
+   full stroke under that load exceeds `theta_d` by `stroke_margin` (an ankle envelope computed by
+   the simulator, one bank for every `(n, m)`).
+2. **Calibrate** eq. 9's `V_min` and `V_max` (points A and B of Fig. 9) with the self-sensing
+   heater of `amm.control` on a copy of the ankle (heating a copy to B does not disturb the real
+   one); the encoder angle at B gives the starting `eps_c = 1 - theta_d / theta_B`.
+3. **Heat and hold** with `amm.control.PDHolder` (eq. 9, PD on the PWM duty, seeing only the
+   measured sampling voltage), while the outer loop reads the encoder every `outer_period` and
+   corrects `eps_c` by an integral law `eps_c += k_angle * (theta_enc - theta_d) * T`, so the
+   angle, not the voltage, is what is held.
+
+Only measured signals are used: the ADC model of `amm.control.SamplingVoltageSensor` and the
+1000-count encoder. The core is advanced one PWM period per call for the whole ensemble.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from .. import paper
+from .._core import WireBank
+from ..control import Measurement, PDHolder, SamplingVoltageSensor, SelfSensingHeater, Watchdog
+from ..control._controllers import Controller
+from ..errors import ParameterError, SelectionError
+from .encoder import Encoder
+from .geometry import AnkleGeometry
+from .joint import Pulse, pulse_response
+
+#: Working force per loaded strand for the choice of `n`, N: the vendor's maximum pull of the
+#: 0.006 in Flexinol wire, 330 g (MODEL.md section 7), well inside the 12 N bearing capacity.
+FORCE_PER_STRAND = 3.24
+
+
+@dataclass
+class HoldSettings:
+    """Settings of the outer loop and of the inner PD holding.
+
+    `heat_voltage`: supply during heating and holding (the paper's self-sensing 12 V, section
+    4.4). `pwm_period`: one duty update per period (1 kHz STM32 timer). `kp`, `kd`, `heat_duty`:
+    the PD of `amm.control.PDHolder` (its probe duty is `holding_duty`). `outer_period`,
+    `k_angle` (eps_c per degree per second): the encoder loop. `calibration_s`: longest
+    self-sensing heating of the calibration.
+    """
+
+    heat_voltage: float = paper.SELF_SENSING_HEATING_V
+    pwm_period: float = 1e-3
+    kp: float = 2.0
+    kd: float = 0.05
+    heat_duty: float = 0.3
+    outer_period: float = 0.02
+    k_angle: float = 0.08
+    calibration_s: float = 1.5
+    calibration_settle_s: float = 0.6
+    eps_start_offset: float = 0.1
+    deadband_deg: float = 0.3
+    settled_error: float = 0.05
+    overshoot_deg: float = 0.8
+    window_margin: float = 0.5
+    stroke_margin: float = 0.15
+    force_per_strand: float = FORCE_PER_STRAND
+    sensor: SamplingVoltageSensor = field(default_factory=SamplingVoltageSensor)
+    encoder: Encoder = field(default_factory=Encoder)
+    watchdog: Watchdog | None = None
+    rtol: float = 1e-5
+    atol: float = 1e-7
+
+
+def tendon_force(geometry: AnkleGeometry, theta: float, load_torque: float) -> float:
+    """Tension the driving chain needs to hold `theta` (rad) against the other tendon, the foot
+    plate's gravity and `load_torque` (N m, resisting dorsiflexion), N (static balance)."""
+    g = geometry
+    r = g.moment_arm
+    pre = g.tendon_preload
+    antagonist = pre + g.tendon_stiffness * r * abs(theta)
+    gravity = g.gravity_torque * np.cos(theta)
+    if theta >= 0:
+        return float(antagonist + (gravity + load_torque) / r)
+    return float(max(0.0, antagonist - (gravity + load_torque) / r))
+
+
+def holding_duty(geometry: AnkleGeometry, settings: HoldSettings, force_per_strand: float) -> float:
+    """Duty that keeps a driven wire, at steady state, inside its hysteresis window.
+
+    Between `M_s + sigma/C_M` (reverse transformation starts below) and `A_s + sigma/C_A`
+    (forward transformation starts above) the martensite fraction is frozen, so a wire parked
+    there holds its contraction. The target is `window_margin` of the way up the window
+    (`sigma` from the force per strand at the set-point); the duty follows from the heat balance
+    `duty * i^2 R = h S (T - T0)` with the cold set current at the hold voltage. It is the PD's
+    lower limit (its probe duty), a feedforward from the wire's data sheet.
+    """
+    w = geometry.wire
+    area = np.pi * w.diameter**2 / 4
+    sigma = force_per_strand / area
+    lo = w.m_s + sigma / w.c_m
+    hi = w.a_s + sigma / w.c_a
+    t_park = lo + settings.window_margin * (hi - lo)
+    surface = np.pi * w.diameter * w.length
+    r_strand = w.resistance_per_length * w.length
+    i = settings.heat_voltage / (
+        geometry.strands * r_strand + geometry.lead_resistance + geometry.sampling_resistance
+    )
+    p_on = i**2 * r_strand
+    return float(np.clip(w.h0 * surface * (t_park - w.ambient_temperature) / p_on, 0.0, 1.0))
+
+
+@dataclass
+class AnkleEnvelope:
+    """Simulated full-stroke angle (deg) of every `(n, m)` under each load (one pulse at the
+    hold voltage until well past the transformation): `angle_deg[load, n - 1, m - 1]`."""
+
+    geometry: AnkleGeometry
+    loads: NDArray[np.float64]
+    direction: int
+    angle_deg: NDArray[np.float64]
+
+    @staticmethod
+    def compute(
+        geometry: AnkleGeometry,
+        loads: ArrayLike,
+        direction: int = 0,
+        voltage: float = paper.SELF_SENSING_HEATING_V,
+        heat_s: float = 0.3,
+    ) -> AnkleEnvelope:
+        """One bank of `len(loads) * channels * sds` ankles."""
+        loads_a = np.atleast_1d(np.asarray(loads, dtype=float))
+        ns, ms = geometry.channels, geometry.sds
+        cases = [
+            Pulse(n, m, direction, voltage, heat_s)
+            for _ in loads_a
+            for n in range(1, ns + 1)
+            for m in range(1, ms + 1)
+        ]
+        lmax = float(np.max(np.abs(loads_a))) if loads_a.size else 0.0
+        scale = np.repeat(loads_a / lmax if lmax > 0 else np.zeros_like(loads_a), ns * ms)
+        res = pulse_response(
+            geometry, cases, cool_s=1.0, load_torque=lmax, load_scale=scale, cool_record=0.05
+        )
+        return AnkleEnvelope(geometry, loads_a, direction, res.peak_angle_deg().reshape(loads_a.size, ns, ms))
+
+    def angle(self, load: float, n: int, m: int) -> float:
+        """Full-stroke angle of `(n, m)` at `load` (linear between the computed loads), deg."""
+        col = self.angle_deg[:, n - 1, m - 1]
+        if self.loads.size == 1:
+            return float(col[0])
+        return float(np.interp(load, self.loads, col))
+
+
+def select_nm(
+    geometry: AnkleGeometry,
+    theta_d_deg: float,
+    load_torque: float,
+    envelope: AnkleEnvelope,
+    *,
+    force_per_strand: float = FORCE_PER_STRAND,
+    stroke_margin: float = 0.15,
+) -> tuple[int, int]:
+    """The number sequence `(n, m)` for a set-point (Fig. 11): `n` from the force, `m` from the
+    angle. Raises `SelectionError` when the force or the angle is beyond the ankle."""
+    theta = np.radians(theta_d_deg)
+    f = tendon_force(geometry, float(theta), load_torque)
+    n_need = int(np.ceil(f / (force_per_strand * geometry.strands) - 1e-9))
+    n = max(1, n_need)
+    if n > geometry.channels:
+        raise SelectionError(
+            f"force beyond the ankle: holding {theta_d_deg:.1f} deg under {load_torque:.2f} N m needs "
+            f"{f:.1f} N, more than {geometry.channels} sets x {geometry.strands} strands x "
+            f"{force_per_strand:.2f} N"
+        )
+    want = abs(theta_d_deg) * (1.0 + stroke_margin)
+    for nn in range(n, geometry.channels + 1):
+        for m in range(1, geometry.sds + 1):
+            if envelope.angle(load_torque, nn, m) >= want:
+                return nn, m
+    best = envelope.angle(load_torque, geometry.channels, geometry.sds)
+    raise SelectionError(
+        f"angle beyond the ankle: {theta_d_deg:.1f} deg (+{stroke_margin:.0%} margin) under "
+        f"{load_torque:.2f} N m, but all {geometry.sds} SDSs give {best:.1f} deg"
+    )
+
+
+@dataclass
+class HoldResult:
+    """Traces of an ensemble of holds. Per-system arrays `(systems, samples)`: `angle` (true, deg),
+    `measured_angle` (encoder, deg), `temperature` (hottest driven wire, C), `duty` (mean over
+    driven channels), `voltage` (measured sampling voltage, mean over driven channels, V),
+    `v_desired` (V), `eps_c`. `hold_start` is when the PD holding began (s) per system."""
+
+    setpoint_deg: NDArray[np.float64]
+    load_Nm: NDArray[np.float64]
+    n: NDArray[np.int64]
+    m: NDArray[np.int64]
+    time: NDArray[np.float64]
+    angle: NDArray[np.float64]
+    measured_angle: NDArray[np.float64]
+    temperature: NDArray[np.float64]
+    duty: NDArray[np.float64]
+    voltage: NDArray[np.float64]
+    v_desired: NDArray[np.float64]
+    eps_c: NDArray[np.float64]
+    v_min: NDArray[np.float64]
+    v_max: NDArray[np.float64]
+    theta_b_deg: NDArray[np.float64]
+    peak_temperature: NDArray[np.float64]
+    settle_s: float
+    hold_s: float
+    breaches: list[Any] = field(default_factory=list)
+
+    def window(self) -> NDArray[np.bool_]:
+        """Samples of the hold window: the last `hold_s` seconds."""
+        return self.time >= self.time[-1] - self.hold_s - 1e-9
+
+    def hold_error_deg(self) -> NDArray[np.float64]:
+        """Largest |angle - set-point| over the hold window, deg, per system."""
+        w = self.window()
+        return np.max(np.abs(self.angle[:, w] - self.setpoint_deg[:, None]), axis=1)
+
+    def mean_angle_deg(self) -> NDArray[np.float64]:
+        """Mean angle over the hold window, deg."""
+        return self.angle[:, self.window()].mean(axis=1)
+
+    def hold_temperature(self) -> NDArray[np.float64]:
+        """Mean temperature of the hottest driven wire over the hold window, C."""
+        return self.temperature[:, self.window()].mean(axis=1)
+
+
+class _Runner:
+    """One PWM period per core call for the whole ensemble: controller duty, advance, ADC."""
+
+    def __init__(self, bank: WireBank, settings: HoldSettings, volts: NDArray[np.float64]) -> None:
+        self.bank = bank
+        self.s = settings
+        self.volts = volts
+        self.ids = np.arange(int(bank.n_systems), dtype=np.int64)
+        self.index = 0
+        self.t = float(np.asarray(bank.time)[0])
+        self.v_prev = self._vsamp()
+        self.meas: Measurement | None = None
+
+    def _vsamp(self) -> NDArray[np.float64]:
+        return np.asarray(self.bank.sampling_voltage(self.s.heat_voltage))
+
+    def step(self, controller: Controller) -> NDArray[np.float64]:
+        s = self.s
+        duty = np.clip(np.asarray(controller.duty(self.t, self.meas), dtype=float), 0.0, 1.0)
+        if s.watchdog is not None:
+            duty = s.watchdog.gate(duty)
+        self.bank.advance(
+            s.pwm_period, voltage=self.volts, duty=duty, method="adaptive", rtol=s.rtol, atol=s.atol
+        )
+        self.t += s.pwm_period
+        v_now = self._vsamp()
+        v_meas, valid = s.sensor.sample(self.v_prev, v_now, duty, s.pwm_period, self.ids, self.index)
+        self.index += 1
+        self.meas = Measurement(self.t, self.index, v_meas, valid)
+        if s.watchdog is not None:
+            s.watchdog.check(
+                self.t, s.pwm_period, duty, v_meas, self.bank.sampling_resistance, s.heat_voltage, None
+            )
+        self.v_prev = v_now
+        return duty
+
+
+def _set_eps(holder: PDHolder, eps: NDArray[np.float64], channel_eps: NDArray[np.float64]) -> None:
+    """Move the holder's set-point: eq. 9 with a new `eps_c` per channel."""
+    holder.eps_c = channel_eps
+    holder._vd = np.broadcast_to(holder.v_desired, holder._vd.shape).copy()
+
+
+def hold_angles(
+    geometry: AnkleGeometry,
+    setpoints_deg: Sequence[float],
+    loads_Nm: Sequence[float],
+    *,
+    hold_s: float = paper.HOLD_S,
+    settle_s: float = 1.5,
+    settings: HoldSettings | None = None,
+    record_every: float = 0.01,
+    progress: Callable[[float], None] | None = None,
+) -> HoldResult:
+    """Reach and hold each set-point (deg, sign = direction) under its load (N m) for `hold_s`
+    seconds after `settle_s` of heating and settling; all systems in one bank."""
+    s = settings or HoldSettings()
+    sp = np.asarray(setpoints_deg, dtype=float)
+    ld = np.asarray(loads_Nm, dtype=float)
+    if sp.shape != ld.shape or sp.ndim != 1 or sp.size == 0:
+        raise ParameterError("invalid set-points/loads: give two equally long non-empty sequences")
+    if np.any(sp == 0):
+        raise ParameterError("invalid set-point: 0 deg (the ankle rests there; give a non-zero angle)")
+    k = sp.size
+    direction = np.where(sp > 0, 0, 1)
+    lmax = float(np.max(np.abs(ld)))
+    # 1. choose (n, m) from simulated envelopes (one per direction present).
+    nm: list[tuple[int, int]] = []
+    envs: dict[int, AnkleEnvelope] = {}
+    for d in sorted(set(direction.tolist())):
+        envs[d] = AnkleEnvelope.compute(geometry, np.unique(np.concatenate([[0.0], ld])), d, s.heat_voltage)
+    for i in range(k):
+        nm.append(
+            select_nm(
+                geometry,
+                float(sp[i]),
+                float(ld[i]),
+                envs[int(direction[i])],
+                force_per_strand=s.force_per_strand,
+                stroke_margin=s.stroke_margin,
+            )
+        )
+    masks = (
+        np.array([geometry.channel_mask(n, m, int(d)) for (n, m), d in zip(nm, direction, strict=True)]) > 0.5
+    )
+    wmask = np.repeat(masks, geometry.strands, axis=1)
+    load = geometry.load(load_torque=lmax)
+    scale = ld / lmax if lmax > 0 else np.zeros(k)
+    bank = geometry.bank(k, load=load, load_scale=scale)
+    volts = s.heat_voltage * masks.astype(float)
+    sign = np.where(direction == 0, 1.0, -1.0)
+    # 2. calibration on a copy: self-sensing heating to point B, then let the joint settle.
+    cal = _Runner(bank.copy(), s, volts)
+    heater = SelfSensingHeater(masks)
+    heater.reset(masks.shape)
+    theta_b = np.zeros(k)
+    done_at: float | None = None
+    for _ in range(round((s.calibration_s + s.calibration_settle_s) / s.pwm_period)):
+        cal.step(heater)
+        theta_b = np.maximum(theta_b, np.degrees(s.encoder.read(np.asarray(cal.bank.angle))) * sign)
+        if done_at is None and np.all(heater.detector.b_found | ~masks):
+            done_at = cal.t
+        if done_at is not None and cal.t - done_at >= s.calibration_settle_s:
+            break
+    det = heater.detector
+    ok = np.all(det.b_found | ~masks, axis=1)
+    if not np.all(ok):
+        raise SelectionError(
+            f"self-sensing calibration found no point B for systems {np.flatnonzero(~ok).tolist()}"
+        )
+    v_min = np.where(masks, det.v_min, np.nan)
+    v_max = np.where(masks, det.v_max, np.nan)
+    # start below the set-point: the angle is approached from below (no overshoot, Fig. 12)
+    eps = np.clip(1.0 - np.abs(sp) / theta_b + s.eps_start_offset, 0.02, 0.98)
+    probe = np.array(
+        [
+            holding_duty(
+                geometry, s, tendon_force(geometry, float(np.radians(a)), float(lo)) / (n * geometry.strands)
+            )
+            for a, lo, (n, _m) in zip(sp, ld, nm, strict=True)
+        ]
+    )
+    # 3. heat and hold.
+    holder = PDHolder(
+        masks,
+        eps_c=np.repeat(eps[:, None], masks.shape[1], axis=1) * masks,
+        v_min=np.nan_to_num(v_min, nan=0.0),
+        v_max=np.nan_to_num(v_max, nan=1.0),
+        kp=s.kp,
+        kd=s.kd,
+        probe_duty=0.0,
+        heat_duty=s.heat_duty,
+    )
+    holder.reset(masks.shape)
+    holder.mask = masks.copy()
+    # the PD's floor is the duty that parks the wire inside its hysteresis window (per system)
+    holder.probe_duty = probe[:, None]  # type: ignore[assignment]
+    if s.watchdog is not None:
+        s.watchdog.reset(*masks.shape)
+    run = _Runner(bank, s, volts)
+    cooling = np.zeros(k, dtype=bool)
+    total = settle_s + hold_s
+    n_periods = round(total / s.pwm_period)
+    outer_every = max(1, round(s.outer_period / s.pwm_period))
+    rec_every = max(1, round(record_every / s.pwm_period))
+    cols: dict[str, list[NDArray[np.float64]]] = {
+        key: [] for key in ("t", "angle", "enc", "temp", "duty", "v", "vd", "eps")
+    }
+    bank.reset_peaks()
+    for p in range(n_periods):
+        duty = run.step(holder)
+        if (p + 1) % outer_every == 0:
+            enc = np.degrees(s.encoder.read(np.asarray(bank.angle))) * sign
+            holding = np.all(holder.detector.a_found | ~masks, axis=1)
+            # anti-windup: correct eps_c only once the inner PD has reached its reference
+            pd_err = np.nanmax(np.where(masks, np.abs(holder.error), np.nan), axis=1)
+            settled = holding & (np.nan_to_num(pd_err, nan=1.0) < s.settled_error)
+            err = enc - np.abs(sp)
+            err = np.where(np.abs(err) <= s.deadband_deg, 0.0, err)
+            eps = np.clip(eps + np.where(settled, s.k_angle * err * s.outer_period, 0.0), 0.0, 1.0)
+            _set_eps(holder, eps, np.repeat(eps[:, None], masks.shape[1], axis=1) * masks)
+            # overshoot: the fraction is frozen in the hysteresis window, so cool below it
+            over = holding & (enc > np.abs(sp) + s.overshoot_deg)
+            back = enc <= np.abs(sp) + s.deadband_deg
+            cooling = (cooling | over) & ~back
+            holder.probe_duty = np.where(cooling, 0.0, probe)[:, None]  # type: ignore[assignment]
+        if (p + 1) % rec_every == 0:
+            theta = np.degrees(np.asarray(bank.angle))
+            meas = run.meas.voltage if run.meas is not None else np.full(masks.shape, np.nan)
+            cols["t"].append(np.array(run.t))
+            cols["angle"].append(theta.copy())
+            cols["enc"].append(np.degrees(s.encoder.read(np.radians(theta))))
+            cols["temp"].append(np.where(wmask, np.asarray(bank.temperature), -np.inf).max(axis=1))
+            cols["duty"].append(np.where(masks, duty, np.nan))
+            cols["v"].append(np.nanmean(np.where(masks, meas, np.nan), axis=1))
+            cols["vd"].append(np.nanmean(np.where(masks, holder._vd, np.nan), axis=1))
+            cols["eps"].append(eps.copy())
+            if progress is not None:
+                progress((p + 1) / n_periods)
+    duty_mean = np.array([np.nanmean(d, axis=1) for d in cols["duty"]]).T
+    peak = np.where(wmask, np.asarray(bank.peak_temperature), -np.inf).max(axis=1)
+    return HoldResult(
+        setpoint_deg=sp,
+        load_Nm=ld,
+        n=np.array([a for a, _ in nm], dtype=np.int64),
+        m=np.array([b for _, b in nm], dtype=np.int64),
+        time=np.array(cols["t"]),
+        angle=np.array(cols["angle"]).T,
+        measured_angle=np.array(cols["enc"]).T,
+        temperature=np.array(cols["temp"]).T,
+        duty=duty_mean,
+        voltage=np.array(cols["v"]).T,
+        v_desired=np.array(cols["vd"]).T,
+        eps_c=np.array(cols["eps"]).T,
+        v_min=np.nanmean(v_min, axis=1),
+        v_max=np.nanmean(v_max, axis=1),
+        theta_b_deg=theta_b,
+        peak_temperature=peak,
+        settle_s=settle_s,
+        hold_s=hold_s,
+        breaches=list(s.watchdog.breaches()) if s.watchdog is not None else [],
+    )

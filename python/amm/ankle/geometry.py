@@ -1,0 +1,223 @@
+"""Geometry and mechanical parameters of the bionic ankle (paper section 4.1, Fig. 6; MODEL.md 5).
+
+Two AMMs (4 SDSs in series, 4 channels of 2 strands each) pull on either side of a revolute joint
+through tendons. The core's `Load.joint` integrates the joint; this module holds our choices for
+the quantities the paper does not state and lowers them to that load.
+
+Choices (each a parameter; `ASSUMPTIONS` explains them for the report):
+
+- moment arm `r`: not in the paper. Derived from ONE stated number, Table 1's simulated 32.1 deg
+  for 4 driven SDSs, by solving the simulated peak angle for `r` (`calibrate_moment_arm`); the
+  result is stored in `DERIVED_MOMENT_ARM` and a test re-derives it.
+- foot plate: a 3D-printed plate of about 50 g, 100 mm long, pivoting at one end:
+  `J = m L^2 / 3 = 1.7e-4 kg m^2`, gravity torque at the horizontal `m g L/2 = 0.025 N m`.
+- viscous damping 0.02 N m s/rad (bearing and silicone friction; overdamped against the tendons).
+- tendon stiffness 500 N/m with 0.5 N pretension: the return element. The core's cold wire
+  cannot be stretched past `eps_r` (no detwinning model), so the antagonist's give is lumped into
+  its tendon; 500 N/m is the paper's bias spring per SDS model (Table A1).
+- blocked-joint torque tests (Fig. 8): the joint is held by the force sensor (a rotational
+  stiffness of 200 N m/rad, i.e. under 0.5 deg at 1.5 N m) and, as the joint does not move, the
+  antagonist is not stretched: only the line's own compliance (cord, printed frame, sensor) is in
+  series with the wires, `line_stiffness` = 1e4 N/m.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field, replace
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from .._core import Load, WireBank, WireParams
+from ..errors import ParameterError
+
+#: Moment arm derived from Table 1 (4 SDSs -> 32.1 deg), m; see `calibrate_moment_arm`.
+DERIVED_MOMENT_ARM = 0.01482
+
+#: Chains of the joint: chain 0 dorsiflexes (positive angle), chain 1 plantarflexes.
+DORSIFLEXION = 0
+PLANTARFLEXION = 1
+DIRECTIONS = {"dorsiflexion": DORSIFLEXION, "plantarflexion": PLANTARFLEXION}
+
+
+def _wire_default() -> WireParams:
+    return WireParams.table_a1()
+
+
+@dataclass(frozen=True)
+class AnkleGeometry:
+    """The bionic ankle's mechanics and electrics. SI units.
+
+    `sds`, `channels`, `strands`: the AMM on each side (4 x 4, two 80 mm strands per channel in
+    series electrically, 8 wires per SDS as in Table A1). `lead_resistance` 2.38 ohm makes a set
+    (one channel: 2 x 4.56 ohm of wire + leads) 11.5 ohm at room temperature (section 4.1).
+    """
+
+    moment_arm: float = DERIVED_MOMENT_ARM
+    inertia: float = 1.7e-4
+    damping: float = 0.02
+    tendon_stiffness: float = 500.0
+    tendon_preload: float = 0.5
+    gravity_torque: float = 0.025
+    line_stiffness: float = 1.0e4
+    sensor_stiffness: float = 200.0
+    sds: int = 4
+    channels: int = 4
+    strands: int = 2
+    sampling_resistance: float = 1.0
+    lead_resistance: float = 2.38
+    wire: WireParams = field(default_factory=_wire_default)
+
+    def __post_init__(self) -> None:
+        for name in ("moment_arm", "inertia", "tendon_stiffness", "line_stiffness", "sensor_stiffness"):
+            v = getattr(self, name)
+            if not (np.isfinite(v) and v > 0):
+                raise ParameterError(f"invalid `{name}`: {v} (allowed: finite and > 0)")
+        for name in ("damping", "tendon_preload", "gravity_torque", "sampling_resistance", "lead_resistance"):
+            v = getattr(self, name)
+            if not (np.isfinite(v) and v >= 0):
+                raise ParameterError(f"invalid `{name}`: {v} (allowed: finite and >= 0)")
+        for name in ("sds", "channels", "strands"):
+            v = getattr(self, name)
+            if not (isinstance(v, int) and v >= 1):
+                raise ParameterError(f"invalid `{name}`: {v} (allowed: integer >= 1)")
+
+    def replace(self, **changes: Any) -> AnkleGeometry:
+        """A validated copy with `changes`."""
+        return replace(self, **changes)
+
+    def to_dict(self) -> dict[str, Any]:
+        """Plain parameters (the wire as its dict)."""
+        d = {k: getattr(self, k) for k in self.__dataclass_fields__}
+        d["wire"] = self.wire.to_dict()
+        return d
+
+    @property
+    def channels_per_system(self) -> int:
+        """Channels of one ankle (both AMMs)."""
+        return 2 * self.sds * self.channels
+
+    @property
+    def wires_per_system(self) -> int:
+        """Wires of one ankle (both AMMs)."""
+        return self.channels_per_system * self.strands
+
+    @property
+    def set_resistance(self) -> float:
+        """Resistance of one set (channel) at room temperature with its leads, ohm (section 4.1)."""
+        r_strand = self.wire.resistance_per_length * self.wire.length
+        return self.strands * r_strand + self.lead_resistance
+
+    def load(self, load_torque: float = 0.0, load_torque_slope: float = 0.0) -> Load:
+        """The free joint: tendons, foot-plate gravity, external load torque resisting dorsiflexion
+        `load_torque + load_torque_slope * theta` (N m, N m/rad)."""
+        return Load.joint(
+            moment_arm=self.moment_arm,
+            inertia=self.inertia,
+            damping=self.damping,
+            tendon_stiffness=self.tendon_stiffness,
+            tendon_preload=self.tendon_preload,
+            gravity_torque=self.gravity_torque,
+            load_torque=load_torque,
+            load_torque_slope=load_torque_slope,
+        )
+
+    def blocked_load(self) -> Load:
+        """The joint held by the torque sensor (Fig. 8): the sensor is a rotational spring of
+        `sensor_stiffness`, the line in series with the wires has `line_stiffness`."""
+        return Load.joint(
+            moment_arm=self.moment_arm,
+            inertia=self.inertia,
+            damping=self.damping,
+            tendon_stiffness=self.line_stiffness,
+            tendon_preload=self.tendon_preload,
+            gravity_torque=self.gravity_torque,
+            load_torque=0.0,
+            load_torque_slope=self.sensor_stiffness,
+        )
+
+    def bank(
+        self,
+        n_systems: int,
+        load: Load | None = None,
+        load_scale: NDArray[np.float64] | None = None,
+        overrides: dict[str, NDArray[np.float64]] | None = None,
+    ) -> WireBank:
+        """A bank of `n_systems` ankles (default: the free joint without external load)."""
+        kwargs: dict[str, Any] = {}
+        if load_scale is not None:
+            kwargs["load_scale"] = np.ascontiguousarray(load_scale, dtype=float)
+        if overrides:
+            kwargs["overrides"] = overrides
+        return WireBank(
+            self.wire,
+            int(n_systems),
+            sds_per_chain=self.sds,
+            channels_per_sds=self.channels,
+            strands_per_channel=self.strands,
+            load=self.load() if load is None else load,
+            sampling_resistance=self.sampling_resistance,
+            lead_resistance=self.lead_resistance,
+            **kwargs,
+        )
+
+    def channel_mask(self, n: int, m: int, direction: int | str = DORSIFLEXION) -> NDArray[np.float64]:
+        """0/1 mask over one ankle's channels: the first `n` channels of the first `m` SDSs of
+        the AMM that drives `direction` (0 or "dorsiflexion", 1 or "plantarflexion")."""
+        ch = DIRECTIONS[direction] if isinstance(direction, str) else int(direction)
+        if ch not in (0, 1):
+            raise ParameterError(
+                f"invalid `direction`: {direction!r} (allowed: dorsiflexion, plantarflexion)"
+            )
+        if not (0 <= n <= self.channels):
+            raise ParameterError(f"invalid `n`: {n} (allowed: 0..{self.channels} wire sets per SDS)")
+        if not (0 <= m <= self.sds):
+            raise ParameterError(f"invalid `m`: {m} (allowed: 0..{self.sds} SDSs)")
+        mask = np.zeros(self.channels_per_system)
+        for s in range(m):
+            base = (ch * self.sds + s) * self.channels
+            mask[base : base + n] = 1.0
+        return mask
+
+    def wire_mask(self, n: int, m: int, direction: int | str = DORSIFLEXION) -> NDArray[np.bool_]:
+        """Boolean mask over one ankle's wires of the channels `channel_mask` selects."""
+        return np.repeat(self.channel_mask(n, m, direction) > 0.5, self.strands)
+
+
+#: The assumptions the report states, with why (key -> text).
+ASSUMPTIONS: dict[str, str] = {
+    "moment arm": (
+        "Not given in the paper. Derived from one stated number, Table 1's simulated 32.1 deg for "
+        "4 driven SDSs (14 V, 300 ms), by solving the simulated peak angle for r (secant iteration); "
+        "the other Table 1 rows are predictions. In the antagonistic model the agonist's tendon and "
+        "the antagonist's lumped give stretch alike, so theta = X / (2 r) and r is half of the "
+        "X / theta = 28-29 mm a rigid lever would imply."
+    ),
+    "antagonist": (
+        "The cold antagonist wires cannot be stretched past eps_r in the core's Liang-Rogers model "
+        "(no detwinning), so the antagonist's give is lumped into its tendon: 500 N/m (the paper's "
+        "bias spring, Table A1), 0.5 N pretension."
+    ),
+    "foot plate": (
+        "50 g printed plate, 100 mm, pivot at one end: J = 1.7e-4 kg m^2, gravity 0.025 N m at the "
+        "horizontal; damping 0.02 N m s/rad. The core's gravity term is -g cos(theta) with the "
+        "dorsiflexion tendon pre-balancing it at theta = 0."
+    ),
+    "electrics": (
+        "A set (channel) is two 80 mm strands in series: 2 x 4.56 ohm + 2.38 ohm leads = 11.5 ohm "
+        "(section 4.1); sampling resistor 1 ohm (not stated; MODEL.md section 3); 14 V then drives "
+        "1.12 A, close to the 1.2 A of Table A1."
+    ),
+    "heat transfer": (
+        "h = 100 W/(m^2 K), bare wire in still air (MODEL.md section 7; not in the paper). The "
+        "silicone casting is not modelled thermally, so cooling is faster and heating hotter than "
+        "in the cast SDS."
+    ),
+    "torque test": (
+        "Fig. 8's torques are blocked-joint torques: the joint is held by the sensor (200 N m/rad) "
+        "and the line in series with the wires has 1e4 N/m (cord, printed frame, sensor). The wires' "
+        "bearing-capacity limit (12 N per wire, section 3.2) caps the force; the sensitivity to the "
+        "line stiffness is reported."
+    ),
+}

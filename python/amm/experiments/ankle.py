@@ -1,0 +1,267 @@
+"""The bionic-ankle experiments of the paper (sections 4.2-4.5) as functions.
+
+Each returns a result object with the data, `figure()` (matplotlib, paper-style axes and legend)
+and `to_dict()` (plain numbers for `results.json`):
+
+- `table1`: output angle against the number of driven SDSs, both directions (Table 1, Fig. 7);
+- `torque`: explosive (40 V, 50 ms) and non-explosive (14 V, 300 ms) blocked-joint torque against
+  `n` (Fig. 8), with the arithmetic of what the published explosive torques imply;
+- `holding`: angles held for 10 s under 0, 0.15 and 0.3 N m with the outer angle loop (Fig. 13)
+  and the wire temperature during the hold (Fig. 15);
+- `table2`: range of motion and torque beside the other joints of Table 2.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from .. import paper
+from ..ankle.geometry import AnkleGeometry
+from ..ankle.joint import Pulse, PulseResult, pulse_response
+
+Progress = Callable[[float], None] | None
+
+#: Tensile strength of NiTi wire used in the explosive-torque arithmetic, Pa (typical vendor and
+#: handbook range 1.0-1.9 GPa; the upper end is used, to be generous to the published numbers).
+NITI_TENSILE_STRENGTH = 1.9e9
+
+
+def paper_style() -> Any:
+    """Matplotlib rc settings for paper-like figures (serif, inward ticks, frameless legends)."""
+    return {
+        "font.family": "serif",
+        "font.size": 9,
+        "axes.labelsize": 9,
+        "axes.titlesize": 9,
+        "legend.fontsize": 8,
+        "legend.frameon": False,
+        "xtick.direction": "in",
+        "ytick.direction": "in",
+        "xtick.top": True,
+        "ytick.right": True,
+        "lines.linewidth": 1.2,
+        "savefig.dpi": 150,
+    }
+
+
+def _figure(ncols: int = 1, width: float = 3.5, height: float = 2.8) -> tuple[Any, Any]:
+    import matplotlib
+
+    matplotlib.use("Agg", force=False)
+    import matplotlib.pyplot as plt
+
+    with plt.rc_context(paper_style()):
+        fig, axes = plt.subplots(1, ncols, figsize=(width * ncols, height), squeeze=False)
+    return fig, axes[0]
+
+
+def _rel(ours: float, ref: float) -> float:
+    return (ours - ref) / ref if ref != 0 else float("nan")
+
+
+# ----------------------------------------------------------------------------- Table 1, Fig. 7
+@dataclass
+class Table1Result:
+    """Peak angles (deg, positive) for m = 1..4 driven SDSs (n = 4 sets each, 14 V, 300 ms).
+
+    `dorsiflexion_deg[i]` / `plantarflexion_deg[i]` for `sds[i]`; `trace` holds the time series
+    (rows: m = 1..4 dorsiflexion, then m = 1..4 plantarflexion)."""
+
+    geometry: AnkleGeometry
+    sds: list[int]
+    dorsiflexion_deg: NDArray[np.float64]
+    plantarflexion_deg: NDArray[np.float64]
+    trace: PulseResult
+
+    @property
+    def simulation_deg(self) -> NDArray[np.float64]:
+        """Our simulated angle in the sense of Table 1's simulation column (dorsiflexion)."""
+        return self.dorsiflexion_deg
+
+    def figure(self) -> Any:
+        """Fig. 7: the ankle angle over a 300 ms pulse and the cooling, m = 1..4, both ways."""
+        import matplotlib.pyplot as plt
+
+        with plt.rc_context(paper_style()):
+            fig, (ax,) = _figure(1, 4.6, 3.2)
+            colors = ["#c2185b", "#1565c0", "#2e7d32", "#212121"]
+            k = len(self.sds)
+            t = self.trace.time
+            for i, m in enumerate(self.sds):
+                ax.plot(t, np.degrees(self.trace.angle[i]), color=colors[i % 4], label=f"m = {m}")
+                ax.plot(t, np.degrees(self.trace.angle[k + i]), color=colors[i % 4], ls="--")
+            ax.axhline(0.0, color="0.6", lw=0.6)
+            ax.set_xlabel("time (s)")
+            ax.set_ylabel("angle (deg)  [+ dorsiflexion, - plantarflexion]")
+            ax.set_title("Fig. 7: ankle angle, m driven SDSs (14 V, 300 ms heat)")
+            ax.legend(loc="upper right", ncol=2)
+            fig.tight_layout()
+        return fig
+
+    def to_dict(self) -> dict[str, Any]:
+        """Plain numbers."""
+        return {
+            "sds": self.sds,
+            "dorsiflexion_deg": self.dorsiflexion_deg.tolist(),
+            "plantarflexion_deg": self.plantarflexion_deg.tolist(),
+            "peak_temperature_C": self.trace.peak_temperature.tolist(),
+            "moment_arm_m": self.geometry.moment_arm,
+        }
+
+
+def table1(
+    geometry: AnkleGeometry | None = None,
+    *,
+    sds: Sequence[int] = paper.TABLE1_SDS,
+    n: int = 4,
+    cool_s: float = paper.TABLE1_COOL_S,
+    quick: bool = False,
+    progress: Progress = None,
+) -> Table1Result:
+    """Table 1 / Fig. 7: one 14 V, 300 ms pulse on `n` sets of `m` SDSs, then `cool_s` of cooling,
+    for every `m` in `sds` and both directions, as one bank. `quick` shortens the cooling to 2 s
+    (the peak angle is reached within about 1 s)."""
+    g = geometry or AnkleGeometry()
+    sds = list(sds)
+    cases = [Pulse(n, m, d, paper.TABLE1_VOLTAGE_V, paper.TABLE1_HEAT_S) for d in (0, 1) for m in sds]
+    res = pulse_response(g, cases, cool_s=2.0 if quick else cool_s, cool_record=0.02, progress=progress)
+    peaks = res.peak_angle_deg()
+    k = len(sds)
+    return Table1Result(g, sds, peaks[:k], peaks[k:], res)
+
+
+# ----------------------------------------------------------------------------- Fig. 8
+@dataclass
+class TorqueResult:
+    """Blocked-joint torques (N m) against `n` for the explosive and non-explosive drives, the
+    sensitivity of both to the line stiffness, and the arithmetic of the published numbers."""
+
+    geometry: AnkleGeometry
+    n: list[int]
+    m: int
+    explosive_Nm: NDArray[np.float64]
+    non_explosive_Nm: NDArray[np.float64]
+    peak_temperature_explosive: NDArray[np.float64]
+    peak_temperature_non_explosive: NDArray[np.float64]
+    plastic_strain_explosive: NDArray[np.float64]
+    plastic_strain_non_explosive: NDArray[np.float64]
+    trace: PulseResult
+    sensitivity: dict[float, tuple[list[float], list[float]]] = field(default_factory=dict)
+
+    def implied(self) -> list[dict[str, float]]:
+        """What the paper's explosive torques imply at our moment arm: chain force, force and
+        stress per loaded wire (2 strands per set, SDSs in series share the force), and the
+        moment arm the wires would need at the tensile strength."""
+        a = self.geometry.wire.diameter**2 * np.pi / 4
+        out = []
+        for n, tq in zip(paper.TORQUE_N, paper.EXPLOSIVE_TORQUE_NM, strict=True):
+            wires = n * self.geometry.strands
+            f = tq / self.geometry.moment_arm
+            out.append(
+                {
+                    "n": n,
+                    "torque_Nm": tq,
+                    "chain_force_N": f,
+                    "wires": wires,
+                    "force_per_wire_N": f / wires,
+                    "stress_per_wire_GPa": f / wires / a / 1e9,
+                    "moment_arm_needed_at_uts_mm": tq / (wires * NITI_TENSILE_STRENGTH * a) * 1e3,
+                    "moment_arm_needed_at_bearing_mm": tq / (wires * paper.BEARING_CAPACITY_N) * 1e3,
+                }
+            )
+        return out
+
+    def figure(self) -> Any:
+        """Fig. 8: (a) explosive and (b) non-explosive torque against n, ours beside the paper's."""
+        import matplotlib.pyplot as plt
+
+        with plt.rc_context(paper_style()):
+            fig, axes = _figure(2, 3.3, 2.8)
+            x = np.asarray(self.n, dtype=float)
+            for ax, ours, ref, title in (
+                (axes[0], self.explosive_Nm, paper.EXPLOSIVE_TORQUE_NM, "(a) explosive, 40 V / 50 ms"),
+                (
+                    axes[1],
+                    self.non_explosive_Nm,
+                    paper.NON_EXPLOSIVE_TORQUE_NM,
+                    "(b) non-explosive, 14 V / 300 ms",
+                ),
+            ):
+                ax.bar(x - 0.2, ref, width=0.4, color="0.7", label="paper (measured)")
+                ax.bar(x + 0.2, ours, width=0.4, color="#1565c0", label="amm (simulated)")
+                ax.set_xticks(x)
+                ax.set_xlabel("wire sets n")
+                ax.set_ylabel("output torque (N m)")
+                ax.set_title(title)
+                ax.legend(loc="upper left")
+            fig.tight_layout()
+        return fig
+
+    def to_dict(self) -> dict[str, Any]:
+        """Plain numbers."""
+        return {
+            "n": self.n,
+            "m": self.m,
+            "explosive_Nm": self.explosive_Nm.tolist(),
+            "non_explosive_Nm": self.non_explosive_Nm.tolist(),
+            "peak_temperature_explosive_C": self.peak_temperature_explosive.tolist(),
+            "peak_temperature_non_explosive_C": self.peak_temperature_non_explosive.tolist(),
+            "plastic_strain_explosive": self.plastic_strain_explosive.tolist(),
+            "plastic_strain_non_explosive": self.plastic_strain_non_explosive.tolist(),
+            "line_stiffness_N_per_m": self.geometry.line_stiffness,
+            "sensitivity": {
+                str(k): {"explosive_Nm": v[0], "non_explosive_Nm": v[1]} for k, v in self.sensitivity.items()
+            },
+            "implied_by_paper": self.implied(),
+        }
+
+
+def _torque_run(g: AnkleGeometry, n_values: list[int], m: int, progress: Progress) -> PulseResult:
+    cases = [Pulse(n, m, 0, paper.EXPLOSIVE_VOLTAGE_V, paper.EXPLOSIVE_HEAT_S) for n in n_values]
+    cases += [Pulse(n, m, 0, paper.NON_EXPLOSIVE_VOLTAGE_V, paper.NON_EXPLOSIVE_HEAT_S) for n in n_values]
+    return pulse_response(
+        g, cases, blocked=True, cool_s=0.5, heat_record=1e-3, cool_record=1e-2, progress=progress
+    )
+
+
+def torque(
+    geometry: AnkleGeometry | None = None,
+    *,
+    n: Sequence[int] = paper.TORQUE_N,
+    m: int = 4,
+    sensitivity: Sequence[float] = (5.0e3, 2.0e4),
+    quick: bool = False,
+    progress: Progress = None,
+) -> TorqueResult:
+    """Fig. 8: the joint is held by the torque sensor; `n` sets of `m` SDSs of the dorsiflexion
+    AMM are heated at 40 V for 50 ms (explosive) or 14 V for 300 ms (non-explosive), one bank of
+    `2 len(n)` ankles; the torque is the peak sensor reading. `sensitivity`: the same at other
+    line stiffnesses (skipped when `quick`)."""
+    g = geometry or AnkleGeometry()
+    nv = list(n)
+    res = _torque_run(g, nv, m, progress)
+    peaks = res.peak_torque()
+    k = len(nv)
+    sens: dict[float, tuple[list[float], list[float]]] = {}
+    if not quick:
+        for ks in sensitivity:
+            p = _torque_run(g.replace(line_stiffness=float(ks)), nv, m, None).peak_torque()
+            sens[float(ks)] = (p[:k].tolist(), p[k:].tolist())
+    return TorqueResult(
+        geometry=g,
+        n=nv,
+        m=m,
+        explosive_Nm=peaks[:k],
+        non_explosive_Nm=peaks[k:],
+        peak_temperature_explosive=res.peak_temperature[:k],
+        peak_temperature_non_explosive=res.peak_temperature[k:],
+        plastic_strain_explosive=res.plastic_strain[:k],
+        plastic_strain_non_explosive=res.plastic_strain[k:],
+        trace=res,
+        sensitivity=sens,
+    )
