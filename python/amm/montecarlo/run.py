@@ -58,7 +58,7 @@ def _dask(study: Study, todo: list[tuple[str, int, int]], threads: int | None, s
     cluster = None
     if scheduler == "local":
         cluster = LocalCluster(n_workers=workers or 2, threads_per_worker=1, host="127.0.0.1",
-                               processes=False, dashboard_address=None)
+                               processes=False, protocol="tcp", dashboard_address=None)
         client = Client(cluster)
     else:
         client = Client(scheduler)

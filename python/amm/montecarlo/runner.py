@@ -206,7 +206,9 @@ class _ChunkRun:
         done = np.zeros(self.n, dtype=bool)
         cut = np.zeros((self.n, self.ch), dtype=bool)
         t = 0.0
-        while t < s.heat_window - 1e-12 and not done.all():
+        # The heating phase always lasts the whole window (systems that are done idle at zero
+        # duty): a chunk-wide early exit would make a system's cooling depend on its neighbours.
+        while t < s.heat_window - 1e-12:
             vs = np.asarray(b.sampling_voltage(self.supply))
             cmd = s.command(Observation(cycle, t, vs, self.supply, self.samples))
             period = min(cmd.period, s.heat_window - t)

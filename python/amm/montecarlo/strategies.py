@@ -153,7 +153,8 @@ class SelfSensingStrategy(Strategy):
 class PDHoldStrategy(SelfSensingStrategy):
     """Self-sensing heating to B, then hold `V_d = V_max - eps_c (V_max - V_min)` (eq. 9) for
     `hold_time` with a PD law on the averaged PWM duty, `duty = clip(feedforward + kp e + kd de/dt)`,
-    `e = (V_d - V) / (V_max - V_min)`, updated every `hold_period`."""
+    `e = (V_d - V) / (V_max - V_min)`. The sampling voltage is read every `control_period` until
+    `fast_time`, then every `hold_period` (a fixed schedule, the same for every system)."""
 
     eps_c: float = 0.5
     hold_time: float = 2.0
@@ -161,6 +162,7 @@ class PDHoldStrategy(SelfSensingStrategy):
     kp: float = 0.5
     kd: float = 0.01
     feedforward: float = 0.03
+    fast_time: float = 0.3
     heat_window: float = 2.5
     kind: str = "pd_hold"
     _vd: FloatArray = field(default_factory=lambda: np.zeros((0, 0)), repr=False)
@@ -197,7 +199,8 @@ class PDHoldStrategy(SelfSensingStrategy):
         with np.errstate(invalid="ignore"):
             span = np.maximum(self._vmax - self._vmin, 1e-9)
             e = np.where(cut, (self._vd - v) / span, 0.0)
-        period = self.hold_period if cut.all() else self.control_period
+        # a fixed schedule (never the chunk's state): fast reads until `fast_time`, then `hold_period`
+        period = self.control_period if obs.time < self.fast_time - 1e-12 else self.hold_period
         de = (e - self._e) / period
         self._e = e
         hold = np.clip(self.feedforward + self.kp * e + self.kd * de, 0.0, 1.0)
