@@ -360,6 +360,16 @@ impl Bank {
             return Ok(());
         }
         let snapshot = if cancel_possible(cancel) {
+            // Reserve the copy's memory first: too little memory is an error, never an abort.
+            Vec::<u8>::new()
+                .try_reserve_exact(self.memory_bytes())
+                .map_err(|_| SmaError::TooLarge {
+                    requested: self.n as u128,
+                    what: "systems",
+                    allowed:
+                        "not enough memory for the copy that keeps the bank unchanged on Ctrl-C"
+                            .into(),
+                })?;
             Some(self.blocks.clone())
         } else {
             None

@@ -138,7 +138,12 @@ fn next_break(t: f64, t_end: f64, drive: &SysDrive, load_breaks: &[f64]) -> f64 
     let eps = tiny(t);
     let mut tb = t_end;
     if let Some(p) = drive.resolved_period {
-        let k = ((t - drive.t0) / p + 1e-9).floor();
+        let mut k = ((t - drive.t0) / p + 1e-9).floor();
+        // Rounding can put the period's end at or before `t`: then `t` is in the next period
+        // (without this, a step of zero length repeats forever).
+        if drive.t0 + (k + 1.0) * p <= t + eps {
+            k += 1.0;
+        }
         tb = tb.min(drive.t0 + (k + 1.0) * p);
         for &d in &drive.duty {
             if d > 0.0 && d < 1.0 {
