@@ -13,6 +13,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ..errors import ParameterError
+from ..matrix import AMM
 from ._selfsensing import TransformationDetector
 
 
@@ -102,6 +103,14 @@ class PDHolder(Controller):
     term the loop settles with a small steady error below `V_d`, as in Fig. 12. `probe_duty` is
     the minimum on-time that keeps the ADC sampling (a channel with the switch open has no
     sampling voltage).
+
+    `channels_per_sds=n` drives the channels of each SDS together: one duty per SDS from the
+    mean normalised error of its driven channels (they share the SDS's displacement; driving
+    them separately lets one set take the load while the others go slack and are over-driven).
+    `bias_duty` is a feed-forward duty (e.g. `nominal_bias_duty`), 0 for the paper's pure PD.
+    The proportional gain must stay below about `h S (V_max - V_min) / (P_el dV/dT)` (~0.2 for
+    the defaults): where the phase fraction is frozen the sampling voltage falls as the wire
+    warms (positive temperature coefficient), which is positive feedback for this loop.
     """
 
     def __init__(
@@ -111,13 +120,16 @@ class PDHolder(Controller):
         eps_c: ArrayLike = 0.5,
         v_min: ArrayLike,
         v_max: ArrayLike,
-        kp: float = 5.0,
-        kd: float = 0.05,
+        kp: float = 0.15,
+        kd: float = 0.02,
+        bias_duty: ArrayLike = 0.0,
         probe_duty: float = 0.01,
         heat_duty: float = 1.0,
         detector: TransformationDetector | None = None,
+        channels_per_sds: int | None = None,
     ) -> None:
         super().__init__(mask)
+        self.channels_per_sds = channels_per_sds
         eps = np.asarray(eps_c, dtype=float)
         if np.any((eps < 0) | (eps > 1)) or np.isnan(eps).any():
             raise ParameterError(f"invalid `eps_c`: {eps.tolist()} (allowed: [0, 1], paper eq. 9)")
@@ -127,6 +139,7 @@ class PDHolder(Controller):
         self.v_min_cal = np.asarray(v_min, dtype=float)
         self.v_max_cal = np.asarray(v_max, dtype=float)
         self.kp, self.kd = float(kp), float(kd)
+        self.bias_duty = np.asarray(bias_duty, dtype=float)
         self.probe_duty, self.heat_duty = float(probe_duty), float(heat_duty)
         self.detector = detector or TransformationDetector()
 
@@ -145,14 +158,38 @@ class PDHolder(Controller):
         self._vd = np.broadcast_to(self.v_desired, shape).copy()
         self.error = np.full(shape, np.nan)
 
+    def _group_mean(self, a: NDArray[np.float64]) -> NDArray[np.float64]:
+        """Mean over the driven channels of each SDS, broadcast back to the channels."""
+        k = self.channels_per_sds
+        if k is None:
+            return a
+        n, c = a.shape
+        w = self.mask.reshape(n, c // k, k)
+        g = np.where(w, a.reshape(n, c // k, k), 0.0).sum(axis=2) / np.maximum(w.sum(axis=2), 1)
+        return np.repeat(g, k, axis=1)
+
     def duty(self, t: float, measurement: Measurement | None) -> NDArray[np.float64]:
         if measurement is not None:
             self.detector.update(measurement.time, measurement.voltage, measurement.valid)
         det = self.detector
-        e = (self._vd - det.smoothed) / self._swing
+        e = self._group_mean((self._vd - det.smoothed) / self._swing)
         self.error = np.where(self.mask, e, np.nan)
-        de = -det.slope / self._swing
-        u = self.kp * e + self.kd * np.nan_to_num(de)
-        holding = det.a_found & np.isfinite(e)
+        de = self._group_mean(-det.slope / self._swing)
+        u = self.bias_duty + self.kp * e + self.kd * np.nan_to_num(de)
+        started = det.a_found
+        if self.channels_per_sds is not None:
+            started = self._group_mean(started.astype(float)) >= 0.5
+        holding = (started | (e <= 0)) & np.isfinite(e)
         u = np.where(holding, np.clip(u, self.probe_duty, 1.0), self.heat_duty)
         return np.where(self.mask, u, 0.0)
+
+
+def nominal_bias_duty(amm: AMM, temperature: float | None = None) -> float:
+    """Feed-forward duty that balances the nominal heat loss of a strand at `temperature`
+    (default `A_f`) with the cold channel current: `h0 S (T - T0) / (i^2 R_strand)`. It uses
+    the design values of the wire parameters, not the simulated (possibly scattered) ones."""
+    p = amm.params
+    t = p.a_f if temperature is None else temperature
+    area = np.pi * p.diameter * p.length
+    loss = (p.h0 + p.h2 * t**2) * area * (t - p.ambient_temperature)
+    return float(np.clip(loss / (amm.cold_current**2 * p.resistance), 0.0, 1.0))
