@@ -1,0 +1,247 @@
+"""The AMM figures of Jia et al. as code: Fig. 2, 4, 5, 9, 10 and 12.
+
+Each function simulates (a few seconds at most), returns an `ExperimentResult` with the data
+as numpy arrays and a matplotlib figure (Agg backend), and never reads files.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt
+import numpy as np
+
+from .._core import Load, WireBank, WireParams
+from ..control import ClosedLoop, SamplingVoltageSensor, Watchdog, hold, self_sensing_heating
+from ..matrix import AMM, PAPER_SELF_SENSING_VOLTAGE, Envelope, LoadLaw, compute_envelope
+
+#: Table A1 (Jia et al.): bias spring of the SDS model, N/m; wires in the model; supply current, A.
+TABLE_A1_SPRING = 500.0
+TABLE_A1_WIRES = 8
+TABLE_A1_CURRENT = 1.2
+#: Paper Fig. 2 / section 3.1: SDS contraction "about 4 mm" (5 % of 80 mm).
+PAPER_SDS_CONTRACTION = 4.0e-3
+#: Paper section 3.2 / Fig. 4: bearing capacity of one wire, N.
+PAPER_BEARING_CAPACITY = 12.0
+#: Paper section 4.4 / Fig. 9: 800 ms of self-sensing heating at 12 V.
+PAPER_SELF_SENSING_TIME = 0.8
+
+
+@dataclass
+class ExperimentResult:
+    """Data of one figure (`data`, numpy arrays and scalars) and the figure itself."""
+
+    name: str
+    data: dict[str, Any]
+    figure: Any = field(repr=False)
+
+
+def fig2_sds_contraction(heat_time: float = 0.15, duration: float = 0.4) -> ExperimentResult:
+    """Fig. 2: contraction and strain of one SDS (Table A1: 8 wires, 4 sets of 2 strands,
+    500 N/m bias spring) under 1.2 A for `heat_time`, then cooling."""
+    bank = WireBank(
+        WireParams.table_a1(),
+        1,
+        channels_per_sds=4,
+        strands_per_channel=2,
+        load=Load.bias_spring(TABLE_A1_SPRING),
+    )
+    step = 1e-3
+    n = round(duration / step)
+    t = np.arange(1, n + 1) * step
+    x = np.empty(n)
+    for k in range(n):
+        bank.advance(step, current=TABLE_A1_CURRENT if t[k] <= heat_time + 1e-12 else 0.0)
+        x[k] = bank.displacement[0, 0]
+    strain = x / WireParams.table_a1().length
+    on = np.nonzero(x > 0.02 * x.max())[0]
+    done = np.nonzero(x > 0.98 * x.max())[0]
+    data = {
+        "time": t,
+        "displacement": x,
+        "strain": strain,
+        "contraction": float(x.max()),
+        "start_time": float(t[on[0]]) if on.size else float("nan"),
+        "finish_time": float(t[done[0]]) if done.size else float("nan"),
+        "paper_contraction": PAPER_SDS_CONTRACTION,
+    }
+    fig, ax = plt.subplots(figsize=(6.4, 4.0))
+    ax.plot(t * 1e3, x * 1e3, "b-", label="displacement")
+    ax.set_xlabel("time (ms)")
+    ax.set_ylabel("shrinkage displacement (mm)")
+    ax2 = ax.twinx()
+    ax2.plot(t * 1e3, strain * 100, "r--", label="strain")
+    ax2.set_ylabel("strain (%)")
+    ax.axhline(PAPER_SDS_CONTRACTION * 1e3, color="gray", linestyle=":", label="paper: about 4 mm")
+    ax.set_title("Fig. 2: SDS contraction (8 wires, 500 N/m, 1.2 A)")
+    ax.legend(loc="lower right")
+    return ExperimentResult("fig2", data, fig)
+
+
+def fig4_bearing_capacity(
+    loads: Any = None, heat_time: float = 0.3, cool_time: float = 6.0
+) -> ExperimentResult:
+    """Fig. 4: stroke of one 80 mm wire under constant loads (1.2 A for `heat_time`) and its
+    length change after cooling (b): recoverable up to about 12 N, unrecoverable above."""
+    f = np.linspace(0.5, 24.0, 48) if loads is None else np.asarray(loads, dtype=float)
+    bank = WireBank(WireParams.table_a1(), f.size, load=Load.constant(1.0), load_scale=f)
+    peak = np.zeros(f.size)
+    steps = 100
+    for _ in range(steps):
+        bank.advance(heat_time / steps, current=TABLE_A1_CURRENT)
+        peak = np.maximum(peak, bank.displacement[:, 0])
+    bank.advance(cool_time, method="adaptive")
+    residual = -np.asarray(bank.displacement)[:, 0]  # > 0: longer after the cycle
+    data = {
+        "load": f,
+        "stroke": peak,
+        "length_change": residual,
+        "plastic_strain": np.asarray(bank.plastic_strain)[:, 0].copy(),
+        "paper_bearing_capacity": PAPER_BEARING_CAPACITY,
+    }
+    fig, (a1, a2) = plt.subplots(1, 2, figsize=(10, 4))
+    a1.plot(f, peak * 1e3, "bo-", markersize=3)
+    a1.axvline(PAPER_BEARING_CAPACITY, color="gray", linestyle=":", label="paper: 12 N")
+    a1.set_xlabel("constant load (N)")
+    a1.set_ylabel("shrinkage displacement (mm)")
+    a1.set_title("Fig. 4a: one wire")
+    a1.legend()
+    a2.plot(f, residual * 1e3, "ro-", markersize=3)
+    a2.set_xlabel("constant load (N)")
+    a2.set_ylabel("length after - before (mm)")
+    a2.set_title("Fig. 4b: recoverability")
+    return ExperimentResult("fig4", data, fig)
+
+
+def fig5_series_parallel(loads: Any = None, heat_time: float = 0.3) -> ExperimentResult:
+    """Fig. 5: stroke under constant loads for 1..3 wires in parallel and 1..4 sections in
+    series (one 80 mm strand per set), simulated as full matrices (no series shortcut)."""
+    f = np.linspace(0.5, 45.0, 19) if loads is None else np.asarray(loads, dtype=float)
+    amm = AMM(n=3, m=4, strands_per_channel=1)
+    env = compute_envelope(amm, f, heat_time=heat_time, series_shortcut=False, dt=2e-4)
+    fig, ax = plt.subplots(figsize=(6.4, 4.8))
+    env.plot(ax)
+    ax.set_title("Fig. 5: n wires in parallel, m sections in series (simulated)")
+    data = {"load": f, "n": env.n_values, "m": env.m_values, "stroke": env.stroke}
+    return ExperimentResult("fig5", data, fig)
+
+
+def fig9_self_sensing(
+    voltage: float = PAPER_SELF_SENSING_VOLTAGE,
+    duration: float = PAPER_SELF_SENSING_TIME,
+    noise: float = 2e-3,
+    load: float = 4.0,
+    seed: int = 1,
+) -> ExperimentResult:
+    """Fig. 9: resistance ratio and sampling voltage of one set heated for 800 ms at 12 V,
+    with the detector's points A and B and the true transformation start / finish."""
+    amm = AMM(n=1, m=1)
+    bank = amm.build(1, load=Load.constant(load))
+    sensor = SamplingVoltageSensor(noise=noise, seed=seed)
+    loop = ClosedLoop(amm, bank, sensor, Watchdog.off())
+    det, res = self_sensing_heating(
+        loop,
+        True,
+        duration,
+        supply_voltage=voltage,
+        cut_at_b=False,
+        record=("voltage", "true_voltage", "resistance_ratio", "martensite_fraction", "temperature"),
+    )
+    t = res.time
+    xi = res.martensite_fraction[:, 0, 0]
+    start = float(t[np.argmax(xi < 0.999)]) if (xi < 0.999).any() else float("nan")
+    finish = float(t[np.argmax(xi < 0.01)]) if (xi < 0.01).any() else float("nan")
+    data = {
+        "time": t,
+        "voltage": res.voltage[:, 0, 0],
+        "true_voltage": res.true_voltage[:, 0, 0],
+        "resistance_ratio": res.resistance_ratio[:, 0, 0],
+        "temperature": res.temperature[:, 0, 0],
+        "martensite_fraction": xi,
+        "a_time": float(det.a_time[0, 0]),
+        "b_time": float(det.b_time[0, 0]),
+        "b_detected_at": float(det.b_detected_at[0, 0]),
+        "v_min": float(det.v_min[0, 0]),
+        "v_max": float(det.v_max[0, 0]),
+        "true_start": start,
+        "true_finish": finish,
+    }
+    fig, (a1, a2) = plt.subplots(2, 1, figsize=(6.4, 6.4), sharex=True)
+    a1.plot(t * 1e3, data["resistance_ratio"], "b-")
+    a1.set_ylabel("resistance ratio R/R0")
+    a1.set_title(f"Fig. 9: self-sensing heating at {voltage:g} V")
+    a2.plot(t * 1e3, data["voltage"] * 1e3, color="0.6", linewidth=0.8, label="measured (ADC)")
+    a2.plot(t * 1e3, data["true_voltage"] * 1e3, "k-", label="true")
+    a2.plot(data["a_time"] * 1e3, data["v_min"] * 1e3, "gv", markersize=10, label="A (detected)")
+    a2.plot(data["b_time"] * 1e3, data["v_max"] * 1e3, "r^", markersize=10, label="B (detected)")
+    for ax in (a1, a2):
+        ax.axvline(start * 1e3, color="g", linestyle=":")
+        ax.axvline(finish * 1e3, color="r", linestyle=":")
+    a2.set_xlabel("time (ms)")
+    a2.set_ylabel("sampling voltage (mV)")
+    a2.legend(fontsize=8)
+    return ExperimentResult("fig9", data, fig)
+
+
+def fig10_envelope(amm: AMM | None = None, envelope: Envelope | None = None) -> ExperimentResult:
+    """Fig. 10: the simulated displacement-load envelope of the 4 x 4 AMM with three demands
+    (constant, linear and nonlinear load laws) and the sequences chosen for them."""
+    env = envelope if envelope is not None else compute_envelope(amm or AMM())
+    demands = [
+        (LoadLaw.constant(5.0), 14e-3),
+        (LoadLaw.linear(3000.0, 40.0), 10e-3),
+        (LoadLaw.nonlinear([0.0, 4e-3, 8e-3], [10.0, 15.0, 60.0]), 6e-3),
+    ]
+    chosen = [env.select(law, x) for law, x in demands]
+    fig, ax = plt.subplots(figsize=(7.0, 5.0))
+    env.plot(ax, demands)
+    ax.set_title("Fig. 10: AMM envelope and matrix selection (simulated)")
+    data = {
+        "load": env.loads,
+        "n": env.n_values,
+        "m": env.m_values,
+        "stroke": env.stroke,
+        "demands": [(law.kind, float(law.force(x)), x) for law, x in demands],
+        "selection": chosen,
+    }
+    return ExperimentResult("fig10", data, fig)
+
+
+def fig12_holding(eps_c: float = 0.5, duration: float = 10.0, noise: float = 2e-3) -> ExperimentResult:
+    """Fig. 12 (and Fig. 15): reference `V_d` and measured sampling voltage of a 4 x 4 AMM held
+    by PD for `duration`, with the hottest strand's temperature against `A_f`."""
+    r = hold(eps_c=eps_c, duration=duration, sensor=SamplingVoltageSensor(noise=noise, seed=1))
+    h = r.hold
+    t = h.time - h.time[0]
+    v = np.nanmean(np.where(r.controller.mask, h.voltage[:, 0, :], np.nan), axis=1)
+    vd = float(np.mean(r.controller.v_desired[0][r.controller.mask[0]]))
+    temp = h.temperature[:, 0, :].max(axis=1)
+    a_f = AMM().params.a_f
+    data = {
+        "time": t,
+        "voltage": v,
+        "v_desired": vd,
+        "temperature": temp,
+        "displacement": h.displacement[:, 0, 0],
+        "tracking_error": float(r.tracking_error[0]),
+        "tracking_std": float(r.tracking_std[0]),
+        "contraction_band": float(r.contraction_band[0]),
+        "peak_temperature": float(r.peak_temperature[0]),
+        "a_f": a_f,
+    }
+    fig, (a1, a2) = plt.subplots(2, 1, figsize=(6.4, 6.4), sharex=True)
+    a1.plot(t, v * 1e3, "b-", linewidth=0.8, label="sampling voltage (measured, mean of sets)")
+    a1.axhline(vd * 1e3, color="r", linestyle="--", label="reference V_d (eq. 9)")
+    a1.set_ylabel("voltage (mV)")
+    a1.set_title(f"Fig. 12: PD holding, eps_c = {eps_c:g}")
+    a1.legend(fontsize=8)
+    a2.plot(t, temp, color="orange", label="hottest strand")
+    a2.axhline(a_f, color="r", linestyle="--", label="A_f")
+    a2.set_xlabel("time (s)")
+    a2.set_ylabel("temperature (C)")
+    a2.legend(fontsize=8)
+    return ExperimentResult("fig12", data, fig)
