@@ -15,7 +15,6 @@ import numpy as np
 import pyarrow.parquet as pq
 import pytest
 from _mc_helpers import small_study_dict, small_study_toml
-
 from amm.montecarlo import Study, run_chunk, run_study
 
 

@@ -2,11 +2,10 @@
 
 from __future__ import annotations
 
+import amm
 import numpy as np
 import pytest
 from _mc_helpers import small_study_dict, small_study_toml
-
-import amm
 from amm.errors import ConfigError
 from amm.montecarlo import Distribution, Study, sample_inputs, wire_overrides
 from amm.montecarlo.cli import example_studies
@@ -101,11 +100,12 @@ def test_diameter_drives_resistance_and_lot_shift():
 def test_distribution_kinds():
     p = amm.WireParams.table_a1()
     u = np.linspace(0.001, 0.999, 999)
-    tn = Distribution.from_dict("h0", {"dist": "truncnormal", "sd": 50.0, "low": 80.0, "high": 120.0}, p).ppf(u)
+    tn_spec = {"dist": "truncnormal", "sd": 50.0, "low": 80.0, "high": 120.0}
+    tn = Distribution.from_dict("h0", tn_spec, p).ppf(u)
     assert tn.min() >= 80.0 and tn.max() <= 120.0
     un = Distribution.from_dict("h0", {"dist": "uniform", "low": 50.0, "high": 150.0}, p).ppf(u)
     np.testing.assert_allclose(un.mean(), 100.0, rtol=1e-9)
     ln = Distribution.from_dict("h0", {"dist": "lognormal", "rel_sd": 0.2}, p).ppf(u)
     assert ln.min() > 0 and abs(np.median(ln) - 100.0) < 0.1
-    with pytest.raises(ConfigError, match="inputs.h0"):
+    with pytest.raises(ConfigError, match=r"inputs\.h0"):
         Distribution.from_dict("h0", {"sd": 1.0, "rel_sd": 0.1}, p)

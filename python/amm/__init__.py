@@ -8,6 +8,8 @@ the `amm` command line. Units are SI with temperatures in degrees Celsius.
 from ._core import Load, WireBank, WireParams, __version__, parameter_names
 from .errors import AmmError, ConfigError, ParameterError, SelectionError, SolverError
 from .matrix import AMM, DriveElectronics, LoadLaw, compute_envelope, select_matrix  # issue 3
+from .montecarlo import Study as MonteCarloStudy
+from .montecarlo import run_study
 from .simulate import Trace, simulate
 
 __all__ = [
@@ -17,6 +19,7 @@ __all__ = [
     "DriveElectronics",  # issue 3
     "Load",
     "LoadLaw",  # issue 3
+    "MonteCarloStudy",
     "ParameterError",
     "SelectionError",
     "SolverError",
@@ -26,6 +29,7 @@ __all__ = [
     "__version__",
     "compute_envelope",  # issue 3
     "parameter_names",
+    "run_study",
     "select_matrix",  # issue 3
     "simulate",
 ]

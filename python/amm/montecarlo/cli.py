@@ -77,7 +77,8 @@ def run(args: argparse.Namespace) -> int:
         print(f"amm montecarlo: error: {exc}", file=sys.stderr)
         return 2
     if not res.results:
-        print(f"{res.computed_chunks} chunks computed; study incomplete in {res.directory} (run again to resume)")
+        print(f"{res.computed_chunks} chunks computed; study incomplete in {res.directory} "
+              "(run again to resume)")
         return 0
     from .report import comparison_text
 

@@ -99,7 +99,8 @@ class Distribution:
         allowed = {"dist", "mean", "sd", "rel_sd", "low", "high", "level", "lot_sd"}
         extra = set(d) - allowed
         if extra:
-            raise ConfigError(f"unknown key `{key}.{sorted(extra)[0]}` (allowed: {', '.join(sorted(allowed))})")
+            raise ConfigError(
+                f"unknown key `{key}.{sorted(extra)[0]}` (allowed: {', '.join(sorted(allowed))})")
         if name not in input_names():
             raise ConfigError(f"unknown input `{key}` (allowed: {', '.join(input_names())})")
         try:

@@ -70,7 +70,8 @@ COLUMNS = {
     "breach_current_peak": "highest channel current at a breach, A",
     "status": "system status (0 ok; WireBank.status_names())",
     "fail_time": "time the system failed, s (NaN if not)",
-    "wire_status": "per-wire status bits: 1 overheated, 2 above ageing, 4 life exhausted, 8 plastic, 16 solver",
+    "wire_status": "per-wire status bits: 1 overheated, 2 above ageing, 4 life exhausted, 8 plastic, "
+                   "16 solver",
 }
 
 
@@ -111,7 +112,7 @@ class _ChunkRun:
                              strands_per_channel=a.strands, load=a.load.build(),
                              silicone_stiffness=a.silicone_stiffness,
                              sampling_resistance=a.sampling_resistance, lead_resistance=a.lead_resistance,
-                             overrides=ov or None, load_scale=load_scale)
+                             overrides=dict[str, Any](ov) or None, load_scale=load_scale)
 
         def wire_field(f: str) -> FloatArray:
             return ov[f] if f in ov else np.full((n, w), float(getattr(params, f)))
@@ -120,6 +121,11 @@ class _ChunkRun:
         self.ambient = wire_field("ambient_temperature")
         th = study.thresholds
         self.age_th = np.full((n, w), th.ageing_temperature)
+        # per-cycle state (set by run_cycle)
+        self._xmax = np.zeros(n)
+        self._sigma_cyc = np.zeros((n, w))
+        self._t_af_cyc = np.zeros((n, w))
+        self._breached: dict[str, NDArray[np.bool_]] = {}
         # accumulators
         self.t_af = np.zeros((n, w))
         self.t_age = np.zeros((n, w))
@@ -141,7 +147,8 @@ class _ChunkRun:
         b, sol = self.bank, self.study.solver
         t_before = b.temperature
         if cooling:
-            b.advance(h, method="adaptive", rtol=sol.rtol, atol=sol.atol, h_max=sol.h_max, threads=self.threads)
+            b.advance(h, method="adaptive", rtol=sol.rtol, atol=sol.atol, h_max=sol.h_max,
+                      threads=self.threads)
         else:
             assert duty is not None
             dt = min(self.strategy.dt, h)
@@ -168,17 +175,17 @@ class _ChunkRun:
             breach_ch = np.zeros_like(on)
             if wd.max_on_time > 0:
                 b = self.run_on > wd.max_on_time + 1e-12
-                self._flag("on_time", b.any(axis=1), self.run_on.max(axis=1), cycle)
+                self._flag("on_time", np.asarray(b.any(axis=1)), self.run_on.max(axis=1), cycle)
                 breach_ch |= b
             if wd.max_temperature > 0:
                 tch = self.bank.temperature.reshape(self.n, self.ch, -1).max(axis=2)
                 b = (tch > wd.max_temperature) & (duty > 0)
-                self._flag("temperature", b.any(axis=1), tch.max(axis=1), cycle)
+                self._flag("temperature", np.asarray(b.any(axis=1)), tch.max(axis=1), cycle)
                 breach_ch |= b
             if wd.max_current > 0:
                 cur = np.asarray(self.bank.channel_current(self.supply)) * (duty > 0)
                 b = cur > wd.max_current
-                self._flag("current", b.any(axis=1), cur.max(axis=1), cycle)
+                self._flag("current", np.asarray(b.any(axis=1)), cur.max(axis=1), cycle)
                 breach_ch |= b
             if wd.enforce and breach_ch.any():
                 cut |= breach_ch

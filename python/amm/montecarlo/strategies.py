@@ -124,7 +124,8 @@ class SelfSensingStrategy(Strategy):
         super().validate()
         key = f"strategies.{self.name}"
         if not (np.isfinite(self.control_period) and 0 < self.control_period <= self.heat_window):
-            raise ConfigError(f"invalid `{key}.control_period`: {self.control_period} (allowed: (0, heat_window])")
+            raise ConfigError(
+                f"invalid `{key}.control_period`: {self.control_period} (allowed: (0, heat_window])")
         if not (np.isfinite(self.threshold) and 0 < self.threshold < 0.5):
             raise ConfigError(f"invalid `{key}.threshold`: {self.threshold} (allowed: (0, 0.5))")
 
@@ -146,7 +147,8 @@ class SelfSensingStrategy(Strategy):
     def command(self, obs: Observation) -> Command:
         """Full duty on channels that have not reached B."""
         cut = self.detect(obs.sampling_voltage)
-        return Command((~cut).astype(np.float64), cut.all(axis=1), self.control_period)
+        done = np.asarray(cut.all(axis=1), dtype=bool)
+        return Command((~cut).astype(np.float64), done, self.control_period)
 
 
 @dataclass
@@ -206,7 +208,7 @@ class PDHoldStrategy(SelfSensingStrategy):
         hold = np.clip(self.feedforward + self.kp * e + self.kd * de, 0.0, 1.0)
         finished = cut & (obs.time - np.nan_to_num(self._tb, nan=np.inf) >= self.hold_time)
         duty = np.where(cut, np.where(finished, 0.0, hold), 1.0)
-        return Command(duty, finished.all(axis=1), period)
+        return Command(duty, np.asarray(finished.all(axis=1), dtype=bool), period)
 
 
 @dataclass
@@ -260,7 +262,7 @@ def load_callable(spec: str, key: str) -> Callable[[], Any]:
         raise ConfigError(f"invalid `{key}`: cannot import {spec!r} ({exc})") from exc
     if not callable(obj):
         raise ConfigError(f"invalid `{key}`: {spec!r} is not callable")
-    return obj  # type: ignore[no-any-return]
+    return obj
 
 
 #: Strategy kinds and their classes.
@@ -285,7 +287,8 @@ def strategy_from_dict(d: Mapping[str, Any], index: int = 0) -> Strategy:
     preset = d.pop("preset", None)
     if preset is not None:
         if preset not in PRESETS:
-            raise ConfigError(f"invalid `strategies[{index}].preset`: {preset!r} (allowed: {', '.join(PRESETS)})")
+            raise ConfigError(
+                f"invalid `strategies[{index}].preset`: {preset!r} (allowed: {', '.join(PRESETS)})")
         d = {**PRESETS[preset], **d}
         d.setdefault("name", preset)
     name = str(d.pop("name", f"strategy{index}"))

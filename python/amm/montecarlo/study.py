@@ -48,7 +48,8 @@ def _check_keys(d: Mapping[str, Any], allowed: set[str], prefix: str) -> None:
 def _num(d: Mapping[str, Any], key: str, default: float, prefix: str, positive: bool = False) -> float:
     v = d.get(key, default)
     if isinstance(v, bool) or not isinstance(v, int | float) or not np.isfinite(v) or (positive and v <= 0):
-        raise ConfigError(f"invalid `{prefix}{key}`: {v!r} (allowed: a finite number{' > 0' if positive else ''})")
+        what = "a finite number > 0" if positive else "a finite number"
+        raise ConfigError(f"invalid `{prefix}{key}`: {v!r} (allowed: {what})")
     return float(v)
 
 
@@ -139,7 +140,9 @@ class LifeLaw:
 class Watchdog:
     """Watchdog: breaches of `max_on_time` (s of continuous full-on), `max_temperature` (C, true
     wire temperature) and `max_current` (A per channel) are recorded per sample; with `enforce`
-    a breaching channel is switched off for the rest of the heating phase. 0 disables a check."""
+    a breaching channel is switched off for the rest of the heating phase. 0 disables a check.
+    Checks run at every record point while heating (`solver.record_interval`, or the strategy's
+    control period if shorter), so a cut lands within one interval of the limit."""
 
     max_on_time: float = 0.0
     max_temperature: float = 0.0
@@ -205,7 +208,8 @@ class Study:
         for s in self.strategies:
             if s.name == name:
                 return s
-        raise ParameterError(f"invalid strategy name: {name!r} (allowed: {[s.name for s in self.strategies]})")
+        names = [s.name for s in self.strategies]
+        raise ParameterError(f"invalid strategy name: {name!r} (allowed: {names})")
 
     # ---- serialisation ----------------------------------------------------------------------
     def to_dict(self) -> dict[str, Any]:
@@ -272,7 +276,7 @@ class Study:
             lead_resistance=_num(am, "lead_resistance", 2.38, "amm."),
             silicone_stiffness=_num(am, "silicone_stiffness", 0.0, "amm."), load=load)
         wire = dict(data.get("wire", {}))
-        for k, v in wire.items():
+        for k in list(wire):
             if k not in parameter_names():
                 raise ConfigError(f"unknown key `wire.{k}` (allowed: {', '.join(parameter_names())})")
             wire[k] = _num(wire, k, 0.0, "wire.")
@@ -292,7 +296,7 @@ class Study:
             raise ConfigError("missing `strategies`: add at least one [[strategies]] table")
         strategies = [strategy_from_dict(d, i) for i, d in enumerate(strat_d)]
 
-        def sub(key: str, cls_: type, ints: tuple[str, ...] = ()) -> Any:
+        def sub(key: str, cls_: Any) -> Any:
             d = dict(data.get(key, {}))
             fields = cls_.__dataclass_fields__
             _check_keys(d, set(fields), f"{key}.")

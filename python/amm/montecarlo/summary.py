@@ -111,7 +111,8 @@ def summarize_table(study: Study, df: Any, confidence: float = 0.95) -> dict[str
         "longest_on_time_max": float(df["longest_on_time"].max()),
         "life": weibull_fit(lives),
         "life_infinite": int((~np.isfinite(lives)).sum()),
-        "stroke": {"first_mean": float(df["stroke_first"].mean()), "last_mean": float(df["stroke_last"].mean()),
+        "stroke": {"first_mean": float(df["stroke_first"].mean()),
+                   "last_mean": float(df["stroke_last"].mean()),
                    "loss_mean": float(np.nanmean(df["stroke_loss"])) if df["stroke_loss"].notna().any()
                    else float("nan"),
                    "per_cycle_mean": [float(v) for v in stroke_curve]},
