@@ -15,7 +15,7 @@ use sma_core::{Circuit, DriveKind, Load, Method, SmaError, Status, Topology};
 use std::collections::HashMap;
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::{mpsc, Arc, Mutex};
+use std::sync::{Arc, Condvar, Mutex, PoisonError};
 use std::time::Duration;
 
 /// Wire-steps above which a call runs on a worker thread while this one watches for Ctrl-C.
@@ -188,6 +188,30 @@ impl PyWireBank {
     }
 }
 
+/// A flag the worker raises when it is done, which the watcher can wait on with a timeout.
+#[derive(Default)]
+struct Done {
+    flag: Mutex<bool>,
+    changed: Condvar,
+}
+
+impl Done {
+    fn set(&self) {
+        *self.flag.lock().unwrap_or_else(PoisonError::into_inner) = true;
+        self.changed.notify_all();
+    }
+
+    /// Whether the worker is done, waiting up to `timeout` for it.
+    fn wait(&self, timeout: Duration) -> bool {
+        let guard = self.flag.lock().unwrap_or_else(PoisonError::into_inner);
+        let (guard, _) = self
+            .changed
+            .wait_timeout_while(guard, timeout, |done| !*done)
+            .unwrap_or_else(PoisonError::into_inner);
+        *guard
+    }
+}
+
 /// Run `run` on a worker thread while this thread, with the GIL released, wakes every
 /// `SIGNAL_POLL` to run Python's signal handlers. When a handler raises (Ctrl-C), the worker is
 /// cancelled (the core restores the bank) and the handler's exception is returned.
@@ -199,20 +223,16 @@ fn watched<F>(
 where
     F: FnOnce(&AtomicBool) -> Result<(), SmaError> + Send,
 {
+    let done = Done::default();
     std::thread::scope(|s| {
-        let (done_tx, done_rx) = mpsc::channel::<()>();
+        let done = &done;
         let handle = s.spawn(move || {
             let r = guarded(|| run(cancel));
-            let _ = done_tx.send(());
+            done.set();
             r
         });
         loop {
-            let finished = py.detach(|| {
-                !matches!(
-                    done_rx.recv_timeout(SIGNAL_POLL),
-                    Err(mpsc::RecvTimeoutError::Timeout)
-                )
-            });
+            let finished = py.detach(|| done.wait(SIGNAL_POLL));
             if finished {
                 break;
             }
@@ -243,6 +263,9 @@ fn core_load(load: Option<PyRef<'_, PyLoad>>) -> Load {
 impl PyWireBank {
     #[new]
     #[pyo3(signature = (params=None, n_systems=Int::new(1), *, sds_per_chain=Int::new(1), channels_per_sds=Int::new(1), strands_per_channel=Int::new(1), load=None, silicone_stiffness=0.0, sampling_resistance=1.0, lead_resistance=0.0, overrides=None, load_scale=None, initial_temperature=None))]
+    #[pyo3(
+        text_signature = "(params=None, n_systems=1, *, sds_per_chain=1, channels_per_sds=1, strands_per_channel=1, load=None, silicone_stiffness=0.0, sampling_resistance=1.0, lead_resistance=0.0, overrides=None, load_scale=None, initial_temperature=None)"
+    )]
     #[allow(clippy::too_many_arguments)]
     fn new(
         py: Python<'_>,
@@ -477,7 +500,7 @@ impl PyWireBank {
         let work = (n_sys * self.inner.topology().wires()) as f64 * steps;
         let bank = &mut self.inner;
         let cancel = AtomicBool::new(false);
-        let run = |cancel: &AtomicBool| -> Result<(), SmaError> {
+        let mut run = |cancel: &AtomicBool| -> Result<(), SmaError> {
             let drive = Drive {
                 kind,
                 level: Broadcast {

@@ -88,8 +88,9 @@ pub fn f64_array(
     }
     let kwargs = PyDict::new(py);
     kwargs.set_item("dtype", np.getattr("float64")?)?;
+    kwargs.set_item("order", "C")?; // unlike ascontiguousarray, keeps 0-d arrays 0-d
     let arr = np
-        .call_method("ascontiguousarray", (arr,), Some(&kwargs))
+        .call_method("asarray", (arr,), Some(&kwargs))
         .map_err(|e| numpy_failure(py, name, e))?;
     let arr = arr
         .cast::<PyArrayDyn<f64>>()

@@ -14,6 +14,9 @@ pub struct PyLoad {
     pub inner: CoreLoad,
 }
 
+/// What pickling keeps of a load: its kind and two lists of numbers.
+type LoadState = (&'static str, Vec<f64>, Vec<f64>);
+
 fn checked(l: CoreLoad) -> PyResult<PyLoad> {
     l.validate().map_err(CoreError)?;
     Ok(PyLoad { inner: l })
@@ -123,10 +126,7 @@ impl PyLoad {
     }
 
     /// Pickling: the law's kind and numbers, rebuilt (and validated) by ``Load._from_state``.
-    fn __reduce__<'py>(
-        &self,
-        py: Python<'py>,
-    ) -> PyResult<(Bound<'py, PyAny>, (&'static str, Vec<f64>, Vec<f64>))> {
+    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<(Bound<'py, PyAny>, LoadState)> {
         let rebuild = py.get_type::<PyLoad>().getattr("_from_state")?;
         let (a, b) = match &self.inner {
             CoreLoad::Constant { force } => (vec![*force], vec![]),
