@@ -21,6 +21,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from .. import paper
+from ..ankle.control import HoldResult, HoldSettings, hold_angles
 from ..ankle.geometry import AnkleGeometry
 from ..ankle.joint import Pulse, PulseResult, pulse_response
 
@@ -265,3 +266,176 @@ def torque(
         trace=res,
         sensitivity=sens,
     )
+
+
+# ----------------------------------------------------------------------------- Fig. 13, Fig. 15
+@dataclass
+class HoldingResult:
+    """Fig. 13 and Fig. 15: set-points held for `hold_s` under each load with the outer angle
+    loop, and the open-loop check that a heavier load gives a smaller angle at the same drive."""
+
+    geometry: AnkleGeometry
+    hold: HoldResult
+    same_drive_loads_Nm: list[float]
+    same_drive_angle_deg: NDArray[np.float64]
+    same_drive_nm: tuple[int, int]
+
+    def figure(self) -> Any:
+        """Fig. 13: the ankle angle during the holds, one line per load (and direction)."""
+        import matplotlib.pyplot as plt
+
+        h = self.hold
+        with plt.rc_context(paper_style()):
+            fig, (ax,) = _figure(1, 4.6, 3.2)
+            colors = ["#212121", "#1565c0", "#c2185b", "#2e7d32", "#ef6c00"]
+            for i in range(h.setpoint_deg.size):
+                label = f"{h.load_Nm[i]:g} N m, (n, m) = ({h.n[i]}, {h.m[i]})"
+                ax.plot(h.time, h.angle[i], color=colors[i % len(colors)], label=label)
+                ax.axhline(h.setpoint_deg[i], color=colors[i % len(colors)], ls=":", lw=0.8)
+            ax.axvspan(h.time[-1] - h.hold_s, h.time[-1], color="0.93", zorder=0)
+            ax.set_xlabel("time (s)")
+            ax.set_ylabel("output angle (deg)")
+            ax.set_title(f"Fig. 13: angles held {h.hold_s:g} s under load (shaded: hold window)")
+            ax.legend(loc="center right", fontsize=7)
+            fig.tight_layout()
+        return fig
+
+    def temperature_figure(self) -> Any:
+        """Fig. 15: the hottest driven wire during the holds, with A_f dashed."""
+        import matplotlib.pyplot as plt
+
+        h = self.hold
+        a_f = self.geometry.wire.a_f
+        with plt.rc_context(paper_style()):
+            fig, (ax,) = _figure(1, 4.6, 3.2)
+            colors = ["#212121", "#1565c0", "#c2185b", "#2e7d32", "#ef6c00"]
+            for i in range(h.setpoint_deg.size):
+                ax.plot(
+                    h.time,
+                    h.temperature[i],
+                    color=colors[i % len(colors)],
+                    label=f"{h.setpoint_deg[i]:+g} deg, {h.load_Nm[i]:g} N m",
+                )
+            ax.axhline(a_f, color="red", ls="--", lw=1.0, label="A_f")
+            ax.axhline(a_f + 15, color="red", ls=":", lw=0.8, label="A_f + 15 C")
+            ax.set_xlabel("time (s)")
+            ax.set_ylabel("wire temperature (C)")
+            ax.set_title("Fig. 15: temperature during holding (PD, eq. 9)")
+            ax.legend(loc="lower right", fontsize=7)
+            fig.tight_layout()
+        return fig
+
+    def to_dict(self) -> dict[str, Any]:
+        """Plain numbers."""
+        h = self.hold
+        return {
+            "setpoint_deg": h.setpoint_deg.tolist(),
+            "load_Nm": h.load_Nm.tolist(),
+            "n": h.n.tolist(),
+            "m": h.m.tolist(),
+            "hold_s": h.hold_s,
+            "hold_error_deg": h.hold_error_deg().tolist(),
+            "mean_angle_deg": h.mean_angle_deg().tolist(),
+            "peak_temperature_C": h.peak_temperature.tolist(),
+            "hold_temperature_C": h.hold_temperature().tolist(),
+            "v_min_V": h.v_min.tolist(),
+            "v_max_V": h.v_max.tolist(),
+            "eps_c_final": h.eps_c[:, -1].tolist(),
+            "watchdog_breaches": len(h.breaches),
+            "same_drive": {
+                "n": self.same_drive_nm[0],
+                "m": self.same_drive_nm[1],
+                "loads_Nm": self.same_drive_loads_Nm,
+                "angle_deg": self.same_drive_angle_deg.tolist(),
+            },
+        }
+
+
+def holding(
+    geometry: AnkleGeometry | None = None,
+    *,
+    setpoint_deg: float = 20.0,
+    loads: Sequence[float] = paper.HOLD_LOADS_NM,
+    plantarflexion: bool = True,
+    hold_s: float = paper.HOLD_S,
+    settings: HoldSettings | None = None,
+    same_drive_nm: tuple[int, int] = (2, 4),
+    quick: bool = False,
+    progress: Progress = None,
+) -> HoldingResult:
+    """Fig. 13 / Fig. 15: hold `setpoint_deg` of dorsiflexion for `hold_s` under each load (and,
+    with `plantarflexion`, the same angle of plantarflexion without load: the joint is
+    bidirectional), all in one bank. `quick` holds 2 s. The same-drive check heats
+    `same_drive_nm` for 300 ms at 14 V under each load, open loop."""
+    g = geometry or AnkleGeometry()
+    sp = [setpoint_deg] * len(loads)
+    ld = list(loads)
+    if plantarflexion:
+        sp.append(-setpoint_deg)
+        ld.append(0.0)
+    hold = hold_angles(g, sp, ld, hold_s=2.0 if quick else hold_s, settings=settings, progress=progress)
+    n, m = same_drive_nm
+    lmax = max(abs(x) for x in loads) or 1.0
+    cases = [Pulse(n, m, 0, paper.TABLE1_VOLTAGE_V, paper.TABLE1_HEAT_S) for _ in loads]
+    same = pulse_response(g, cases, cool_s=1.2, load_torque=lmax, load_scale=np.asarray(loads) / lmax)
+    return HoldingResult(g, hold, list(loads), same.peak_angle_deg(), (n, m))
+
+
+# ----------------------------------------------------------------------------- Table 2
+@dataclass
+class Table2Result:
+    """Table 2: this joint's range of motion (largest dorsiflexion + plantarflexion, deg) and
+    largest non-explosive torque (N m) beside the other joints of the paper's comparison."""
+
+    max_output_angle_deg: float
+    dorsiflexion_deg: float
+    plantarflexion_deg: float
+    max_output_torque_Nm: float
+    bidirectional: bool
+
+    def rows(self) -> list[tuple[str, str, str, str, str]]:
+        """Table rows: model, driving mode, bidirectional, max angle, max torque."""
+        out = [
+            (name, mode, "Yes" if bi else "No", f"{ang:g} deg", "-" if tq is None else f"{tq:g} N m")
+            for name, mode, bi, ang, tq in paper.TABLE2_OTHERS
+        ]
+        out.append(
+            (
+                "This paper",
+                "SMA",
+                "Yes",
+                f"{paper.MAX_OUTPUT_ANGLE_DEG:g} deg",
+                f"{paper.MAX_OUTPUT_TORQUE_NM:g} N m",
+            )
+        )
+        out.append(
+            (
+                "amm (simulated)",
+                "SMA",
+                "Yes" if self.bidirectional else "No",
+                f"{self.max_output_angle_deg:.1f} deg",
+                f"{self.max_output_torque_Nm:.2f} N m",
+            )
+        )
+        return out
+
+    def to_dict(self) -> dict[str, Any]:
+        """Plain numbers."""
+        return {
+            "max_output_angle_deg": self.max_output_angle_deg,
+            "dorsiflexion_deg": self.dorsiflexion_deg,
+            "plantarflexion_deg": self.plantarflexion_deg,
+            "max_output_torque_Nm": self.max_output_torque_Nm,
+            "bidirectional": self.bidirectional,
+        }
+
+
+def table2(t1: Table1Result, tq: TorqueResult, hold: HoldingResult | None = None) -> Table2Result:
+    """Table 2 from the other experiments: range of motion from Table 1's 4-SDS angles both ways,
+    torque from Fig. 8's non-explosive n = 4, bidirectional when both directions moved (and,
+    given `hold`, were held)."""
+    d, p = float(np.max(t1.dorsiflexion_deg)), float(np.max(t1.plantarflexion_deg))
+    bi = d > 1.0 and p > 1.0
+    if hold is not None:
+        bi = bi and bool(np.any(hold.hold.setpoint_deg > 0)) and bool(np.any(hold.hold.setpoint_deg < 0))
+    return Table2Result(d + p, d, p, float(np.max(tq.non_explosive_Nm)), bi)
