@@ -12,12 +12,15 @@ Detection under noise, vectorised over every channel of every AMM (arrays of any
   sample (`smoothed`, used by the PD holder) and a slope.
 * Point A: the running minimum of the window mean is tracked; A is confirmed once the mean has
   risen `hysteresis` above it while the slope is significantly positive (it climbs more than
-  `hysteresis` across the window). `a_time`/`v_min` are the time and value of the
+  `hysteresis` across the window). `a_time` is where the rising line meets `V_min` (the kink
+  of the curve: less biased under noise than the argmin, which is kept as `a_time_min`). `a_time`/`v_min` are the time and value of the
   minimum (a retrospective estimate of the transformation start).
 * Point B: after A, the running maximum and the peak slope are tracked; B is confirmed when the
   slope has fallen below `slope_fraction` of its peak (the transformation rate collapses as the
   martensite runs out: with the cosine kinetics this happens at xi ~ 0.02) or, as a fallback,
-  when the smoothed value has dropped `hysteresis` below its maximum. `b_time`/`v_max` are the
+  when the smoothed value has dropped `hysteresis` below its maximum. The slope test must hold
+  for `confirm` consecutive samples and needs a peak slope above four times the slope noise
+  (`noise`, V rms per sample, set by `for_sensor`), so noise early in the rise cannot end it. `b_time`/`v_max` are the
   time and value of the maximum; `b_detected_at` is when the detector knew (heating is cut then).
 
 `TransformationDetector.for_sensor` sets `hysteresis = max(5 noise / sqrt(window), 3 LSB)`.
@@ -46,6 +49,8 @@ class TransformationDetector:
     slope_fraction: float = 0.25
     hysteresis: float = 3e-3
     min_peak_slope: float = 0.0
+    noise: float = 0.0
+    confirm: int = 3
     # state (set by `reset`)
     phase: NDArray[np.int64] = field(default_factory=lambda: np.zeros(0, dtype=np.int64), repr=False)
 
@@ -62,7 +67,7 @@ class TransformationDetector:
     def for_sensor(noise: float, lsb: float, window: int = 7, **kwargs: float) -> TransformationDetector:
         """A detector whose hysteresis suits a sensor: `max(5 noise / sqrt(window), 3 lsb)`."""
         hyst = max(5.0 * noise / np.sqrt(window), 3.0 * lsb)
-        return TransformationDetector(window=window, hysteresis=hyst, **kwargs)  # type: ignore[arg-type]
+        return TransformationDetector(window=window, hysteresis=hyst, noise=noise, **kwargs)  # type: ignore[arg-type]
 
     def reset(self, shape: tuple[int, ...]) -> None:
         """Start detecting afresh for arrays of `shape` (e.g. `(n_amms, channels)`)."""
@@ -81,6 +86,8 @@ class TransformationDetector:
         self.b_time = np.full(shape, np.nan)
         self.b_detected_at = np.full(shape, np.nan)
         self.peak_slope = np.zeros(shape)
+        self.a_time_min = np.full(shape, np.nan)
+        self._below = np.zeros(shape, dtype=np.int64)
 
     @property
     def a_found(self) -> NDArray[np.bool_]:
@@ -123,6 +130,10 @@ class TransformationDetector:
         self.a_time = np.where(new_min, t_c, self.a_time)
         got_a = seek_a & (centre > self.v_min + self.hysteresis) & sig_slope
         self.a_detected_at = np.where(got_a, t, self.a_detected_at)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            kink = t_c - (centre - self.v_min) / slope
+        self.a_time_min = np.where(got_a, self.a_time, self.a_time_min)
+        self.a_time = np.where(got_a & np.isfinite(kink), np.maximum(kink, self.a_time), self.a_time)
         self.phase = np.where(got_a, SEEKING_B, self.phase)
         # entering phase 1: start the maximum at the current value
         self.v_max = np.where(got_a, centre, self.v_max)
@@ -134,10 +145,16 @@ class TransformationDetector:
         self.v_max = np.where(new_max, centre, self.v_max)
         self.b_time = np.where(new_max, t_c, self.b_time)
         self.peak_slope = np.where(seek_b, np.maximum(self.peak_slope, slope), self.peak_slope)
+        w = self.window
+        span = self._t[-1] - self._t[0]
+        with np.errstate(invalid="ignore", divide="ignore"):
+            slope_noise = self.noise * np.sqrt(12.0 / (w * (w * w - 1.0))) * (w - 1) / span
+        below = seek_b & (slope < self.slope_fraction * self.peak_slope)
+        self._below = np.where(below, self._below + 1, np.where(seek_b, 0, self._below))
         slope_done = (
             seek_b
-            & (self.peak_slope > self.min_peak_slope)
-            & (slope < self.slope_fraction * self.peak_slope)
+            & (self._below >= self.confirm)
+            & (self.peak_slope > np.maximum(self.min_peak_slope, 4.0 * slope_noise))
             & (self.v_max > self.v_min + 2.0 * self.hysteresis)
         )
         drop_done = seek_b & (centre < self.v_max - self.hysteresis)
