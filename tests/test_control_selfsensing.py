@@ -1,10 +1,15 @@
 """Self-sensing heating: points A and B against the simulated transformation (Fig. 9)."""
 
+import amm
 import numpy as np
 import pytest
-
-import amm
-from amm.control import ClosedLoop, SamplingVoltageSensor, TransformationDetector, Watchdog, self_sensing_heating
+from amm.control import (
+    ClosedLoop,
+    SamplingVoltageSensor,
+    TransformationDetector,
+    Watchdog,
+    self_sensing_heating,
+)
 from amm.matrix import AMM
 
 
@@ -27,11 +32,11 @@ def test_points_a_and_b_match_true_transformation(noise: float) -> None:
     det, res = self_sensing_heating(loop, True, 0.35, supply_voltage=12.0, cut_at_b=False)
     start, finish = _true_start_finish(res)
     assert det.b_found.all()
-    assert np.abs(det.a_time - start).max() <= 0.006
-    assert np.abs(det.b_time - finish).max() <= 0.006
+    assert np.abs(det.a_time - start).max() <= 0.006 + 1e-9
+    assert np.abs(det.b_time - finish).max() <= 0.006 + 1e-9
     # heating would be cut within a few ms after the true finish, never before it
     lag = det.b_detected_at - finish
-    assert lag.min() >= 0.0 and lag.max() <= 0.010
+    assert lag.min() >= 0.0 and lag.max() <= 0.010 + 1e-9
     assert np.all(det.v_max > det.v_min)
 
 
@@ -74,5 +79,5 @@ def test_detector_on_synthetic_minimum_and_maximum() -> None:
     for k in range(300):
         det.update(float(t[k]), v[k])
     assert det.b_found.all()
-    assert np.abs(det.a_time - 0.1).max() <= 0.006
-    assert np.abs(det.b_time - 0.16).max() <= 0.005
+    assert np.abs(det.a_time - 0.1).max() <= 0.006 + 1e-9
+    assert np.abs(det.b_time - 0.16).max() <= 0.005 + 1e-9

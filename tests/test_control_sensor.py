@@ -2,7 +2,6 @@
 
 import numpy as np
 import pytest
-
 from amm.control import SamplingVoltageSensor, counter_normal
 from amm.errors import ParameterError
 
@@ -37,7 +36,9 @@ def test_noise_statistics_and_reproducibility() -> None:
 def test_sampling_instant_and_switch_off() -> None:
     s = SamplingVoltageSensor(sample_phase=0.5)
     ids = np.arange(1)
-    v, ok = s.sample(np.array([[1.0, 1.0, 1.0]]), np.array([[1.1, 1.1, 1.1]]), np.array([[1.0, 0.2, 0.0]]), 1e-3, ids, 0)
+    v, ok = s.sample(
+        np.array([[1.0, 1.0, 1.0]]), np.array([[1.1, 1.1, 1.1]]), np.array([[1.0, 0.2, 0.0]]), 1e-3, ids, 0
+    )
     assert ok.tolist() == [[True, True, False]]
     assert v[0, 0] == pytest.approx(1.05, abs=s.lsb)  # middle of a full on-time
     assert v[0, 1] == pytest.approx(1.01, abs=s.lsb)  # middle of a 20 % on-time

@@ -1,8 +1,9 @@
 """Simulated envelope and matrix selection (Fig. 4, 5, 10)."""
 
+import itertools
+
 import numpy as np
 import pytest
-
 from amm.errors import ParameterError, SelectionError
 from amm.matrix import AMM, LoadLaw, compute_envelope, select_matrix
 
@@ -23,7 +24,7 @@ def test_envelope_is_monotone_in_n_and_m(envelope) -> None:  # type: ignore[no-u
     np.testing.assert_allclose(s[:, :, 0], np.broadcast_to(4.0e-3 * envelope.m_values, (4, 4)), rtol=0.03)
     # strictly more load capacity with more sets
     caps = [envelope.force_capacity(n, 1) for n in envelope.n_values]
-    assert all(b > a for a, b in zip(caps, caps[1:], strict=False))
+    assert all(b > a for a, b in itertools.pairwise(caps))
 
 
 def test_envelope_falls_off_above_bearing_capacity(envelope) -> None:  # type: ignore[no-untyped-def]

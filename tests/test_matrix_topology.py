@@ -1,9 +1,8 @@
 """AMM topology and drive electronics: the set model, channel addressing, slack sets."""
 
+import amm
 import numpy as np
 import pytest
-
-import amm
 from amm.errors import ParameterError
 from amm.matrix import AMM, PAPER_SET_RESISTANCE, DriveElectronics
 

@@ -13,15 +13,16 @@ Detection under noise, vectorised over every channel of every AMM (arrays of any
 * Point A: the running minimum of the window mean is tracked; A is confirmed once the mean has
   risen `hysteresis` above it while the slope is significantly positive (it climbs more than
   `hysteresis` across the window). `a_time` is where the rising line meets `V_min` (the kink
-  of the curve: less biased under noise than the argmin, which is kept as `a_time_min`). `a_time`/`v_min` are the time and value of the
-  minimum (a retrospective estimate of the transformation start).
+  of the curve: less biased under noise than the argmin, which is kept as `a_time_min`);
+  `v_min` is the minimum. Both are retrospective estimates of the transformation start.
 * Point B: after A, the running maximum and the peak slope are tracked; B is confirmed when the
   slope has fallen below `slope_fraction` of its peak (the transformation rate collapses as the
   martensite runs out: with the cosine kinetics this happens at xi ~ 0.02) or, as a fallback,
   when the smoothed value has dropped `hysteresis` below its maximum. The slope test must hold
   for `confirm` consecutive samples and needs a peak slope above four times the slope noise
-  (`noise`, V rms per sample, set by `for_sensor`), so noise early in the rise cannot end it. `b_time`/`v_max` are the
-  time and value of the maximum; `b_detected_at` is when the detector knew (heating is cut then).
+  (`noise`, V rms per sample, set by `for_sensor`), so noise early in the rise cannot end it.
+  `b_time`/`v_max` are the time and value of the maximum; `b_detected_at` is when the
+  detector knew (heating is cut then).
 
 `TransformationDetector.for_sensor` sets `hysteresis = max(5 noise / sqrt(window), 3 LSB)`.
 """
