@@ -1,0 +1,60 @@
+"""Ankle geometry, channel masks, encoder quantisation and the derived moment arm."""
+
+import amm
+import numpy as np
+import pytest
+from amm import paper
+from amm.ankle import DERIVED_MOMENT_ARM, AnkleGeometry, Encoder, calibrate_moment_arm
+
+
+def test_set_resistance_matches_paper():
+    g = AnkleGeometry()
+    assert g.set_resistance == pytest.approx(paper.SET_RESISTANCE_OHM, rel=1e-3)
+    bank = g.bank(1)
+    # the core agrees: cold channel resistance + lead
+    r = np.asarray(bank.channel_resistance)[0] + g.lead_resistance
+    assert np.allclose(r, paper.SET_RESISTANCE_OHM, rtol=1e-3)
+
+
+def test_channel_mask_selects_n_sets_of_m_sds_per_direction():
+    g = AnkleGeometry()
+    m = g.channel_mask(2, 3, "dorsiflexion")
+    assert m.shape == (32,)
+    assert m.sum() == 6
+    assert m[:16].sum() == 6 and m[16:].sum() == 0
+    assert list(m[:4]) == [1, 1, 0, 0]
+    p = g.channel_mask(1, 4, "plantarflexion")
+    assert p[:16].sum() == 0 and p[16:].sum() == 4
+    assert g.wire_mask(1, 1, 0).sum() == g.strands
+    with pytest.raises(amm.ParameterError):
+        g.channel_mask(5, 1)
+    with pytest.raises(amm.ParameterError):
+        g.channel_mask(1, 1, 2)
+
+
+def test_geometry_validates():
+    with pytest.raises(amm.ParameterError, match="moment_arm"):
+        AnkleGeometry(moment_arm=-1.0)
+    with pytest.raises(amm.ParameterError, match="damping"):
+        AnkleGeometry(damping=float("nan"))
+
+
+def test_encoder_quantises_to_1000_pulses_per_rev():
+    enc = Encoder()
+    assert enc.pulses_per_rev == paper.ENCODER_PULSES_PER_REV
+    assert enc.resolution_deg == pytest.approx(0.36)
+    angles = np.radians([0.0, 0.35, 0.37, -0.37, 20.0])
+    read = np.degrees(enc.read(angles))
+    assert list(enc.counts(angles)) == [0, 0, 1, -1, 55]
+    assert np.all(np.abs(read - np.degrees(angles)) < enc.resolution_deg)
+    assert Encoder(decoding=4).resolution_deg == pytest.approx(0.09)
+    with pytest.raises(amm.ParameterError):
+        Encoder(decoding=3)
+
+
+def test_moment_arm_rederives_from_table1_four_sds():
+    """The stored moment arm is what solving 4 SDSs -> 32.1 deg gives (from another start)."""
+    r = calibrate_moment_arm(AnkleGeometry(moment_arm=0.02))
+    assert r == pytest.approx(DERIVED_MOMENT_ARM, rel=5e-3)
+    # physically plausible for a small printed ankle
+    assert 0.005 < r < 0.05
