@@ -684,13 +684,14 @@ fn initial_state(
     let wps = topo.wires_per_sds();
     let m = topo.sds_per_chain;
     for ch in 0..topo.chains {
-        let force = match load {
-            Load::Joint(j) => joint_pretension(j, load_scale, ch),
-            Load::Blocked | Load::Prescribed { .. } => 0.0,
-            law => law.law(0.0, load_scale).map_or(0.0, |(f, _)| f.max(0.0)),
+        let (force, chain_taut) = match load {
+            Load::Joint(j) => (joint_pretension(j, load_scale, ch), true),
+            Load::Blocked | Load::Prescribed { .. } => (0.0, true),
+            law => law
+                .law(0.0, load_scale)
+                .map_or((0.0, false), |(f, _)| (f.max(0.0), f >= 0.0)),
         };
         y[topo.chain_offset() + ch] = force;
-        let chain_taut = force > 0.0 || matches!(load, Load::Blocked | Load::Prescribed { .. });
         disc[topo.wires() * wd::N + ch] = if chain_taut { 1.0 } else { 0.0 };
         for s in ch * m..(ch + 1) * m {
             let area: f64 = consts[s * wps..(s + 1) * wps].iter().map(|c| c.area).sum();
@@ -707,6 +708,7 @@ fn initial_state(
                 disc[d + wd::XI_R] = 1.0;
                 disc[d + wd::TAUT] = 1.0;
                 disc[d + wd::PEAK] = t_init[w];
+                disc[d + wd::COEF] = crate::system::anchor_coef(false, 0.0, 1.0);
             }
         }
     }

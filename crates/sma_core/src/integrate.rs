@@ -3,7 +3,10 @@
 //! prescribed load, so a discontinuous drive is a step boundary, never a source of error.
 //! Branch choice happens before each step and slack/clamping after it (see [`crate::system`]).
 
-use crate::system::{project, rhs, update_branches, Scratch, StepDrive, SystemCtx};
+use crate::system::{
+    project, rhs, rhs_core, thermal, update_branches, update_branches_core, Scratch, StepDrive,
+    SystemCtx,
+};
 use crate::topology::wv;
 use std::sync::atomic::{AtomicBool, Ordering};
 
@@ -178,6 +181,9 @@ fn all_finite(y: &[f64]) -> bool {
 }
 
 const CANCEL_EVERY: u64 = 512;
+/// State values advanced between two looks at the cancel flag, at most: a large system looks
+/// every few steps so that Ctrl-C stops it within milliseconds.
+const CANCEL_WORK: u64 = 1 << 16;
 
 /// Advance one system from `t_start` to `t_end`. On failure the last finite state is kept.
 #[allow(clippy::too_many_arguments)]
@@ -194,6 +200,7 @@ pub fn integrate_system(
     cancel: &AtomicBool,
 ) -> Outcome {
     let breaks = ctx.load.breakpoints();
+    let cancel_every = (CANCEL_WORK / (y.len() as u64).max(1)).clamp(1, CANCEL_EVERY);
     let mut out = Outcome {
         status: Status::Ok,
         steps: 0,
@@ -210,6 +217,12 @@ pub fn integrate_system(
     while t_end - t > tiny(t_end) {
         let tb = next_break(t, t_end, drive, breaks);
         factors(0.5 * (t + tb), drive, &mut factor);
+        let load_rate = match ctx.load {
+            crate::load::Load::Prescribed { t: ts, x: xs } => {
+                crate::load::interp_hold(ts, xs, 0.5 * (t + tb)).1
+            }
+            _ => 0.0,
+        };
         match method {
             Method::Rk4 { dt } => {
                 let n = (((tb - t) / dt) * (1.0 - 1e-12)).ceil().max(1.0);
@@ -220,6 +233,7 @@ pub fn integrate_system(
                     let sd = StepDrive {
                         level: &drive.level,
                         factor: &factor,
+                        load_rate,
                     };
                     update_branches(ctx, y, disc, &sd, &mut work.sc);
                     rk4_step(ctx, ts, h, y, disc, &sd, work);
@@ -236,7 +250,7 @@ pub fn integrate_system(
                     y.copy_from_slice(&work.ynew);
                     project(ctx, t_new, y, disc);
                     out.steps += 1;
-                    if out.steps % CANCEL_EVERY == 0 && cancel.load(Ordering::Relaxed) {
+                    if out.steps % cancel_every == 0 && cancel.load(Ordering::Relaxed) {
                         out.time = t_new;
                         return out;
                     }
@@ -250,6 +264,8 @@ pub fn integrate_system(
                 h_min,
                 h_max,
             } => {
+                // What the first stage of the next attempt can reuse.
+                let mut k0 = K0::Stale;
                 while tb - t > tiny(tb) {
                     if out.steps + out.rejected >= max_steps {
                         out.status = Status::StepBudget;
@@ -264,9 +280,25 @@ pub fn integrate_system(
                     let sd = StepDrive {
                         level: &drive.level,
                         factor: &factor,
+                        load_rate,
                     };
-                    update_branches(ctx, y, disc, &sd, &mut work.sc);
-                    rhs(ctx, t, y, disc, &sd, &mut work.k[0], &mut work.sc);
+                    match k0 {
+                        K0::Fresh => {}
+                        K0::Fsal => {
+                            // The last stage was evaluated at this y with this branch memory and
+                            // drive: unless a wire changes branch, it is the first stage.
+                            if update_branches_core(ctx, y, disc, &work.sc) {
+                                rhs_core(ctx, t, y, disc, &sd, &mut work.k[0], &mut work.sc);
+                            } else {
+                                work.k.swap(0, 6);
+                            }
+                        }
+                        K0::Stale => {
+                            thermal(ctx, y, &sd, &mut work.sc);
+                            update_branches_core(ctx, y, disc, &work.sc);
+                            rhs_core(ctx, t, y, disc, &sd, &mut work.k[0], &mut work.sc);
+                        }
+                    }
                     // Land just inside a transformation band instead of stepping over it.
                     let to_band = time_to_band_entry(ctx, y, disc, &work.k[0]);
                     let (h, clipped) = if to_band < h {
@@ -279,7 +311,11 @@ pub fn integrate_system(
                     if finite && err <= 1.0 {
                         t = if clipped { tb } else { t + h };
                         y.copy_from_slice(&work.ynew);
-                        project(ctx, t, y, disc);
+                        k0 = if project(ctx, t, y, disc) {
+                            K0::Stale
+                        } else {
+                            K0::Fsal
+                        };
                         out.steps += 1;
                         let grow = if err == 0.0 {
                             5.0
@@ -293,6 +329,8 @@ pub fn integrate_system(
                             h * grow
                         };
                     } else {
+                        // y and the branch memory are unchanged: so is the first stage.
+                        k0 = K0::Fresh;
                         out.rejected += 1;
                         let shrink = if finite {
                             (0.9 * err.powf(-0.25)).clamp(0.1, 0.9)
@@ -310,7 +348,7 @@ pub fn integrate_system(
                             return out;
                         }
                     }
-                    if (out.steps + out.rejected) % CANCEL_EVERY == 0
+                    if (out.steps + out.rejected) % cancel_every == 0
                         && cancel.load(Ordering::Relaxed)
                     {
                         out.time = t;
@@ -323,6 +361,17 @@ pub fn integrate_system(
     }
     out.time = t_end;
     out
+}
+
+/// What the first stage of an adaptive step can reuse.
+#[derive(Clone, Copy)]
+enum K0 {
+    /// Nothing: compute the thermal part, the branches and the first stage.
+    Stale,
+    /// `k[6]` and the thermal scratch are at this `y` with this branch memory (FSAL).
+    Fsal,
+    /// `k[0]` and the branches are current (the last attempt was rejected).
+    Fresh,
 }
 
 /// Time until the first wire outside its active band enters it, by linear extrapolation of
@@ -366,7 +415,8 @@ fn rk4_step(
     let (k2, rest) = rest.split_at_mut(1);
     let (k3, rest) = rest.split_at_mut(1);
     let (k1, k2, k3, k4) = (&mut k1[0], &mut k2[0], &mut k3[0], &mut rest[0]);
-    rhs(ctx, t, y, disc, sd, k1, sc);
+    // `update_branches` has just computed the thermal part at `y`.
+    rhs_core(ctx, t, y, disc, sd, k1, sc);
     for i in 0..n {
         ytmp[i] = y[i] + 0.5 * h * k1[i];
     }

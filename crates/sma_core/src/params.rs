@@ -281,6 +281,12 @@ pub struct WireConsts {
     pub trip: f64,
     /// Functional-fatigue coefficient.
     pub fatigue: f64,
+    /// 1 / (rho c V), 1/(J/K) (the hot loop multiplies instead of dividing).
+    pub inv_heat_capacity: f64,
+    /// 1 / L0, 1/m.
+    pub inv_length: f64,
+    /// A_0 / L0, m.
+    pub area_over_length: f64,
 }
 
 impl WireConsts {
@@ -294,11 +300,12 @@ impl WireConsts {
         let a_a = PI / (p.get(P::Af) - p.get(P::As));
         let a_m = PI / (p.get(P::Ms) - p.get(P::Mf));
         let r_m = p.get(P::ResPerLength) * l0;
+        let heat_capacity = p.get(P::Density) * p.get(P::SpecificHeat) * volume;
         WireConsts {
             area,
             length: l0,
             surface: PI * d * l0,
-            heat_capacity: p.get(P::Density) * p.get(P::SpecificHeat) * volume,
+            heat_capacity,
             latent_over_c: p.get(P::LatentHeat) / p.get(P::SpecificHeat),
             latent_energy: p.get(P::Density) * volume * p.get(P::LatentHeat),
             h0: p.get(P::H0),
@@ -321,6 +328,9 @@ impl WireConsts {
             inv_bearing: 1.0 / p.get(P::BearingStress),
             trip: p.get(P::TripCoefficient),
             fatigue: p.get(P::FatigueCoefficient),
+            inv_heat_capacity: 1.0 / heat_capacity,
+            inv_length: 1.0 / l0,
+            area_over_length: area / l0,
         }
     }
 }

@@ -57,12 +57,15 @@ pub struct SystemCtx<'a> {
     pub kind: DriveKind,
 }
 
-/// Per-step channel drive: level (A or V) and power factor (0/1 resolved PWM, duty averaged).
+/// Per-step channel drive: level (A or V) and power factor (0/1 resolved PWM, duty averaged),
+/// and the rate of a prescribed contraction (constant between breakpoints).
 pub struct StepDrive<'a> {
     /// Level per channel.
     pub level: &'a [f64],
     /// Power factor per channel.
     pub factor: &'a [f64],
+    /// dX/dt of a prescribed load over the step, m/s.
+    pub load_rate: f64,
 }
 
 /// Work arrays sized for one system, reused across steps.
@@ -70,14 +73,14 @@ pub struct StepDrive<'a> {
 pub struct Scratch {
     pub(crate) lt: Vec<f64>,
     pub(crate) ls: Vec<f64>,
-    pub(crate) d: Vec<f64>,
+    pub(crate) inv_d: Vec<f64>,
     pub(crate) e_mod: Vec<f64>,
     pub(crate) e_tr: Vec<f64>,
     pub(crate) g: Vec<f64>,
     pub(crate) q: Vec<f64>,
     pub(crate) power: Vec<f64>,
     pub(crate) loss: Vec<f64>,
-    pub(crate) k_s: Vec<f64>,
+    pub(crate) inv_k: Vec<f64>,
     pub(crate) b_s: Vec<f64>,
     pub(crate) xdot_s: Vec<f64>,
 }
@@ -90,14 +93,14 @@ impl Scratch {
         Scratch {
             lt: vec![0.0; w],
             ls: vec![0.0; w],
-            d: vec![1.0; w],
+            inv_d: vec![1.0; w],
             e_mod: vec![0.0; w],
             e_tr: vec![0.0; w],
             g: vec![0.0; w],
             q: vec![0.0; w],
             power: vec![0.0; w],
             loss: vec![0.0; w],
-            k_s: vec![0.0; s],
+            inv_k: vec![0.0; s],
             b_s: vec![0.0; s],
             xdot_s: vec![0.0; s],
         }
@@ -106,6 +109,61 @@ impl Scratch {
 
 /// Smallest SDS stiffness used in the solve, N/m (a fully slack SDS is re-tautened between steps).
 const K_FLOOR: f64 = 1e-9;
+
+// Taylor coefficients (-1)^n / (2n+1)! of sin.
+const S3: f64 = -1.0 / 6.0;
+const S5: f64 = 1.0 / 120.0;
+const S7: f64 = -1.0 / 5040.0;
+const S9: f64 = 1.0 / 362880.0;
+const S11: f64 = -1.0 / 39916800.0;
+const S13: f64 = 1.0 / 6227020800.0;
+const S15: f64 = -1.0 / 1307674368000.0;
+const S17: f64 = 1.0 / 355687428096000.0;
+const S19: f64 = -1.0 / 121645100408832000.0;
+const S21: f64 = 1.0 / 51090942171709440000.0;
+
+/// `sin(r)` for `r` in [0, pi/2]: the odd Taylor polynomial of degree 21 (truncation below
+/// 2e-18, relative accuracy kept near 0), no branches, no libm call.
+#[inline(always)]
+pub fn sin_quarter(r: f64) -> f64 {
+    let z = r * r;
+    let mut p = S21;
+    p = p * z + S19;
+    p = p * z + S17;
+    p = p * z + S15;
+    p = p * z + S13;
+    p = p * z + S11;
+    p = p * z + S9;
+    p = p * z + S7;
+    p = p * z + S5;
+    p = p * z + S3;
+    r + r * z * p
+}
+
+/// `sin(x)` for `x` in [0, pi] (folded onto [0, pi/2]), absolute error a few 1e-16.
+#[inline(always)]
+pub fn sin_band(x: f64) -> f64 {
+    sin_quarter(x.min(PI - x))
+}
+
+/// The anchor coefficient [`wd::COEF`] of a branch anchored at `angle` in [0, pi] and `xi_r`:
+/// `1 + cos a = 2 sin^2((pi - a)/2)` and `1 - cos a = 2 sin^2(a/2)` keep the relative accuracy
+/// of the denominator near the band ends.
+#[inline(always)]
+pub fn anchor_coef(cooling: bool, angle: f64, xi_r: f64) -> f64 {
+    let (half, weight) = if cooling {
+        (0.5 * angle, 1.0 - xi_r)
+    } else {
+        (0.5 * (PI - angle), xi_r)
+    };
+    let s = sin_quarter(half);
+    let norm = 2.0 * s * s;
+    if norm > 1e-12 {
+        -weight / norm
+    } else {
+        0.0
+    }
+}
 
 /// Electrical resistance of a wire, ohm (MODEL.md 1.4): resistivity mixed by phase, length
 /// squared at constant volume.
@@ -137,7 +195,7 @@ pub fn channel_currents(ctx: &SystemCtx, y: &[f64], level: &[f64], out: &mut [f6
 }
 
 /// Joule power and the thermal rate without latent heat, per wire.
-fn thermal(ctx: &SystemCtx, y: &[f64], drive: &StepDrive, sc: &mut Scratch) {
+pub(crate) fn thermal(ctx: &SystemCtx, y: &[f64], drive: &StepDrive, sc: &mut Scratch) {
     let k = ctx.topo.strands_per_channel;
     for ch in 0..ctx.topo.channels() {
         let mut r_strands = 0.0;
@@ -163,11 +221,12 @@ fn thermal(ctx: &SystemCtx, y: &[f64], drive: &StepDrive, sc: &mut Scratch) {
         let t = y[w * wv::N + wv::T];
         let h = c.h0 + c.h2 * t * t;
         sc.loss[w] = h * c.surface * (t - c.ambient);
-        sc.q[w] = (sc.power[w] - sc.loss[w]) / c.heat_capacity;
+        sc.q[w] = (sc.power[w] - sc.loss[w]) * c.inv_heat_capacity;
     }
 }
 
-/// Derivatives of one system's state at time `t`.
+/// Derivatives of one system's state at time `t` (the system is autonomous between
+/// breakpoints: time enters only through `drive`).
 pub fn rhs(
     ctx: &SystemCtx,
     t: f64,
@@ -177,8 +236,21 @@ pub fn rhs(
     dy: &mut [f64],
     sc: &mut Scratch,
 ) {
-    let topo = &ctx.topo;
     thermal(ctx, y, drive, sc);
+    rhs_core(ctx, t, y, disc, drive, dy, sc);
+}
+
+/// [`rhs`] with the thermal part (`sc.power`, `sc.loss`, `sc.q`) already computed at `y`.
+pub(crate) fn rhs_core(
+    ctx: &SystemCtx,
+    _t: f64,
+    y: &[f64],
+    disc: &[f64],
+    drive: &StepDrive,
+    dy: &mut [f64],
+    sc: &mut Scratch,
+) {
+    let topo = &ctx.topo;
 
     // Per wire: branch sensitivities and the closed-form coefficients.
     for (w, c) in ctx.consts.iter().enumerate() {
@@ -186,34 +258,23 @@ pub fn rhs(
         let (t_w, xi, sig) = (y[b + wv::T], y[b + wv::XI], y[b + wv::SIG]);
         let dbase = w * wd::N;
         let cooling = disc[dbase + wd::BRANCH] > 0.5;
-        let (angle_r, xi_r) = (disc[dbase + wd::ANGLE], disc[dbase + wd::XI_R]);
+        let coef = disc[dbase + wd::COEF];
         let q = sc.q[w];
-        let (lt, ls, g);
-        if cooling {
-            let psi = c.a_m * (t_w - c.m_f) + c.b_m * sig;
-            let norm = 1.0 - angle_r.cos();
-            let active = q < 0.0 && psi > 0.0 && psi < PI && norm > 1e-12;
-            let dxi_dpsi = if active {
-                -(1.0 - xi_r) * psi.sin() / norm
-            } else {
-                0.0
-            };
-            lt = c.a_m * dxi_dpsi;
-            ls = c.b_m * dxi_dpsi;
-            g = 0.0;
+        let (a, bb, origin, sign) = if cooling {
+            (c.a_m, c.b_m, c.m_f, -1.0)
         } else {
-            let phi = c.a_a * (t_w - c.a_s) + c.b_a * sig;
-            let norm = 1.0 + angle_r.cos();
-            let active = q > 0.0 && phi > 0.0 && phi < PI && norm > 1e-12;
-            let dxi_dphi = if active {
-                -xi_r * phi.sin() / norm
-            } else {
-                0.0
-            };
-            lt = c.a_a * dxi_dphi;
-            ls = c.b_a * dxi_dphi;
-            g = (c.fatigue + c.trip * (sig * c.inv_bearing - 1.0).max(0.0)).min(1.0);
-        }
+            (c.a_a, c.b_a, c.a_s, 1.0)
+        };
+        let ang = a * (t_w - origin) + bb * sig;
+        let active = sign * q > 0.0 && ang > 0.0 && ang < PI;
+        let dxi = if active { coef * sin_band(ang) } else { 0.0 };
+        let lt = a * dxi;
+        let ls = bb * dxi;
+        let g = if cooling {
+            0.0
+        } else {
+            (c.fatigue + c.trip * (sig * c.inv_bearing - 1.0).max(0.0)).min(1.0)
+        };
         let e_mod = c.e_a + xi * c.de;
         let e_tr = c.eps_r * (1.0 - g);
         sc.lt[w] = lt;
@@ -221,7 +282,7 @@ pub fn rhs(
         sc.g[w] = g;
         sc.e_mod[w] = e_mod;
         sc.e_tr[w] = e_tr;
-        sc.d[w] = 1.0 - lt * c.latent_over_c + ls * e_mod * e_tr;
+        sc.inv_d[w] = 1.0 / (1.0 - lt * c.latent_over_c + ls * e_mod * e_tr);
     }
 
     // Per SDS: stiffness K_s and transformation drive B_s of the taut wires.
@@ -231,11 +292,11 @@ pub fn rhs(
         for w in s * wps..(s + 1) * wps {
             let taut = disc[w * wd::N + wd::TAUT];
             let c = &ctx.consts[w];
-            let (e, et, d) = (sc.e_mod[w], sc.e_tr[w], sc.d[w]);
-            k_s += taut * c.area * e / c.length * (1.0 - et * e * sc.ls[w] / d);
-            b_s += taut * c.area * et * e * sc.lt[w] * sc.q[w] / d;
+            let (e, et, inv_d) = (sc.e_mod[w], sc.e_tr[w], sc.inv_d[w]);
+            k_s += taut * c.area_over_length * e * (1.0 - et * e * sc.ls[w] * inv_d);
+            b_s += taut * c.area * et * e * sc.lt[w] * sc.q[w] * inv_d;
         }
-        sc.k_s[s] = k_s.max(K_FLOOR);
+        sc.inv_k[s] = 1.0 / k_s.max(K_FLOOR);
         sc.b_s[s] = b_s;
     }
 
@@ -246,8 +307,8 @@ pub fn rhs(
     for ch in 0..topo.chains {
         let (mut s_sum, mut c_sum, mut x) = (0.0, 0.0, 0.0);
         for s in ch * m..(ch + 1) * m {
-            s_sum += 1.0 / sc.k_s[s];
-            c_sum += sc.b_s[s] / sc.k_s[s];
+            s_sum += sc.inv_k[s];
+            c_sum += sc.b_s[s] * sc.inv_k[s];
             x += y[so + s];
         }
         let taut = disc[topo.wires() * wd::N + ch] > 0.5;
@@ -256,10 +317,7 @@ pub fn rhs(
         } else {
             match ctx.load {
                 Load::Blocked => -c_sum / s_sum,
-                Load::Prescribed { t: ts, x: xs } => {
-                    let (_, v) = interp_hold(ts, xs, t);
-                    -(v + c_sum) / s_sum
-                }
+                Load::Prescribed { .. } => -(drive.load_rate + c_sum) / s_sum,
                 Load::Joint(j) => {
                     let xg_rate = if ch == 0 {
                         j.moment_arm * omega
@@ -276,7 +334,7 @@ pub fn rhs(
         };
         dy[co + ch] = fdot;
         for s in ch * m..(ch + 1) * m {
-            let xd = -(fdot + sc.b_s[s]) / sc.k_s[s];
+            let xd = -(fdot + sc.b_s[s]) * sc.inv_k[s];
             sc.xdot_s[s] = xd;
             dy[so + s] = xd;
         }
@@ -286,10 +344,10 @@ pub fn rhs(
     for (w, c) in ctx.consts.iter().enumerate() {
         let b = w * wv::N;
         let taut = disc[w * wd::N + wd::TAUT] > 0.5;
-        let (lt, ls, d, e, et, q) = (
+        let (lt, ls, inv_d, e, et, q) = (
             sc.lt[w],
             sc.ls[w],
-            sc.d[w],
+            sc.inv_d[w],
             sc.e_mod[w],
             sc.e_tr[w],
             sc.q[w],
@@ -297,8 +355,8 @@ pub fn rhs(
         let (xidot, epsdot, sigdot);
         if taut {
             let xd = sc.xdot_s[w / wps];
-            xidot = (lt * q - ls * e * xd / c.length) / d;
-            epsdot = -xd / c.length;
+            epsdot = -xd * c.inv_length;
+            xidot = (lt * q + ls * e * epsdot) * inv_d;
             sigdot = e * (epsdot - et * xidot);
         } else {
             xidot = lt * q / (1.0 - lt * c.latent_over_c);
@@ -340,6 +398,17 @@ pub fn update_branches(
     sc: &mut Scratch,
 ) {
     thermal(ctx, y, drive, sc);
+    update_branches_core(ctx, y, disc, sc);
+}
+
+/// [`update_branches`] with `sc.q` already computed at `y`; whether any wire changed branch.
+pub(crate) fn update_branches_core(
+    ctx: &SystemCtx,
+    y: &[f64],
+    disc: &mut [f64],
+    sc: &Scratch,
+) -> bool {
+    let mut flipped = false;
     for (w, c) in ctx.consts.iter().enumerate() {
         let b = w * wv::N;
         let dbase = w * wd::N;
@@ -347,22 +416,29 @@ pub fn update_branches(
         let cooling = disc[dbase + wd::BRANCH] > 0.5;
         let (t_w, xi, sig) = (y[b + wv::T], y[b + wv::XI], y[b + wv::SIG]);
         if cooling && q > 0.0 {
-            let phi = c.a_a * (t_w - c.a_s) + c.b_a * sig;
+            let phi = (c.a_a * (t_w - c.a_s) + c.b_a * sig).clamp(0.0, PI);
             disc[dbase + wd::BRANCH] = 0.0;
-            disc[dbase + wd::ANGLE] = phi.clamp(0.0, PI);
+            disc[dbase + wd::ANGLE] = phi;
             disc[dbase + wd::XI_R] = xi;
+            disc[dbase + wd::COEF] = anchor_coef(false, phi, xi);
+            flipped = true;
         } else if !cooling && q < 0.0 {
-            let psi = c.a_m * (t_w - c.m_f) + c.b_m * sig;
+            let psi = (c.a_m * (t_w - c.m_f) + c.b_m * sig).clamp(0.0, PI);
             disc[dbase + wd::BRANCH] = 1.0;
-            disc[dbase + wd::ANGLE] = psi.clamp(0.0, PI);
+            disc[dbase + wd::ANGLE] = psi;
             disc[dbase + wd::XI_R] = xi;
+            disc[dbase + wd::COEF] = anchor_coef(true, psi, xi);
+            flipped = true;
         }
     }
+    flipped
 }
 
 /// After a step: keep xi in [0, 1], let wires go slack or take load again, re-tauten an SDS
-/// with no taut wire, and let chains go slack or take load again.
-pub fn project(ctx: &SystemCtx, t: f64, y: &mut [f64], disc: &mut [f64]) {
+/// with no taut wire, and let chains go slack or take load again. Returns whether anything the
+/// right-hand side reads changed (the peak temperatures aside).
+pub fn project(ctx: &SystemCtx, t: f64, y: &mut [f64], disc: &mut [f64]) -> bool {
+    let mut modified = false;
     let topo = &ctx.topo;
     let wps = topo.wires_per_sds();
     let so = topo.sds_offset();
@@ -374,7 +450,10 @@ pub fn project(ctx: &SystemCtx, t: f64, y: &mut [f64], disc: &mut [f64]) {
         for w in s * wps..(s + 1) * wps {
             let c = &ctx.consts[w];
             let b = w * wv::N;
-            y[b + wv::XI] = y[b + wv::XI].clamp(0.0, 1.0);
+            let xi = y[b + wv::XI];
+            let xi_c = xi.clamp(0.0, 1.0);
+            modified |= xi_c != xi;
+            y[b + wv::XI] = xi_c;
             let peak = w * wd::N + wd::PEAK;
             disc[peak] = disc[peak].max(y[b + wv::T]);
             let eps_geo = c.eps_r - x_s / c.length;
@@ -410,6 +489,7 @@ pub fn project(ctx: &SystemCtx, t: f64, y: &mut [f64], disc: &mut [f64]) {
         }
         if changed {
             restore_equilibrium(ctx, s, y, disc);
+            modified = true;
         }
     }
     let jo = topo.joint_offset();
@@ -433,12 +513,15 @@ pub fn project(ctx: &SystemCtx, t: f64, y: &mut [f64], disc: &mut [f64]) {
         };
         match tension {
             Some(f) => {
-                if f > 0.0 {
+                // A law at exactly zero tension (a spring without preload at rest) holds the chain.
+                if f >= 0.0 {
                     if !taut {
                         y[co + ch] = f;
+                        modified = true;
                     }
                     disc[flag] = 1.0;
                 } else {
+                    modified |= taut || y[co + ch] != 0.0;
                     y[co + ch] = 0.0;
                     disc[flag] = 0.0;
                 }
@@ -451,12 +534,15 @@ pub fn project(ctx: &SystemCtx, t: f64, y: &mut [f64], disc: &mut [f64]) {
                 if taut && y[co + ch] < 0.0 {
                     y[co + ch] = 0.0;
                     disc[flag] = 0.0;
+                    modified = true;
                 } else if !taut && x >= xg {
                     disc[flag] = 1.0;
+                    modified = true;
                 }
             }
         }
     }
+    modified
 }
 
 /// After a wire of SDS `s` went slack or took load again inside a step, its taut wires no

@@ -41,8 +41,11 @@ pub mod wd {
     pub const TAUT: usize = 3;
     /// Highest temperature reached at a step end since the last reset, C.
     pub const PEAK: usize = 4;
+    /// dxi/d(angle) per unit sine of the active branch: `-xi_r/(1 + cos phi_r)` heating,
+    /// `-(1 - xi_r)/(1 - cos psi_r)` cooling (0 when the denominator vanishes); set with the anchor.
+    pub const COEF: usize = 5;
     /// Count.
-    pub const N: usize = 5;
+    pub const N: usize = 6;
 }
 
 /// Shape of every system of a bank.
