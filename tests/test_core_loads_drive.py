@@ -54,7 +54,7 @@ def test_prescribed_displacement_stretches_a_cold_wire_elastically() -> None:
         assert bank.force[0, 0] == pytest.approx(area * P.e_m * -x_expected / P.length, rel=1e-9)
     bank.advance(0.1, dt=1e-4)
     assert bank.force[0, 0] == 0.0
-    assert not bank.taut[0, 0]
+    assert bank.stress[0, 0] == 0.0
     assert bank.displacement[0, 0] == pytest.approx(0.0, abs=1e-9)  # the free wire's own length
 
 
@@ -102,7 +102,7 @@ def test_resolved_pwm_energy_is_duty_times_full_on() -> None:
 def test_per_wire_parameters_scatter_inside_one_bank() -> None:
     h = np.array([50.0, 100.0, 200.0])
     bank = amm.WireBank(P.replace(alpha_m=0.0), 3, overrides={"h0": h})
-    bank.advance(20.0, current=0.1, dt=1e-2)
+    bank.advance(80.0, current=0.1, dt=2e-2)
     _, surface = math.pi * P.diameter**2 / 4, math.pi * P.diameter * P.length
     rise = 0.1**2 * P.resistance_per_length * P.length / (h * surface)
     assert bank.temperature[:, 0] == pytest.approx(P.ambient_temperature + rise, rel=1e-3)
