@@ -13,10 +13,9 @@ How each failure is provoked with inputs that pass validation:
 
 from __future__ import annotations
 
+import amm
 import numpy as np
 import pytest
-
-import amm
 
 P = amm.WireParams.table_a1()
 OK, STEP_BUDGET, STEP_TOO_SMALL, NON_FINITE = 0, 1, 2, 3
@@ -117,7 +116,8 @@ def test_a_failed_system_stays_frozen_while_the_others_go_on() -> None:
 
 def test_strict_mode_raises_solver_error_naming_the_system_and_time() -> None:
     bank = _stiff_bank()
-    with pytest.raises(amm.SolverError, match=r"1 system\(s\) failed; first: system 1 at t = .*non-finite") as info:
+    failed_at = r"1 system\(s\) failed; first: system 1 at t = .*non-finite"
+    with pytest.raises(amm.SolverError, match=failed_at) as info:
         bank.advance(0.2, current=0.05, dt=1e-3, strict=True)
     assert isinstance(info.value, amm.AmmError) and isinstance(info.value, RuntimeError)
     # The healthy systems were integrated all the same; the status stays readable.
