@@ -18,8 +18,9 @@ def report_dir(tmp_path_factory):
 
 def test_every_figure_written(report_dir):
     names = {p.stem for p in report_dir.glob("*.png")}
-    for fig in ("fig02_sds_contraction", "fig07_angle", "fig08_torque", "fig13_holding", "fig15_temperature"):
+    for fig in ("fig07_angle", "fig08_torque", "fig13_holding", "fig15_temperature"):
         assert fig in names
+    assert any(n.startswith("fig02_") for n in names)
     for p in report_dir.glob("*.png"):
         assert p.stat().st_size > 5000
 

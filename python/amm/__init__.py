@@ -6,6 +6,8 @@ the `amm` command line. Units are SI with temperatures in degrees Celsius.
 """
 
 from ._core import Load, WireBank, WireParams, __version__, parameter_names
+from .ankle import AnkleGeometry, Encoder, hold_angles  # issue 4
+from .config import load_config, run_config  # issue 4
 from .errors import AmmError, ConfigError, ParameterError, SelectionError, SolverError
 from .matrix import AMM, DriveElectronics, LoadLaw, compute_envelope, select_matrix  # issue 3
 from .montecarlo import Study as MonteCarloStudy
@@ -15,8 +17,10 @@ from .simulate import Trace, simulate
 __all__ = [
     "AMM",  # issue 3
     "AmmError",
+    "AnkleGeometry",  # issue 4
     "ConfigError",
     "DriveElectronics",  # issue 3
+    "Encoder",  # issue 4
     "Load",
     "LoadLaw",  # issue 3
     "MonteCarloStudy",
@@ -28,7 +32,10 @@ __all__ = [
     "WireParams",
     "__version__",
     "compute_envelope",  # issue 3
+    "hold_angles",  # issue 4
+    "load_config",  # issue 4
     "parameter_names",
+    "run_config",  # issue 4
     "run_study",
     "select_matrix",  # issue 3
     "simulate",

@@ -35,8 +35,10 @@ from .errors import ParameterError
 EXPERIMENTS = ("sds", "bearing", "matrix", "table1", "torque", "holding", "table2")
 #: What each experiment needs before it.
 DEPENDS = {"table2": ("table1", "torque", "holding")}
-#: Figures of `amm.experiments.matrix` that `matrix` looks for (function names).
+#: Figures of `amm.experiments.matrix` that `matrix` runs (function names start with these).
 MATRIX_FIGURES = ("fig2", "fig4", "fig5", "fig9", "fig10", "fig12")
+#: Keyword arguments that shorten a matrix figure under `--quick`.
+MATRIX_QUICK = {"fig12": {"duration": 2.0}}
 
 
 @dataclass
@@ -654,20 +656,30 @@ def reproduce(
             except ImportError as exc:
                 rep.skipped["matrix"] = f"amm.experiments.matrix not available ({exc})"
             else:
-                found = [f for f in MATRIX_FIGURES if callable(getattr(mx, f, None))]
+                found = []
+                for prefix in MATRIX_FIGURES:
+                    fns = sorted(
+                        n
+                        for n in dir(mx)
+                        if (n == prefix or n.startswith(prefix + "_")) and callable(getattr(mx, n))
+                    )
+                    if fns:
+                        found.append((prefix, fns[0]))
                 if not found:
                     rep.skipped["matrix"] = "amm.experiments.matrix has none of " + ", ".join(MATRIX_FIGURES)
                 out_m: dict[str, Any] = {}
-                for j, fname in enumerate(found):
+                for j, (prefix, fname) in enumerate(found):
                     try:
-                        r = _call(getattr(mx, fname), quick, None)
+                        kwargs = MATRIX_QUICK.get(prefix, {}) if quick else {}
+                        fn = getattr(mx, fname)
+                        r = fn(**kwargs) if kwargs else _call(fn, quick, None)
                     except Exception as exc:  # report and go on: one figure must not sink the report
                         rep.skipped[f"matrix.{fname}"] = f"{type(exc).__name__}: {exc}"
                         continue
-                    out_m[fname] = _plain(r)
+                    out_m[fname] = _plain(getattr(r, "data", r))
                     for k, fig in enumerate(_figures_of(r)):
-                        num = fname[3:].zfill(2)
-                        figs[f"fig{num}_matrix" + (f"_{k}" if k else "")] = fig
+                        label = fname[len(prefix) + 1 :] or "matrix"
+                        figs[f"fig{prefix[3:].zfill(2)}_{label}" + (f"_{k}" if k else "")] = fig
                     p((j + 1) / len(found))
                 res["matrix"] = out_m
         elif name == "table1":
@@ -686,6 +698,10 @@ def reproduce(
         bar.n = float(i + 1)
         bar.refresh()
     bar.close()
+    if any(k.startswith("fig02_") and k != "fig02_sds_contraction" for k in figs):
+        own = figs.pop("fig02_sds_contraction", None)  # the matrix experiments' Fig. 2 replaces ours
+        if own is not None:
+            plt.close(own)
     for fname, fig in sorted(figs.items()):
         path = outp / f"{fname}.png"
         fig.savefig(path, dpi=150)

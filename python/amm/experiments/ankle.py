@@ -289,7 +289,8 @@ class HoldingResult:
             fig, (ax,) = _figure(1, 4.6, 3.2)
             colors = ["#212121", "#1565c0", "#c2185b", "#2e7d32", "#ef6c00"]
             for i in range(h.setpoint_deg.size):
-                label = f"{h.load_Nm[i]:g} N m, (n, m) = ({h.n[i]}, {h.m[i]})"
+                way = "dorsi" if h.setpoint_deg[i] > 0 else "plantar"
+                label = f"{way}, {h.load_Nm[i]:g} N m, (n, m) = ({h.n[i]}, {h.m[i]})"
                 ax.plot(h.time, h.angle[i], color=colors[i % len(colors)], label=label)
                 ax.axhline(h.setpoint_deg[i], color=colors[i % len(colors)], ls=":", lw=0.8)
             ax.axvspan(h.time[-1] - h.hold_s, h.time[-1], color="0.93", zorder=0)
@@ -318,6 +319,7 @@ class HoldingResult:
                 )
             ax.axhline(a_f, color="red", ls="--", lw=1.0, label="A_f")
             ax.axhline(a_f + 15, color="red", ls=":", lw=0.8, label="A_f + 15 C")
+            ax.set_ylim(top=max(a_f + 22.0, float(np.max(h.temperature)) + 5.0))
             ax.set_xlabel("time (s)")
             ax.set_ylabel("wire temperature (C)")
             ax.set_title("Fig. 15: temperature during holding (PD, eq. 9)")
