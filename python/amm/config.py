@@ -399,8 +399,11 @@ def run_config(cfg: Config, out: str | Path | None = None, *, plot: bool = True)
         skw["atol"] = float(solver.get("atol", 1e-8))
     rec = float(cfg.section("output").get("record_every", 1e-2))
     cols: dict[str, list[float]] = {"time_s": [], "temperature_max_C": [], "force_N": [], "current_A": []}
+    blocked = geo is not None and bool(cfg.section("ankle").get("blocked", False))
     if geo is not None:
         cols["angle_deg"] = []
+        if blocked:
+            cols["torque_Nm"] = []
     else:
         cols["displacement_mm"] = []
     t = 0.0
@@ -413,7 +416,10 @@ def run_config(cfg: Config, out: str | Path | None = None, *, plot: bool = True)
         cur = np.asarray(bank.channel_current(volts))[0] if volts is not None else np.zeros(1)
         cols["current_A"].append(float(np.max(np.where(driven > 0, cur, 0.0))) if volts is not None else 0.0)
         if geo is not None:
-            cols["angle_deg"].append(float(np.degrees(np.asarray(bank.angle)[0])))
+            theta = float(np.asarray(bank.angle)[0])
+            cols["angle_deg"].append(float(np.degrees(theta)))
+            if blocked:
+                cols["torque_Nm"].append(geo.sensor_stiffness * theta)
         else:
             cols["displacement_mm"].append(float(np.asarray(bank.displacement)[0, 0] * 1e3))
 
@@ -451,6 +457,8 @@ def run_config(cfg: Config, out: str | Path | None = None, *, plot: bool = True)
         summary["peak_angle_deg"] = float(arr["angle_deg"].max())
         summary["min_angle_deg"] = float(arr["angle_deg"].min())
         summary["final_angle_deg"] = float(arr["angle_deg"][-1])
+        if blocked:
+            summary["peak_torque_Nm"] = float(arr["torque_Nm"].max())
     else:
         summary["peak_displacement_mm"] = float(arr["displacement_mm"].max())
         summary["final_displacement_mm"] = float(arr["displacement_mm"][-1])

@@ -203,6 +203,8 @@ def _plain(x: Any) -> Any:
             return _plain(x.to_dict())
         except Exception:  # a to_dict that needs arguments: fall through
             pass
+    if isinstance(getattr(x, "data", None), dict) and not isinstance(x, dict):
+        return _plain(x.data)  # e.g. amm.experiments.matrix.ExperimentResult
     if isinstance(x, dict):
         return {str(k): _plain(v) for k, v in x.items()}
     if isinstance(x, list | tuple):
@@ -450,20 +452,30 @@ def _explosive_text(tq: Any) -> str:
             f"| {row['stress_per_wire_GPa']:.1f} | {row['moment_arm_needed_at_uts_mm']:.0f} "
             f"| {row['moment_arm_needed_at_bearing_mm']:.0f} |"
         )
+    imp = tq.implied()
+    s_lo, s_hi = min(r["stress_per_wire_GPa"] for r in imp), max(r["stress_per_wire_GPa"] for r in imp)
+    r_lo = min(r["moment_arm_needed_at_uts_mm"] for r in imp)
+    r_hi = max(r["moment_arm_needed_at_uts_mm"] for r in imp)
+    plastic = ", ".join(f"{x * 100:.1f}" for x in tq.plastic_strain_non_explosive)
     lines += [
         "",
         "NiTi breaks at about 1.0-1.9 GPa and recovers fully only up to about 12 N per 0.15 mm wire "
-        "(section 3.2): the published 4.6-16.18 N m need 5-9 GPa per wire, or a moment arm of 60-70 mm "
-        "at the tensile strength, while Table 1 (about 4 mm per SDS giving about 8 deg) fixes the "
-        "moment arm near 15 mm (a rigid lever would imply 28-29 mm; either way far too short). "
-        "We model what is physical: the joint blocked by the sensor, the wires limited by the "
-        "core's bearing-capacity "
-        "model (plastic flow above 12 N per wire). Our explosive torques "
+        f"(section 3.2): the published 4.6-16.18 N m need {s_lo:.1f}-{s_hi:.1f} GPa per wire, or a moment "
+        f"arm of {r_lo:.0f}-{r_hi:.0f} mm at the tensile strength, while Table 1 (about 4 mm per SDS giving "
+        f"about 8 deg) fixes the moment arm at {tq.geometry.moment_arm * 1e3:.1f} mm (a rigid lever would "
+        "imply 28-29 mm; either way far too short). We model what is physical: the joint blocked by the "
+        "sensor, the wires limited by the core's bearing-capacity model (plastic flow above 12 N per "
+        "wire). Our explosive torques "
         f"({', '.join(f'{x:.2f}' for x in tq.explosive_Nm)} N m for n = 1..4) are therefore about the same "
         "as the non-explosive ones: a harder, shorter pulse reaches the same stress limit sooner "
         f"(peak wire temperature {float(np.max(tq.peak_temperature_explosive)):.0f} C at 40 V / 50 ms "
-        f"against {float(np.max(tq.peak_temperature_non_explosive)):.0f} C at 14 V / 300 ms), it does not "
-        "raise the limit. Not one of our numbers is scaled to match.",
+        f"against {float(np.max(tq.peak_temperature_non_explosive)):.0f} C at 14 V / 300 ms, both far "
+        "past A_f: open-loop pulses overheat, which is why the holds use self-sensing), it does not raise "
+        "the limit. The blocked wires do reach that limit: the unrecoverable strain left by one "
+        f"non-explosive pulse is {plastic} % for n = 1..4 (fewer strands, more stress each). Our "
+        "non-explosive torque therefore grows nearly in proportion to n, where the paper's flattens "
+        "(0.59 to 1.09 N m); a softer line (see below) flattens ours too. Not one of our numbers is "
+        "scaled to match.",
     ]
     if tq.sensitivity:
         lines += [
