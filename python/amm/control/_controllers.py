@@ -109,7 +109,8 @@ class PDHolder(Controller):
     them separately lets one set take the load while the others go slack and are over-driven).
     `bias_duty` is a feed-forward duty (e.g. `nominal_bias_duty`), 0 for the paper's pure PD.
     The proportional gain must stay below about `h S (V_max - V_min) / (P_el dV/dT)` (~0.2 for
-    the defaults): where the phase fraction is frozen the sampling voltage falls as the wire
+    the defaults; 0.05 by default leaves a margin of
+    about 3): where the phase fraction is frozen the sampling voltage falls as the wire
     warms (positive temperature coefficient), which is positive feedback for this loop.
     """
 
@@ -120,7 +121,7 @@ class PDHolder(Controller):
         eps_c: ArrayLike = 0.5,
         v_min: ArrayLike,
         v_max: ArrayLike,
-        kp: float = 0.15,
+        kp: float = 0.05,
         kd: float = 0.02,
         bias_duty: ArrayLike = 0.0,
         probe_duty: float = 0.01,
@@ -186,10 +187,11 @@ class PDHolder(Controller):
 
 def nominal_bias_duty(amm: AMM, temperature: float | None = None) -> float:
     """Feed-forward duty that balances the nominal heat loss of a strand at `temperature`
-    (default `A_f`) with the cold channel current: `h0 S (T - T0) / (i^2 R_strand)`. It uses
-    the design values of the wire parameters, not the simulated (possibly scattered) ones."""
+    (default the middle of the heating band, `(A_s + A_f) / 2`) with the cold channel current:
+    `h0 S (T - T0) / (i^2 R_strand)`. It uses the design values of the wire parameters, not
+    the simulated (possibly scattered) ones; the PD corrects the rest."""
     p = amm.params
-    t = p.a_f if temperature is None else temperature
+    t = 0.5 * (p.a_s + p.a_f) if temperature is None else temperature
     area = np.pi * p.diameter * p.length
     loss = (p.h0 + p.h2 * t**2) * area * (t - p.ambient_temperature)
     return float(np.clip(loss / (amm.cold_current**2 * p.resistance), 0.0, 1.0))

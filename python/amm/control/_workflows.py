@@ -81,9 +81,10 @@ def hold(
     sensor: SamplingVoltageSensor | None = None,
     watchdog: Watchdog | None = None,
     cool_time: float = 4.0,
-    kp: float = 0.15,
+    kp: float = 0.05,
     kd: float = 0.02,
     bias: bool = True,
+    approach_duty: float = 0.25,
     record_every: int = 10,
     settle_fraction: float = 0.5,
 ) -> HoldResult:
@@ -92,7 +93,9 @@ def hold(
 
     Defaults: the paper's 4 x 4 AMM, every set driven, 4 N dead weight, a 12-bit sensor with
     2 mV noise, a recording-only watchdog. `n_amms` defaults to the number of `eps_c` values.
-    The SDS's channels are driven together (`PDHolder(channels_per_sds=n)`).
+    The SDS's channels are driven together (`PDHolder(channels_per_sds=n)`). The hold starts at
+    `approach_duty` until point A is confirmed: at full power the wire would run ~10 K past the
+    start of transformation during the detector's lag and overshoot `V_d` for large `eps_c`.
     """
     amm = amm or AMM()
     eps = np.atleast_1d(np.asarray(eps_c, dtype=float))
@@ -115,6 +118,7 @@ def hold(
         kp=kp,
         kd=kd,
         bias_duty=nominal_bias_duty(amm) if bias else 0.0,
+        heat_duty=approach_duty,
         detector=TransformationDetector.for_sensor(sensor.noise, sensor.lsb),
         channels_per_sds=amm.n,
     )
