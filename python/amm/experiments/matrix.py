@@ -211,16 +211,19 @@ def fig10_envelope(amm: AMM | None = None, envelope: Envelope | None = None) -> 
     return ExperimentResult("fig10", data, fig)
 
 
-def fig12_holding(eps_c: float = 0.5, duration: float = 10.0, noise: float = 2e-3) -> ExperimentResult:
+def fig12_holding(
+    eps_c: float = 0.5, duration: float = 10.0, noise: float = 2e-3, amm: AMM | None = None
+) -> ExperimentResult:
     """Fig. 12 (and Fig. 15): reference `V_d` and measured sampling voltage of a 4 x 4 AMM held
     by PD for `duration`, with the hottest strand's temperature against `A_f`."""
-    r = hold(eps_c=eps_c, duration=duration, sensor=SamplingVoltageSensor(noise=noise, seed=1))
+    amm = amm or AMM()
+    r = hold(amm, eps_c=eps_c, duration=duration, sensor=SamplingVoltageSensor(noise=noise, seed=1))
     h = r.hold
     t = h.time - h.time[0]
     v = np.nanmean(np.where(r.controller.mask, h.voltage[:, 0, :], np.nan), axis=1)
     vd = float(np.mean(r.controller.v_desired[0][r.controller.mask[0]]))
     temp = h.temperature[:, 0, :].max(axis=1)
-    a_f = AMM().params.a_f
+    a_f = amm.params.a_f
     data = {
         "time": t,
         "voltage": v,
