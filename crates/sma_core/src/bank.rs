@@ -57,6 +57,45 @@ struct Block {
     rejected: Vec<u64>,
 }
 
+/// What `advance` changes in a block: copied before a call so that Ctrl-C leaves the bank as it was
+/// (the constants are not copied).
+#[derive(Debug, Clone)]
+struct BlockState {
+    y: DMatrix<f64>,
+    disc: DMatrix<f64>,
+    time: Vec<f64>,
+    last_h: Vec<f64>,
+    status: Vec<u8>,
+    fail_time: Vec<f64>,
+    steps: Vec<u64>,
+    rejected: Vec<u64>,
+}
+
+impl BlockState {
+    fn of(b: &Block) -> Self {
+        BlockState {
+            y: b.y.clone(),
+            disc: b.disc.clone(),
+            time: b.time.clone(),
+            last_h: b.last_h.clone(),
+            status: b.status.clone(),
+            fail_time: b.fail_time.clone(),
+            steps: b.steps.clone(),
+            rejected: b.rejected.clone(),
+        }
+    }
+    fn restore(self, b: &mut Block) {
+        b.y = self.y;
+        b.disc = self.disc;
+        b.time = self.time;
+        b.last_h = self.last_h;
+        b.status = self.status;
+        b.fail_time = self.fail_time;
+        b.steps = self.steps;
+        b.rejected = self.rejected;
+    }
+}
+
 /// Drive of one call for the whole bank. Level and duty broadcast like numpy from
 /// `(rows, cols)` with rows in {1, n_systems} and cols in {1, channels per system}.
 #[derive(Debug, Clone, Copy)]
@@ -343,13 +382,37 @@ impl Bank {
 
     /// Advance every system by `duration` seconds with `drive`. `threads`: `None` uses rayon's
     /// global pool; `Some(1)` runs serially. Failed systems stay frozen with their status.
-    /// Returns `Err(Cancelled)` with the bank unchanged when `cancel` is raised.
+    /// Returns `Err(Cancelled)` when `cancel` is raised (systems then stand at different times;
+    /// see [`Bank::advance_cancellable`] to keep the bank unchanged instead).
     pub fn advance(
         &mut self,
         duration: f64,
         drive: &Drive,
         method: Method,
         cancel: &AtomicBool,
+    ) -> Result<()> {
+        self.advance_inner(duration, drive, method, cancel, false)
+    }
+
+    /// [`Bank::advance`] that first copies the mutable state, so that a cancelled call leaves
+    /// the bank exactly as it was. The copy costs about one step: use it for long calls.
+    pub fn advance_cancellable(
+        &mut self,
+        duration: f64,
+        drive: &Drive,
+        method: Method,
+        cancel: &AtomicBool,
+    ) -> Result<()> {
+        self.advance_inner(duration, drive, method, cancel, true)
+    }
+
+    fn advance_inner(
+        &mut self,
+        duration: f64,
+        drive: &Drive,
+        method: Method,
+        cancel: &AtomicBool,
+        keep_on_cancel: bool,
     ) -> Result<()> {
         if !(duration.is_finite() && duration >= 0.0) {
             return Err(SmaError::arg("duration", duration, "finite and >= 0 s"));
@@ -359,7 +422,7 @@ impl Bank {
         if duration == 0.0 {
             return Ok(());
         }
-        let snapshot = if cancel_possible(cancel) {
+        let snapshot = if keep_on_cancel {
             // Reserve the copy's memory first: too little memory is an error, never an abort.
             Vec::<u8>::new()
                 .try_reserve_exact(self.memory_bytes())
@@ -370,7 +433,7 @@ impl Bank {
                         "not enough memory for the copy that keeps the bank unchanged on Ctrl-C"
                             .into(),
                 })?;
-            Some(self.blocks.clone())
+            Some(self.blocks.iter().map(BlockState::of).collect::<Vec<_>>())
         } else {
             None
         };
@@ -412,7 +475,9 @@ impl Bank {
         }
         if cancel.load(std::sync::atomic::Ordering::Relaxed) {
             if let Some(s) = snapshot {
-                self.blocks = s;
+                for (b, st) in self.blocks.iter_mut().zip(s) {
+                    st.restore(b);
+                }
             }
             return Err(SmaError::Cancelled);
         }
@@ -626,10 +691,6 @@ impl Bank {
             })
             .sum()
     }
-}
-
-fn cancel_possible(_cancel: &AtomicBool) -> bool {
-    true
 }
 
 fn check_method(m: &Method) -> Result<()> {

@@ -443,6 +443,14 @@ pub fn project(ctx: &SystemCtx, t: f64, y: &mut [f64], disc: &mut [f64]) -> bool
     let wps = topo.wires_per_sds();
     let so = topo.sds_offset();
     let co = topo.chain_offset();
+    // A chain whose tension went negative inside the step went slack: clear it first, so that
+    // the wires are re-equilibrated against zero tension, not against the overshoot.
+    for ch in 0..topo.chains {
+        if y[co + ch] < 0.0 {
+            y[co + ch] = 0.0;
+            disc[topo.wires() * wd::N + ch] = 0.0;
+        }
+    }
     for s in 0..topo.sds() {
         let x_s = y[so + s];
         let mut any_taut = false;
@@ -460,6 +468,8 @@ pub fn project(ctx: &SystemCtx, t: f64, y: &mut [f64], disc: &mut [f64]) -> bool
             let taut_i = w * wd::N + wd::TAUT;
             if disc[taut_i] > 0.5 {
                 if y[b + wv::SIG] < 0.0 {
+                    // Unloaded, the wire relaxes elastically to its free length.
+                    y[b + wv::EPS] -= y[b + wv::SIG] / (c.e_a + y[b + wv::XI] * c.de);
                     y[b + wv::SIG] = 0.0;
                     disc[taut_i] = 0.0;
                     changed = true;

@@ -500,6 +500,7 @@ impl PyWireBank {
         let work = (n_sys * self.inner.topology().wires()) as f64 * steps;
         let bank = &mut self.inner;
         let cancel = AtomicBool::new(false);
+        let watch = work >= WATCHED_WORK;
         let mut run = |cancel: &AtomicBool| -> Result<(), SmaError> {
             let drive = Drive {
                 kind,
@@ -515,12 +516,20 @@ impl PyWireBank {
                 },
                 resolved_period,
             };
+            // Only a watched (interruptible) call pays for the copy that survives Ctrl-C.
+            let mut go = || {
+                if watch {
+                    bank.advance_cancellable(duration, &drive, method, cancel)
+                } else {
+                    bank.advance(duration, &drive, method, cancel)
+                }
+            };
             match &pool {
-                Some(p) => p.install(|| bank.advance(duration, &drive, method, cancel)),
-                None => bank.advance(duration, &drive, method, cancel),
+                Some(p) => p.install(go),
+                None => go(),
             }
         };
-        let outcome = if work < WATCHED_WORK {
+        let outcome = if !watch {
             py.detach(|| guarded(|| run(&cancel)))
         } else {
             watched(py, &cancel, run)?
