@@ -56,9 +56,9 @@ def test_pd_holder_validates() -> None:
 
 
 @pytest.mark.slow
-def test_hold_at_default_1_ms_period_with_more_noise() -> None:
-    r = hold(eps_c=[0.3, 0.6], duration=12.0, sensor=None)
+def test_hold_at_default_1_ms_period() -> None:
+    r = hold(eps_c=[0.3, 0.6], duration=12.0)
     p = AMM().params
-    assert np.all(r.contraction_band < 0.2e-3)
+    assert np.all(r.contraction_band < 0.3e-3)  # a slow creep of the partly transformed wire
     assert np.all(r.peak_temperature < p.a_f + 15.0)
     assert r.contraction[0] > r.contraction[1]

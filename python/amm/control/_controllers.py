@@ -187,11 +187,11 @@ class PDHolder(Controller):
 
 def nominal_bias_duty(amm: AMM, temperature: float | None = None) -> float:
     """Feed-forward duty that balances the nominal heat loss of a strand at `temperature`
-    (default the middle of the heating band, `(A_s + A_f) / 2`) with the cold channel current:
+    (default `A_s`, the low end of the heating band) with the cold channel current:
     `h0 S (T - T0) / (i^2 R_strand)`. It uses the design values of the wire parameters, not
     the simulated (possibly scattered) ones; the PD corrects the rest."""
     p = amm.params
-    t = 0.5 * (p.a_s + p.a_f) if temperature is None else temperature
+    t = p.a_s if temperature is None else temperature
     area = np.pi * p.diameter * p.length
     loss = (p.h0 + p.h2 * t**2) * area * (t - p.ambient_temperature)
     return float(np.clip(loss / (amm.cold_current**2 * p.resistance), 0.0, 1.0))
