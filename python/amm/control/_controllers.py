@@ -69,14 +69,20 @@ class OpenLoop(Controller):
 
 class SelfSensingHeater(Controller):
     """Resistance self-feedback heating (paper 4.4): full duty on the masked channels until the
-    detector confirms point B, then off (per channel). `detector` holds A and B afterwards."""
+    detector confirms point B, then off (per channel). `detector` holds A and B afterwards.
+    `cut_at_b=False` keeps heating while detecting (the Fig. 9 experiment)."""
 
     def __init__(
-        self, mask: ArrayLike = True, detector: TransformationDetector | None = None, heat_duty: float = 1.0
+        self,
+        mask: ArrayLike = True,
+        detector: TransformationDetector | None = None,
+        heat_duty: float = 1.0,
+        cut_at_b: bool = True,
     ) -> None:
         super().__init__(mask)
         self.detector = detector or TransformationDetector()
         self.heat_duty = heat_duty
+        self.cut_at_b = cut_at_b
 
     def reset(self, shape: tuple[int, int]) -> None:
         super().reset(shape)
@@ -85,7 +91,8 @@ class SelfSensingHeater(Controller):
     def duty(self, t: float, measurement: Measurement | None) -> NDArray[np.float64]:
         if measurement is not None:
             self.detector.update(measurement.time, measurement.voltage, measurement.valid)
-        return np.where(self.mask & ~self.detector.b_found, self.heat_duty, 0.0)
+        on = self.mask & ~self.detector.b_found if self.cut_at_b else self.mask
+        return np.where(on, self.heat_duty, 0.0)
 
 
 class PDHolder(Controller):

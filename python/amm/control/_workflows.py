@@ -55,16 +55,7 @@ def self_sensing_heating(
     and (with `cut_at_b`) switch each channel off at its B. `cut_at_b=False` keeps heating for
     the whole `duration` (Fig. 9) while still detecting."""
     det = detector or TransformationDetector.for_sensor(loop.sensor.noise, loop.sensor.lsb)
-    heater = SelfSensingHeater(mask, det)
-    if not cut_at_b:
-        heater.detector = det
-
-        class _NoCut(SelfSensingHeater):
-            def duty(self, t: float, measurement: object) -> NDArray[np.float64]:
-                super().duty(t, measurement)  # type: ignore[arg-type]
-                return np.where(self.mask, self.heat_duty, 0.0)
-
-        heater = _NoCut(mask, det)
+    heater = SelfSensingHeater(mask, det, cut_at_b=cut_at_b)
     res = loop.run(heater, duration, record=record, supply_voltage=supply_voltage)
     return det, res
 
