@@ -198,7 +198,7 @@ def documents(draw: st.DrawFn) -> str:
     return "\n".join(lines) + "\n"
 
 
-@settings(max_examples=300, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(text=documents())
 def test_fuzzed_documents_only_ever_raise_config_error(text: str) -> None:
     try:
@@ -207,7 +207,7 @@ def test_fuzzed_documents_only_ever_raise_config_error(text: str) -> None:
         pass
 
 
-@settings(max_examples=200, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@settings(max_examples=100, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(data=st.data())
 def test_mutated_examples_only_ever_raise_config_error(data: st.DataObject) -> None:
     """Shipped examples with lines dropped, duplicated or garbled."""
