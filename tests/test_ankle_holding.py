@@ -58,3 +58,16 @@ def test_selection_rejects_impossible_demands():
         select_nm(g, 45.0, 0.0, env)
     with pytest.raises(amm.SelectionError, match="force beyond"):
         select_nm(g, 10.0, 2.0, env)
+
+
+@pytest.mark.slow
+def test_holding_under_adc_noise_does_not_overheat():
+    from amm.ankle.control import HoldSettings, hold_angles
+    from amm.control import SamplingVoltageSensor
+
+    g = AnkleGeometry()
+    s = HoldSettings(sensor=SamplingVoltageSensor(noise=2e-3, seed=1))
+    r = hold_angles(g, [20.0, 20.0, 20.0, -20.0], [0.0, 0.15, 0.3, 0.0], hold_s=10.0, settings=s)
+    assert np.all(r.peak_temperature < g.wire.a_f + 15.0)
+    assert np.all(r.hold_error_deg() < 2.5)
+    assert np.all(np.abs(r.mean_angle_deg() - r.setpoint_deg) < 1.0)

@@ -15,11 +15,13 @@ From a desired angle `theta_d` (positive: dorsiflexion, negative: plantarflexion
    angle, not the voltage, is what is held.
 
 Only measured signals are used: the ADC model of `amm.control.SamplingVoltageSensor` and the
-1000-count encoder. The core is advanced one PWM period per call for the whole ensemble.
+1000-count encoder. A `ThermalObserver` (heat balance driven by the measured current) clips the
+duty before a wire can pass `A_f + 13 C`. The core is advanced one PWM period per call for the whole ensemble.
 """
 
 from __future__ import annotations
 
+import warnings
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from typing import Any
@@ -29,7 +31,14 @@ from numpy.typing import ArrayLike, NDArray
 
 from .. import paper
 from .._core import WireBank
-from ..control import Measurement, PDHolder, SamplingVoltageSensor, SelfSensingHeater, Watchdog
+from ..control import (
+    Measurement,
+    PDHolder,
+    SamplingVoltageSensor,
+    SelfSensingHeater,
+    TransformationDetector,
+    Watchdog,
+)
 from ..control._controllers import Controller
 from ..errors import ParameterError, SelectionError
 from .encoder import Encoder
@@ -66,6 +75,8 @@ class HoldSettings:
     settled_error: float = 0.05
     overshoot_deg: float = 0.8
     window_margin: float = 0.5
+    ceiling_above_af: float = 13.0
+    filter_window: int = 25
     stroke_margin: float = 0.15
     force_per_strand: float = FORCE_PER_STRAND
     sensor: SamplingVoltageSensor = field(default_factory=SamplingVoltageSensor)
@@ -104,13 +115,21 @@ def holding_duty(geometry: AnkleGeometry, settings: HoldSettings, force_per_stra
     lo = w.m_s + sigma / w.c_m
     hi = w.a_s + sigma / w.c_a
     t_park = lo + settings.window_margin * (hi - lo)
+    return steady_duty(geometry, settings, t_park)
+
+
+def steady_duty(geometry: AnkleGeometry, settings: HoldSettings, temperature: float) -> float:
+    """Duty whose steady state holds a driven wire at `temperature` (C): `duty i^2 R = h S (T - T0)`
+    with the cold set current at the hold voltage (the hot wire's lower resistance draws a little
+    less power, so the real steady temperature is a little lower)."""
+    w = geometry.wire
     surface = np.pi * w.diameter * w.length
     r_strand = w.resistance_per_length * w.length
     i = settings.heat_voltage / (
         geometry.strands * r_strand + geometry.lead_resistance + geometry.sampling_resistance
     )
     p_on = i**2 * r_strand
-    return float(np.clip(w.h0 * surface * (t_park - w.ambient_temperature) / p_on, 0.0, 1.0))
+    return float(np.clip(w.h0 * surface * (temperature - w.ambient_temperature) / p_on, 0.0, 1.0))
 
 
 @dataclass
@@ -233,6 +252,67 @@ class HoldResult:
         return self.temperature[:, self.window()].mean(axis=1)
 
 
+class ThermalObserver:
+    """Temperature estimate of every set from what the controller measures, vectorised.
+
+    The current follows from the sampling voltage (`i = V_samp / R_samp`), the strand power from
+    `i^2 (R_set - R_lead) / strands` (the set resistance from `V_s / i - R_samp`), and the heat
+    balance of one bare strand, `rho c V dT/dt = duty P - h S (T - T0)`, is integrated once per
+    period with the wire's data-sheet values. The latent heat absorbed by the transformation is
+    subtracted with the transformed fraction read from the filtered sampling voltage between the
+    calibration's `V_min` and `V_max` (`1 - xi ~ (V - V_min) / (V_max - V_min)`, clipped, so it
+    is never over-corrected beyond full transformation). (A cast SDS would need its own `h`;
+    MODEL.md section 8.)"""
+
+    def __init__(
+        self,
+        geometry: AnkleGeometry,
+        settings: HoldSettings,
+        shape: tuple[int, int],
+        v_min: NDArray[np.float64] | None = None,
+        v_max: NDArray[np.float64] | None = None,
+        filter_s: float = 0.01,
+    ) -> None:
+        w = geometry.wire
+        self.latent_kelvin = w.latent_heat / w.specific_heat
+        self.v_min = v_min
+        self.v_max = v_max
+        self.filter_s = filter_s
+        self._v = np.full(shape, np.nan)
+        self.sensible = np.full(shape, w.ambient_temperature)
+        self.g, self.s = geometry, settings
+        self.heat_capacity = w.density * w.specific_heat * np.pi * w.diameter**2 / 4 * w.length
+        self.conductance = w.h0 * np.pi * w.diameter * w.length
+        self.ambient = w.ambient_temperature
+        self.estimate = self.sensible.copy()
+        r_strand = w.resistance_per_length * w.length
+        cold = geometry.strands * r_strand + geometry.lead_resistance
+        self._r_set = np.full(shape, cold)
+
+    def update(self, duty: NDArray[np.float64], meas: Measurement | None, period: float) -> None:
+        """Advance the estimate over one period at `duty` with the latest measurement."""
+        g, s = self.g, self.s
+        if meas is not None:
+            with np.errstate(divide="ignore", invalid="ignore"):
+                i_meas = meas.voltage / g.sampling_resistance
+                r_set = s.heat_voltage / i_meas - g.sampling_resistance
+            ok = meas.valid & np.isfinite(r_set) & (r_set > g.lead_resistance)
+            self._r_set = np.where(ok, r_set, self._r_set)
+            a = min(1.0, period / self.filter_s)
+            v = np.where(np.isnan(self._v), meas.voltage, self._v + a * (meas.voltage - self._v))
+            self._v = np.where(ok, v, self._v)
+        i = s.heat_voltage / (self._r_set + g.sampling_resistance)
+        p = duty * i**2 * (self._r_set - g.lead_resistance) / g.strands
+        loss = self.conductance * (self.estimate - self.ambient)
+        self.sensible = self.sensible + period * (p - loss) / self.heat_capacity
+        transformed = np.zeros_like(self.sensible)
+        if self.v_min is not None and self.v_max is not None:
+            with np.errstate(invalid="ignore", divide="ignore"):
+                frac = (self._v - self.v_min) / (self.v_max - self.v_min)
+            transformed = np.clip(np.nan_to_num(frac, nan=0.0), 0.0, 1.0)
+        self.estimate = self.sensible - self.latent_kelvin * transformed
+
+
 class _Runner:
     """One PWM period per core call for the whole ensemble: controller duty, advance, ADC."""
 
@@ -245,13 +325,17 @@ class _Runner:
         self.t = float(np.asarray(bank.time)[0])
         self.v_prev = self._vsamp()
         self.meas: Measurement | None = None
+        self.limit = np.inf
+        self.ceiling = 1.0
 
     def _vsamp(self) -> NDArray[np.float64]:
         return np.asarray(self.bank.sampling_voltage(self.s.heat_voltage))
 
-    def step(self, controller: Controller) -> NDArray[np.float64]:
+    def step(self, controller: Controller, guard: ThermalObserver | None = None) -> NDArray[np.float64]:
         s = self.s
         duty = np.clip(np.asarray(controller.duty(self.t, self.meas), dtype=float), 0.0, 1.0)
+        if guard is not None:
+            duty = np.where(guard.estimate >= self.limit, np.minimum(duty, self.ceiling), duty)
         if s.watchdog is not None:
             duty = s.watchdog.gate(duty)
         self.bank.advance(
@@ -267,6 +351,8 @@ class _Runner:
                 self.t, s.pwm_period, duty, v_meas, self.bank.sampling_resistance, s.heat_voltage, None
             )
         self.v_prev = v_now
+        if guard is not None:
+            guard.update(duty, self.meas, s.pwm_period)
         return duty
 
 
@@ -326,7 +412,9 @@ def hold_angles(
     sign = np.where(direction == 0, 1.0, -1.0)
     # 2. calibration on a copy: self-sensing heating to point B, then let the joint settle.
     cal = _Runner(bank.copy(), s, volts)
-    heater = SelfSensingHeater(masks)
+    heater = SelfSensingHeater(
+        masks, TransformationDetector.for_sensor(s.sensor.noise, s.sensor.lsb, window=s.filter_window)
+    )
     heater.reset(masks.shape)
     theta_b = np.zeros(k)
     done_at: float | None = None
@@ -365,6 +453,7 @@ def hold_angles(
         kd=s.kd,
         probe_duty=0.0,
         heat_duty=s.heat_duty,
+        detector=TransformationDetector.for_sensor(s.sensor.noise, s.sensor.lsb, window=s.filter_window),
     )
     holder.reset(masks.shape)
     holder.mask = masks.copy()
@@ -382,13 +471,20 @@ def hold_angles(
         key: [] for key in ("t", "angle", "enc", "temp", "duty", "v", "vd", "eps")
     }
     bank.reset_peaks()
+    run.limit = geometry.wire.a_f + s.ceiling_above_af
+    run.ceiling = steady_duty(geometry, s, run.limit)
+    guard = ThermalObserver(
+        geometry, s, masks.shape, np.nan_to_num(v_min, nan=0.0), np.nan_to_num(v_max, nan=1.0)
+    )
     for p in range(n_periods):
-        duty = run.step(holder)
+        duty = run.step(holder, guard)
         if (p + 1) % outer_every == 0:
             enc = np.degrees(s.encoder.read(np.asarray(bank.angle))) * sign
             holding = np.all(holder.detector.a_found | ~masks, axis=1)
             # anti-windup: correct eps_c only once the inner PD has reached its reference
-            pd_err = np.nanmax(np.where(masks, np.abs(holder.error), np.nan), axis=1)
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore", RuntimeWarning)  # all-NaN before the first sample
+                pd_err = np.nanmax(np.where(masks, np.abs(holder.error), np.nan), axis=1)
             settled = holding & (np.nan_to_num(pd_err, nan=1.0) < s.settled_error)
             err = enc - np.abs(sp)
             err = np.where(np.abs(err) <= s.deadband_deg, 0.0, err)
@@ -407,7 +503,9 @@ def hold_angles(
             cols["enc"].append(np.degrees(s.encoder.read(np.radians(theta))))
             cols["temp"].append(np.where(wmask, np.asarray(bank.temperature), -np.inf).max(axis=1))
             cols["duty"].append(np.where(masks, duty, np.nan))
-            cols["v"].append(np.nanmean(np.where(masks, meas, np.nan), axis=1))
+            with np.errstate(all="ignore"), warnings.catch_warnings():
+                warnings.simplefilter("ignore", RuntimeWarning)  # no sample while the switch is open
+                cols["v"].append(np.nanmean(np.where(masks, meas, np.nan), axis=1))
             cols["vd"].append(np.nanmean(np.where(masks, holder._vd, np.nan), axis=1))
             cols["eps"].append(eps.copy())
             if progress is not None:
