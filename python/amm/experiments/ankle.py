@@ -14,7 +14,7 @@ and `to_dict()` (plain numbers for `results.json`):
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 import numpy as np
@@ -279,14 +279,27 @@ class HoldingResult:
     same_drive_loads_Nm: list[float]
     same_drive_angle_deg: NDArray[np.float64]
     same_drive_nm: tuple[int, int]
+    same_drive: PulseResult | None = None
+    noisy: HoldResult | None = None
+    noise_V: float = 0.0
 
     def figure(self) -> Any:
-        """Fig. 13: the ankle angle during the holds, one line per load (and direction)."""
+        """Fig. 13: (a) the same open-loop drive under each load (heavier load, smaller angle);
+        (b) the set-points held with the outer angle loop, one line per load (and direction)."""
         import matplotlib.pyplot as plt
 
         h = self.hold
         with plt.rc_context(paper_style()):
-            fig, (ax,) = _figure(1, 4.6, 3.2)
+            fig, (ax0, ax) = _figure(2, 4.2, 3.2)
+            if self.same_drive is not None:
+                sd = self.same_drive
+                for i, lo in enumerate(self.same_drive_loads_Nm):
+                    ax0.plot(sd.time, np.degrees(sd.angle[i]), label=f"{lo:g} N m")
+            n, m = self.same_drive_nm
+            ax0.set_xlabel("time (s)")
+            ax0.set_ylabel("output angle (deg)")
+            ax0.set_title(f"(a) same drive, (n, m) = ({n}, {m}), 14 V / 300 ms")
+            ax0.legend(loc="lower right")
             colors = ["#212121", "#1565c0", "#c2185b", "#2e7d32", "#ef6c00"]
             for i in range(h.setpoint_deg.size):
                 way = "dorsi" if h.setpoint_deg[i] > 0 else "plantar"
@@ -296,7 +309,8 @@ class HoldingResult:
             ax.axvspan(h.time[-1] - h.hold_s, h.time[-1], color="0.93", zorder=0)
             ax.set_xlabel("time (s)")
             ax.set_ylabel("output angle (deg)")
-            ax.set_title(f"Fig. 13: angles held {h.hold_s:g} s under load (shaded: hold window)")
+            ax.set_title(f"(b) held {h.hold_s:g} s with the outer loop (shaded: hold window)")
+            fig.suptitle("Fig. 13: output angle under 0, 0.15 and 0.3 N m", fontsize=9)
             ax.legend(loc="center right", fontsize=7)
             fig.tight_layout()
         return fig
@@ -344,6 +358,9 @@ class HoldingResult:
             "v_max_V": h.v_max.tolist(),
             "eps_c_final": h.eps_c[:, -1].tolist(),
             "watchdog_breaches": len(h.breaches),
+            "noise_V": self.noise_V,
+            "noisy_hold_error_deg": None if self.noisy is None else self.noisy.hold_error_deg().tolist(),
+            "noisy_peak_temperature_C": None if self.noisy is None else self.noisy.peak_temperature.tolist(),
             "same_drive": {
                 "n": self.same_drive_nm[0],
                 "m": self.same_drive_nm[1],
@@ -362,13 +379,15 @@ def holding(
     hold_s: float = paper.HOLD_S,
     settings: HoldSettings | None = None,
     same_drive_nm: tuple[int, int] = (2, 4),
+    noise_V: float = 0.0,
     quick: bool = False,
     progress: Progress = None,
 ) -> HoldingResult:
     """Fig. 13 / Fig. 15: hold `setpoint_deg` of dorsiflexion for `hold_s` under each load (and,
     with `plantarflexion`, the same angle of plantarflexion without load: the joint is
     bidirectional), all in one bank. `quick` holds 2 s. The same-drive check heats
-    `same_drive_nm` for 300 ms at 14 V under each load, open loop."""
+    `same_drive_nm` for 300 ms at 14 V under each load, open loop. `noise_V` > 0 repeats the holds
+    with that ADC noise (V rms at the sampling resistor)."""
     g = geometry or AnkleGeometry()
     sp = [setpoint_deg] * len(loads)
     ld = list(loads)
@@ -380,7 +399,12 @@ def holding(
     lmax = max(abs(x) for x in loads) or 1.0
     cases = [Pulse(n, m, 0, paper.TABLE1_VOLTAGE_V, paper.TABLE1_HEAT_S) for _ in loads]
     same = pulse_response(g, cases, cool_s=1.2, load_torque=lmax, load_scale=np.asarray(loads) / lmax)
-    return HoldingResult(g, hold, list(loads), same.peak_angle_deg(), (n, m))
+    noisy = None
+    if noise_V > 0:
+        base = settings or HoldSettings()
+        ns = replace(base, sensor=replace(base.sensor, noise=noise_V, seed=1))
+        noisy = hold_angles(g, sp, ld, hold_s=2.0 if quick else hold_s, settings=ns)
+    return HoldingResult(g, hold, list(loads), same.peak_angle_deg(), (n, m), same, noisy, noise_V)
 
 
 # ----------------------------------------------------------------------------- Table 2
