@@ -511,7 +511,11 @@ def _run_experiment(cfg: Config, outp: Path | None, plot: bool) -> ScenarioResul
 
     exp = cfg.section("experiment")
     name = exp.pop("name")
-    fns: dict[str, Any] = {"table1": ex.table1, "torque": ex.torque, "holding": ex.holding}
+    def table2(quick: bool = False) -> Any:
+        """Table 2 from Table 1, Fig. 8 and the holds."""
+        return ex.table2(ex.table1(quick=quick), ex.torque(quick=quick), ex.holding(quick=quick))
+
+    fns: dict[str, Any] = {"table1": ex.table1, "torque": ex.torque, "holding": ex.holding, "table2": table2}
     fn = fns.get(name)
     if fn is None:
         try:
