@@ -32,6 +32,7 @@ from numpy.typing import ArrayLike, NDArray
 from .. import paper
 from .._core import WireBank
 from ..control import (
+    Controller,
     Measurement,
     PDHolder,
     SamplingVoltageSensor,
@@ -39,7 +40,6 @@ from ..control import (
     TransformationDetector,
     Watchdog,
 )
-from ..control._controllers import Controller
 from ..errors import ParameterError, SelectionError
 from .encoder import Encoder
 from .geometry import AnkleGeometry
