@@ -558,8 +558,11 @@ def _holding_text(h: Any) -> str:
         "holding on the PWM duty towards eq. 9's V_d, and the encoder (1000 P/R) correcting eps_c. "
         f"A_f = {h.geometry.wire.a_f:g} C; the limit A_f + 15 C = {h.geometry.wire.a_f + 15:g} C.\n\n"
         + "\n".join(rows)
-        + f"\n\nSame drive, heavier load (open loop, (n, m) = {h.same_drive_nm}, 14 V / 300 ms): {same}."
-        + noisy
+        + f"\n\nSame drive, heavier load (open loop, (n, m) = {h.same_drive_nm}, 14 V / "
+        f"{h.same_drive_heat_s * 1e3:.0f} ms, a pulse that leaves the transformation incomplete): {same}. "
+        "The load's stress raises the transformation temperatures (sigma / C_A, paper eq. 6), so the "
+        "same heat transforms less of a loaded wire: the mechanism behind the paper's remark that the "
+        "load 'affects the performance of shape memory effect'." + noisy
     )
 
 

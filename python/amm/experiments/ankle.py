@@ -282,6 +282,7 @@ class HoldingResult:
     same_drive: PulseResult | None = None
     noisy: HoldResult | None = None
     noise_V: float = 0.0
+    same_drive_heat_s: float = 0.12
 
     def figure(self) -> Any:
         """Fig. 13: (a) the same open-loop drive under each load (heavier load, smaller angle);
@@ -298,7 +299,9 @@ class HoldingResult:
             n, m = self.same_drive_nm
             ax0.set_xlabel("time (s)")
             ax0.set_ylabel("output angle (deg)")
-            ax0.set_title(f"(a) same drive, (n, m) = ({n}, {m}), 14 V / 300 ms")
+            ax0.set_title(
+                f"(a) same drive, (n, m) = ({n}, {m}), 14 V / {self.same_drive_heat_s * 1e3:.0f} ms"
+            )
             ax0.legend(loc="lower right")
             colors = ["#212121", "#1565c0", "#c2185b", "#2e7d32", "#ef6c00"]
             for i in range(h.setpoint_deg.size):
@@ -366,6 +369,7 @@ class HoldingResult:
                 "m": self.same_drive_nm[1],
                 "loads_Nm": self.same_drive_loads_Nm,
                 "angle_deg": self.same_drive_angle_deg.tolist(),
+                "heat_s": self.same_drive_heat_s,
             },
         }
 
@@ -378,7 +382,8 @@ def holding(
     plantarflexion: bool = True,
     hold_s: float = paper.HOLD_S,
     settings: HoldSettings | None = None,
-    same_drive_nm: tuple[int, int] = (2, 4),
+    same_drive_nm: tuple[int, int] = (4, 4),
+    same_drive_heat_s: float = 0.12,
     noise_V: float = 0.0,
     quick: bool = False,
     progress: Progress = None,
@@ -386,8 +391,10 @@ def holding(
     """Fig. 13 / Fig. 15: hold `setpoint_deg` of dorsiflexion for `hold_s` under each load (and,
     with `plantarflexion`, the same angle of plantarflexion without load: the joint is
     bidirectional), all in one bank. `quick` holds 2 s. The same-drive check heats
-    `same_drive_nm` for 300 ms at 14 V under each load, open loop. `noise_V` > 0 repeats the holds
-    with that ADC noise (V rms at the sampling resistor)."""
+    `same_drive_nm` at 14 V for `same_drive_heat_s` under each load, open loop: a pulse short
+    enough that the transformation is incomplete, so the load's stress (which raises the
+    transformation temperatures by `sigma / C_A`) leaves more martensite and a smaller angle.
+    `noise_V` > 0 repeats the holds with that ADC noise (V rms at the sampling resistor)."""
     g = geometry or AnkleGeometry()
     sp = [setpoint_deg] * len(loads)
     ld = list(loads)
@@ -397,14 +404,16 @@ def holding(
     hold = hold_angles(g, sp, ld, hold_s=2.0 if quick else hold_s, settings=settings, progress=progress)
     n, m = same_drive_nm
     lmax = max(abs(x) for x in loads) or 1.0
-    cases = [Pulse(n, m, 0, paper.TABLE1_VOLTAGE_V, paper.TABLE1_HEAT_S) for _ in loads]
+    cases = [Pulse(n, m, 0, paper.TABLE1_VOLTAGE_V, same_drive_heat_s) for _ in loads]
     same = pulse_response(g, cases, cool_s=1.2, load_torque=lmax, load_scale=np.asarray(loads) / lmax)
     noisy = None
     if noise_V > 0:
         base = settings or HoldSettings()
         ns = replace(base, sensor=replace(base.sensor, noise=noise_V, seed=1))
         noisy = hold_angles(g, sp, ld, hold_s=2.0 if quick else hold_s, settings=ns)
-    return HoldingResult(g, hold, list(loads), same.peak_angle_deg(), (n, m), same, noisy, noise_V)
+    return HoldingResult(
+        g, hold, list(loads), same.peak_angle_deg(), (n, m), same, noisy, noise_V, same_drive_heat_s
+    )
 
 
 # ----------------------------------------------------------------------------- Table 2
