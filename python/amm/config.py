@@ -327,7 +327,9 @@ def _build(cfg: Config) -> tuple[Any, Any, Any]:
         try:
             geo = AnkleGeometry(wire=params, **a)
         except (TypeError, ValueError) as exc:
-            raise ConfigError(f"{cfg.path or '<config>'}: [ankle]: {exc}") from exc
+            found = re.search(r"`(\w+)`", str(exc))
+            line = _line_of(cfg.text, "ankle", found.group(1) if found else None)
+            raise ConfigError(f"{cfg.path or '<config>'}:{line or '?'}: [ankle]: {exc}") from exc
         load = geo.blocked_load() if blocked else geo.load(load_torque=lt, load_torque_slope=slope)
         bank = geo.bank(1, load=load)
 
