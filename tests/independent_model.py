@@ -32,6 +32,14 @@ follows the sign of ``q``; when it changes, the wire is re-anchored at its curre
 state (``phi_r = clip(phi, 0, pi)``, ``xi_r = xi``, or the same with ``psi``). Here the
 change is located exactly with a terminal ``solve_ivp`` event on ``q_j = 0`` and is
 also re-checked at every sub-interval boundary (drive edges, samples, a 0.5 ms grid).
+Band edges (``phi`` or ``psi`` crossing 0 or pi) are terminal events too, so no step
+straddles the kink in the rates there; the 0.5 ms grid also keeps a step from jumping
+over a whole band. With piecewise-constant drive ``q = 0`` is only approached
+asymptotically (``xidot`` is proportional to ``q``), so the q-events rarely fire: the
+branch changes happen at drive edges (current off, PWM edges).
+
+Default ``rtol`` is 1e-12: at 1e-10 the 1 s workloads still carried 2e-11 m and 3e-7 K
+of error, more than the RK4 peers at dt = 1e-5.
 """
 
 from __future__ import annotations
@@ -108,9 +116,9 @@ class Wire:
 
     def resistance(self, T: float, xi: float, eps: float) -> float:
         p = self.p
-        rho_e = xi * self.rho_M * (1.0 + p["alpha_M"] * (T - p["T_ref"])) + (
-            1.0 - xi
-        ) * self.rho_A * (1.0 + p["alpha_A"] * (T - p["T_ref"]))
+        rho_e = xi * self.rho_M * (1.0 + p["alpha_M"] * (T - p["T_ref"])) + (1.0 - xi) * self.rho_A * (
+            1.0 + p["alpha_A"] * (T - p["T_ref"])
+        )
         length = self.L0 * (1.0 + eps - self.eps_r)
         return rho_e * length * length / (self.A * self.L0)
 
@@ -169,9 +177,7 @@ def _q(wire: Wire, i2: float, T: float, xi: float, eps: float) -> float:
     return (i2 * wire.resistance(T, xi, eps) - wire.heat_loss(T)) / wire.rcv
 
 
-def _rhs(
-    wires: Sequence[Wire], branches: Sequence[Branch], k: float, i2: float, y: np.ndarray
-) -> np.ndarray:
+def _rhs(wires: Sequence[Wire], branches: Sequence[Branch], k: float, i2: float, y: np.ndarray) -> np.ndarray:
     n = len(wires)
     per = []
     K = k
@@ -234,7 +240,7 @@ def _grid(
     cool_after: float | None,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Sub-interval boundaries, and the boundary indices that are output samples."""
-    n_s = int(round(duration / sample_dt))
+    n_s = round(duration / sample_dt)
     samples = np.linspace(0.0, n_s * sample_dt, n_s + 1)
     pts = [samples, np.arange(0.0, duration, check_dt), [duration]]
     if cool_after is not None and 0.0 < cool_after < duration:
@@ -265,7 +271,7 @@ def simulate_group(
     overrides: Mapping[str, float] | Sequence[Mapping[str, float]] | None = None,
     cool_after: float | None = None,
     check_dt: float = 0.5e-3,
-    rtol: float = 1e-10,
+    rtol: float = 1e-12,
 ) -> dict[str, Any]:
     """Simulate one group of ``n_wires`` parallel wires against a bias spring.
 
@@ -312,18 +318,21 @@ def simulate_group(
     states[0] = y
     n_events = 0
 
-    def check_branches(i2: float, yy: np.ndarray, tie: float = 0.0, forced=()) -> None:
+    def check_branches(i2: float, yy: np.ndarray, tie: float = 0.0, forced: Sequence[int] = ()) -> None:
+        """Put every wire on the branch of sign(q). After a q = 0 event (tie > 0), wires
+        within ``tie`` of q = 0 count as crossed too (identical wires cross together)."""
         for j, w in enumerate(wires):
             T, xi, eps, sigma = _unpack(yy, j)
             q = _q(w, i2, T, xi, eps)
             br = branches[j]
-            flip = j in forced or (br.kind == HEATING and q < -tie) or (br.kind == COOLING and q > tie)
-            if tie > 0.0 and abs(q) <= tie:
-                flip = True
-            if flip:
+            if br.kind == HEATING:
+                flip = q < 0.0 or (tie > 0.0 and q <= tie)
+            else:
+                flip = q > 0.0 or (tie > 0.0 and q >= -tie)
+            if flip or j in forced:
                 br.reanchor(w, -br.kind, T, xi, sigma)
 
-    def make_event(j: int, i2: float):
+    def q_event(j: int, i2: float):
         w = wires[j]
 
         def ev(t: float, yy: np.ndarray) -> float:
@@ -334,13 +343,29 @@ def simulate_group(
         ev.direction = -1.0 if branches[j].kind == HEATING else 1.0
         return ev
 
+    def band_event(j: int, edge: float, skip: bool):
+        w = wires[j]
+        heating = branches[j].kind == HEATING
+
+        def ev(t: float, yy: np.ndarray) -> float:
+            T, _, _, sigma = _unpack(yy, j)
+            return (w.phi(T, sigma) if heating else w.psi(T, sigma)) - edge
+
+        ev.terminal = not skip  # an edge the state sits on must not stop the restart
+        return ev
+
+    n_band_events = 0
     for s in range(len(bounds) - 1):
         t_a, t_b = bounds[s], bounds[s + 1]
         i2 = _current_squared(0.5 * (t_a + t_b), current, duty, pwm, pwm_period, cool_after)
         check_branches(i2, y)
         t = t_a
+        on_edge: set[int] = set()
         while t < t_b:
-            events = [make_event(j, i2) for j in range(n_wires)]
+            events = [q_event(j, i2) for j in range(n_wires)]
+            for j in range(n_wires):
+                for e, edge in enumerate((0.0, math.pi)):
+                    events.append(band_event(j, edge, n_wires + 2 * j + e in on_edge))
             sol = solve_ivp(
                 lambda _t, yy, i2=i2: _rhs(wires, branches, k, i2, yy),
                 (t, t_b),
@@ -354,10 +379,20 @@ def simulate_group(
                 raise RuntimeError(f"solve_ivp failed at t={t}: {sol.message}")
             t = float(sol.t[-1])
             y = sol.y[:, -1].copy()
-            if sol.status == 1:  # a q_j = 0 crossing: switch branch there
-                n_events += 1
-                fired = {j for j, te in enumerate(sol.t_events) if len(te)}
-                check_branches(i2, y, tie=_Q_TIE, forced=fired)
+            if sol.status == 1:
+                fired = [m for m, te in enumerate(sol.t_events) if len(te) and events[m].terminal]
+                flips = [m for m in fired if m < n_wires]
+                if flips:  # a q_j = 0 crossing: switch branch there
+                    n_events += 1
+                    check_branches(i2, y, tie=_Q_TIE, forced=flips)
+                else:  # a band edge: restart there, so that no step straddles the kink
+                    n_band_events += 1
+                on_edge = {
+                    n_wires + 2 * j + e
+                    for j in range(n_wires)
+                    for e in (0, 1)
+                    if abs(band_event(j, (0.0, math.pi)[e], True)(t, y)) < 1e-9
+                }
             else:
                 t = t_b
         states[s + 1] = y
@@ -385,6 +420,7 @@ def simulate_group(
         "F": preload + k * x,
         "energy_residual": energy_residual,
         "branch_events": n_events,
+        "band_events": n_band_events,
     }
 
 
@@ -415,11 +451,16 @@ if __name__ == "__main__":
     print(f"8 wires, 1.2 A, 0.15 s   ({wall:.1f} s wall)")
     print(f"final contraction      {res['x'][-1] * 1e3:.6f} mm")
     print(f"t(1 %), t(99 %)        {t1 * 1e3:.3f} ms, {t99 * 1e3:.3f} ms")
-    print(f"final T, xi, sigma     {res['T'][-1, 0]:.4f} C, {res['xi'][-1, 0]:.3e}, {res['sigma'][-1, 0] / 1e6:.4f} MPa")
-    print(f"R start/max/min/final  {res['R'][0, 0]:.4f} / {res['R'][:, 0].max():.4f} / "
-          f"{res['R'][:, 0].min():.4f} / {res['R'][-1, 0]:.4f} ohm")
-    print(f"energy residual (max)  {np.abs(res['energy_residual']).max():.2e} J "
-          f"(E_el {res['E_el'][-1, 0]:.5f} J)")
+    T_end, xi_end, sig_end = res["T"][-1, 0], res["xi"][-1, 0], res["sigma"][-1, 0] / 1e6
+    print(f"final T, xi, sigma     {T_end:.4f} C, {xi_end:.3e}, {sig_end:.4f} MPa")
+    print(
+        f"R start/max/min/final  {res['R'][0, 0]:.4f} / {res['R'][:, 0].max():.4f} / "
+        f"{res['R'][:, 0].min():.4f} / {res['R'][-1, 0]:.4f} ohm"
+    )
+    print(
+        f"energy residual (max)  {np.abs(res['energy_residual']).max():.2e} J "
+        f"(E_el {res['E_el'][-1, 0]:.5f} J)"
+    )
     force = res["F"] - (res["sigma"] * math.pi * DEFAULT_WIRE["d"] ** 2 / 4).sum(axis=1)
     print(f"force balance (max)    {np.abs(force).max():.2e} N")
     strain_geom = res["eps"] - (DEFAULT_WIRE["eps_r"] - res["x"][:, None] / DEFAULT_WIRE["L0"])
@@ -428,5 +469,7 @@ if __name__ == "__main__":
     t0 = time.perf_counter()
     cool = simulate_group(duration=0.5, cool_after=0.15)
     wall = time.perf_counter() - t0
-    print(f"workload A (0.15 s on, 0.35 s off; {wall:.1f} s wall): x {cool['x'][-1] * 1e3:.6f} mm, "
-          f"T {cool['T'][-1, 0]:.6f} C, xi {cool['xi'][-1, 0]:.3e}, events {cool['branch_events']}")
+    print(
+        f"workload A (0.15 s on, 0.35 s off; {wall:.1f} s wall): x {cool['x'][-1] * 1e3:.6f} mm, "
+        f"T {cool['T'][-1, 0]:.6f} C, xi {cool['xi'][-1, 0]:.3e}, events {cool['branch_events']}"
+    )
