@@ -6,9 +6,8 @@ from pathlib import Path
 import matplotlib
 
 matplotlib.use("Agg")
-import matplotlib.pyplot as plt
-
 import amm
+import matplotlib.pyplot as plt
 
 trace = amm.simulate(
     amm.WireParams.table_a1(),

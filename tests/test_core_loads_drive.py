@@ -4,10 +4,9 @@ from __future__ import annotations
 
 import math
 
+import amm
 import numpy as np
 import pytest
-
-import amm
 
 P = amm.WireParams.table_a1()
 

@@ -5,12 +5,11 @@ from __future__ import annotations
 
 import math
 
+import amm
 import numpy as np
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
-
-import amm
 
 P = amm.WireParams.table_a1()
 

@@ -1,6 +1,5 @@
 """Issue 7 on `amm.simulate`: a failed run reports its status, bad arguments raise errors naming
-them. Gaps of `simulate` today are `xfail(strict=True)` with the reason (the file is not owned
-by reliability; fixing it turns these red until the mark goes)."""
+them."""
 
 from __future__ import annotations
 
@@ -43,8 +42,8 @@ def test_bad_arguments_name_themselves(kwargs: dict[str, Any], name: str) -> Non
     ({"schedule": [("0.1", {})]}, "schedule"),  # TypeError from np.isfinite
     ({"duration": 0.01, "record_every": "1e-3"}, "record_every"),  # TypeError from np.isfinite
     ({"duration": 0.01, "wires": 0}, "wires"),  # names channels_per_sds
+    ({"duration": 10.0, "record_every": 1e-6}, "record_every"),  # 1e7 samples: refused up front
 ])
-@pytest.mark.xfail(strict=True, reason="simulate passes these on unchecked; the error misses the name")
-def test_known_gaps_in_simulate_arguments(kwargs: dict[str, Any], name: str) -> None:
+def test_malformed_arguments_name_themselves(kwargs: dict[str, Any], name: str) -> None:
     with pytest.raises((TypeError, ValueError), match=name):
         amm.simulate(P, **kwargs)

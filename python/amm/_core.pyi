@@ -1,10 +1,9 @@
 """Type stubs of the compiled core `amm._core` (hand-written; checked with mypy.stubtest)."""
 
-from typing import Any, Literal, final
+from typing import Any, Literal, TypeAlias, final
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
-from typing_extensions import TypeAlias
 
 __all__ = ["Load", "WireBank", "WireParams", "__version__", "_panic_in_worker_for_tests", "parameter_names"]
 

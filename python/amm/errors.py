@@ -6,7 +6,9 @@ class AmmError(Exception):
 
 
 class ParameterError(AmmError, ValueError):
-    """A parameter, argument or drive value is invalid; the message names it, its value and what is allowed."""
+    """A parameter, argument or drive value is invalid.
+
+    The message names it, its value and what is allowed."""
 
 
 class ConfigError(AmmError, ValueError):

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
@@ -27,6 +28,8 @@ WIRE_FIELDS = (
     "stored_heat",
     "peak_temperature",
 )
+#: Most samples `simulate` records in one run (about 100 MB per wire and quantity at most).
+MAX_SAMPLES = 2_000_000
 #: Per-chain quantities recorded by `simulate`.
 CHAIN_FIELDS = ("displacement", "force")
 
@@ -69,6 +72,38 @@ class Trace:
         return pd.DataFrame(cols)
 
 
+def _positive_number(name: str, value: object, *, allow_zero: bool = False) -> float:
+    """`value` as a float that is finite and > 0 (>= 0 with `allow_zero`), or a ParameterError."""
+    ok_type = isinstance(value, int | float | np.integer | np.floating) and not isinstance(value, bool)
+    number = float(value) if ok_type else math.nan  # type: ignore[arg-type]
+    if not (ok_type and math.isfinite(number) and (number >= 0 if allow_zero else number > 0)):
+        bound = ">= 0" if allow_zero else "> 0"
+        raise ParameterError(f"invalid `{name}`: {value!r} (allowed: a finite number {bound} s)")
+    return number
+
+
+def _check_schedule(
+    duration: float | None,
+    schedule: Sequence[tuple[float, Mapping[str, Any]]] | None,
+    drive: Mapping[str, Any],
+) -> list[tuple[float, Mapping[str, Any]]]:
+    """The run as validated `(duration, drive keywords)` segments."""
+    if schedule is None:
+        if duration is None:
+            raise ParameterError("invalid `duration`: None (give duration= with drive keywords, or schedule=)")
+        return [(_positive_number("duration", duration, allow_zero=True), drive)]
+    if duration is not None or drive:
+        raise ParameterError("invalid `schedule`: give either schedule= or duration= with drive keywords")
+    if isinstance(schedule, str | bytes) or not isinstance(schedule, Sequence):
+        raise ParameterError(f"invalid `schedule`: {schedule!r} (allowed: a list of (duration, dict) pairs)")
+    segments = []
+    for i, segment in enumerate(schedule):
+        if not (isinstance(segment, Sequence) and len(segment) == 2 and isinstance(segment[1], Mapping)):
+            raise ParameterError(f"invalid `schedule[{i}]`: {segment!r} (allowed: a (duration, dict) pair)")
+        segments.append((_positive_number(f"schedule[{i}] duration", segment[0], allow_zero=True), segment[1]))
+    return segments
+
+
 def _record(bank: WireBank, voltage: float | None) -> dict[str, NDArray[np.float64]]:
     row = {name: np.asarray(getattr(bank, name))[0].copy() for name in WIRE_FIELDS + CHAIN_FIELDS}
     row["angle"] = np.asarray(bank.angle)
@@ -99,14 +134,17 @@ def simulate(
     `schedule=[(0.3, {"voltage": 14.0}), (6.0, {})]`. `wires` channels in parallel per SDS,
     `sds` SDSs in series, `strands` strands per channel.
     """
-    if schedule is None:
-        if duration is None:
-            raise ParameterError("invalid `duration`: None (give duration= with drive keywords, or schedule=)")
-        schedule = [(duration, drive)]
-    elif duration is not None or drive:
-        raise ParameterError("invalid `schedule`: give either schedule= or duration= with drive keywords, not both")
-    if not (np.isfinite(record_every) and record_every > 0):
-        raise ParameterError(f"invalid `record_every`: {record_every} (allowed: finite and > 0 s)")
+    segments = _check_schedule(duration, schedule, drive)
+    record_every = _positive_number("record_every", record_every)
+    for name, count in (("wires", wires), ("sds", sds), ("strands", strands)):
+        if isinstance(count, bool) or not isinstance(count, int | np.integer) or count < 1:
+            raise ParameterError(f"invalid `{name}`: {count!r} (allowed: an integer >= 1)")
+    total = sum(max(1, math.ceil(d / record_every - 1e-9)) for d, _ in segments)
+    if total > MAX_SAMPLES:
+        raise ParameterError(
+            f"invalid `record_every`: {record_every} s gives {total} samples "
+            f"(allowed: at most {MAX_SAMPLES}; record less often or split the run)"
+        )
     bank = WireBank(
         params,
         1,
@@ -116,14 +154,12 @@ def simulate(
         load=load,
         **dict(bank_options or {}),
     )
-    first_voltage = next((seg[1].get("voltage") for seg in schedule if "voltage" in seg[1]), None)
+    first_voltage = next((seg[1]["voltage"] for seg in segments if "voltage" in seg[1]), None)
     times = [0.0]
     rows = [_record(bank, first_voltage)]
     t = 0.0
-    for seg_duration, seg_drive in schedule:
-        if not (np.isfinite(seg_duration) and seg_duration >= 0):
-            raise ParameterError(f"invalid `schedule` duration: {seg_duration} (allowed: finite and >= 0 s)")
-        n = max(1, int(np.ceil(seg_duration / record_every - 1e-9)))
+    for seg_duration, seg_drive in segments:
+        n = max(1, math.ceil(seg_duration / record_every - 1e-9))
         h = seg_duration / n
         for _ in range(n):
             bank.advance(h, **seg_drive)
