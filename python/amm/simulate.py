@@ -90,7 +90,7 @@ def _check_schedule(
     """The run as validated `(duration, drive keywords)` segments."""
     if schedule is None:
         if duration is None:
-            raise ParameterError("invalid `duration`: None (give duration= with drive keywords, or schedule=)")
+            raise ParameterError("invalid `duration`: None (give duration= and drive keywords, or schedule=)")
         return [(_positive_number("duration", duration, allow_zero=True), drive)]
     if duration is not None or drive:
         raise ParameterError("invalid `schedule`: give either schedule= or duration= with drive keywords")
@@ -100,7 +100,8 @@ def _check_schedule(
     for i, segment in enumerate(schedule):
         if not (isinstance(segment, Sequence) and len(segment) == 2 and isinstance(segment[1], Mapping)):
             raise ParameterError(f"invalid `schedule[{i}]`: {segment!r} (allowed: a (duration, dict) pair)")
-        segments.append((_positive_number(f"schedule[{i}] duration", segment[0], allow_zero=True), segment[1]))
+        seconds = _positive_number(f"schedule[{i}] duration", segment[0], allow_zero=True)
+        segments.append((seconds, segment[1]))
     return segments
 
 
