@@ -770,6 +770,11 @@ fn initial_state(
                 disc[d + wd::TAUT] = 1.0;
                 disc[d + wd::PEAK] = t_init[w];
                 disc[d + wd::COEF] = crate::system::anchor_coef(false, 0.0, 1.0);
+                disc[d + wd::FRONT] = 0.0;
+                disc[d + wd::O_ANGLE] = std::f64::consts::PI;
+                disc[d + wd::O_XI_R] = 1.0;
+                disc[d + wd::O_FRONT] = std::f64::consts::PI;
+                disc[d + wd::O_EXIT] = f64::NAN;
             }
         }
     }

@@ -384,12 +384,14 @@ fn time_to_band_entry(ctx: &SystemCtx, y: &[f64], disc: &[f64], dy: &[f64]) -> f
         let b = w * wv::N;
         let (t, sig, t_rate, sig_rate) =
             (y[b + wv::T], y[b + wv::SIG], dy[b + wv::T], dy[b + wv::SIG]);
+        // The branch transforms from its frontier on (0 or pi for a fresh branch).
+        let front = disc[w * wd::N + wd::FRONT];
         let (gap, rate) = if disc[w * wd::N + wd::BRANCH] > 0.5 {
             let psi = c.a_m * (t - c.m_f) + c.b_m * sig;
-            (psi - PI, -(c.a_m * t_rate + c.b_m * sig_rate))
+            (psi - front.min(PI), -(c.a_m * t_rate + c.b_m * sig_rate))
         } else {
             let phi = c.a_a * (t - c.a_s) + c.b_a * sig;
-            (-phi, c.a_a * t_rate + c.b_a * sig_rate)
+            (front.max(0.0) - phi, c.a_a * t_rate + c.b_a * sig_rate)
         };
         if gap > 1e-9 && rate > 0.0 {
             best = best.min(gap / rate * 1.001 + 1e-9);

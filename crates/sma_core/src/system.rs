@@ -108,7 +108,7 @@ impl Scratch {
 }
 
 /// Smallest SDS stiffness used in the solve, N/m (a fully slack SDS is re-tautened between steps).
-const K_FLOOR: f64 = 1e-9;
+pub(crate) const K_FLOOR: f64 = 1e-9;
 
 // Taylor coefficients (-1)^n / (2n+1)! of sin.
 const S3: f64 = -1.0 / 6.0;
@@ -266,7 +266,10 @@ pub(crate) fn rhs_core(
             (c.a_a, c.b_a, c.a_s, 1.0)
         };
         let ang = a * (t_w - origin) + bb * sig;
-        let active = sign * q > 0.0 && ang > 0.0 && ang < PI;
+        // Transform only beyond the branch's frontier (sign flips the direction on cooling).
+        // (>= so that a step starting at the frontier sees the rate in its first stage.)
+        let beyond = sign * (ang - disc[dbase + wd::FRONT]) >= 0.0;
+        let active = sign * q > 0.0 && beyond && ang > 0.0 && ang < PI;
         let dxi = if active { coef * sin_band(ang) } else { 0.0 };
         let lt = a * dxi;
         let ls = bb * dxi;
@@ -401,6 +404,26 @@ pub fn update_branches(
     update_branches_core(ctx, y, disc, sc);
 }
 
+/// Put a wire on the other branch. If xi has not moved since that branch was left, it resumes
+/// with its anchor and frontier (no ratchet through repeated reversals); otherwise it starts a
+/// new (minor-loop) branch anchored at the current state. The branch left is saved.
+fn switch_branch(d: &mut [f64], to_cooling: bool, angle: f64, xi: f64) {
+    let left = (d[wd::ANGLE], d[wd::XI_R], d[wd::FRONT]);
+    if (d[wd::O_EXIT] - xi).abs() <= 1e-9 {
+        d[wd::ANGLE] = d[wd::O_ANGLE];
+        d[wd::XI_R] = d[wd::O_XI_R];
+        d[wd::FRONT] = d[wd::O_FRONT];
+    } else {
+        d[wd::ANGLE] = angle;
+        d[wd::XI_R] = xi;
+        d[wd::FRONT] = angle;
+    }
+    d[wd::COEF] = anchor_coef(to_cooling, d[wd::ANGLE], d[wd::XI_R]);
+    d[wd::BRANCH] = if to_cooling { 1.0 } else { 0.0 };
+    (d[wd::O_ANGLE], d[wd::O_XI_R], d[wd::O_FRONT]) = left;
+    d[wd::O_EXIT] = xi;
+}
+
 /// [`update_branches`] with `sc.q` already computed at `y`; whether any wire changed branch.
 pub(crate) fn update_branches_core(
     ctx: &SystemCtx,
@@ -415,19 +438,15 @@ pub(crate) fn update_branches_core(
         let q = sc.q[w];
         let cooling = disc[dbase + wd::BRANCH] > 0.5;
         let (t_w, xi, sig) = (y[b + wv::T], y[b + wv::XI], y[b + wv::SIG]);
-        if cooling && q > 0.0 {
-            let phi = (c.a_a * (t_w - c.a_s) + c.b_a * sig).clamp(0.0, PI);
-            disc[dbase + wd::BRANCH] = 0.0;
-            disc[dbase + wd::ANGLE] = phi;
-            disc[dbase + wd::XI_R] = xi;
-            disc[dbase + wd::COEF] = anchor_coef(false, phi, xi);
-            flipped = true;
-        } else if !cooling && q < 0.0 {
-            let psi = (c.a_m * (t_w - c.m_f) + c.b_m * sig).clamp(0.0, PI);
-            disc[dbase + wd::BRANCH] = 1.0;
-            disc[dbase + wd::ANGLE] = psi;
-            disc[dbase + wd::XI_R] = xi;
-            disc[dbase + wd::COEF] = anchor_coef(true, psi, xi);
+        if (cooling && q > 0.0) || (!cooling && q < 0.0) {
+            let to_cooling = !cooling;
+            let angle = if to_cooling {
+                c.a_m * (t_w - c.m_f) + c.b_m * sig
+            } else {
+                c.a_a * (t_w - c.a_s) + c.b_a * sig
+            }
+            .clamp(0.0, PI);
+            switch_branch(&mut disc[dbase..dbase + wd::N], to_cooling, angle, xi);
             flipped = true;
         }
     }
@@ -449,6 +468,7 @@ pub fn project(ctx: &SystemCtx, t: f64, y: &mut [f64], disc: &mut [f64]) -> bool
         if y[co + ch] < 0.0 {
             y[co + ch] = 0.0;
             disc[topo.wires() * wd::N + ch] = 0.0;
+            modified = true;
         }
     }
     for s in 0..topo.sds() {
@@ -462,6 +482,14 @@ pub fn project(ctx: &SystemCtx, t: f64, y: &mut [f64], disc: &mut [f64]) -> bool
             let xi_c = xi.clamp(0.0, 1.0);
             modified |= xi_c != xi;
             y[b + wv::XI] = xi_c;
+            if snap_to_branch(
+                c,
+                &mut y[b..b + wv::N],
+                &mut disc[w * wd::N..(w + 1) * wd::N],
+            ) {
+                modified = true;
+                changed = true;
+            }
             let peak = w * wd::N + wd::PEAK;
             disc[peak] = disc[peak].max(y[b + wv::T]);
             let eps_geo = c.eps_r - x_s / c.length;
@@ -475,20 +503,32 @@ pub fn project(ctx: &SystemCtx, t: f64, y: &mut [f64], disc: &mut [f64]) -> bool
                     changed = true;
                 }
             } else if y[b + wv::EPS] <= eps_geo {
-                y[b + wv::EPS] = eps_geo;
+                // Caught up with the gap: it takes load from here (the overshoot of one step is
+                // dropped rather than turned into tension, which could over-contract the SDS).
                 y[b + wv::SIG] = 0.0;
+                y[b + wv::EPS] = eps_geo;
                 disc[taut_i] = 1.0;
                 changed = true;
             }
             any_taut |= disc[taut_i] > 0.5;
         }
         if !any_taut && ctx.silicone_stiffness <= 0.0 {
-            // Nothing holds the SDS together: it extends until its longest wire is straight.
-            let (mut best, mut x_free) = (s * wps, f64::INFINITY);
+            // Nothing holds the SDS together. Under tension it extends until its longest wire is
+            // straight; without tension nothing pulls it open, so its most contracted wire,
+            // which pulls the plates together, stays straight.
+            let pulled_open = y[co + s / topo.sds_per_chain] > 0.0;
+            let (mut best, mut x_free) = (
+                s * wps,
+                if pulled_open {
+                    f64::INFINITY
+                } else {
+                    f64::NEG_INFINITY
+                },
+            );
             for w in s * wps..(s + 1) * wps {
                 let c = &ctx.consts[w];
                 let xf = c.length * (c.eps_r - y[w * wv::N + wv::EPS]);
-                if xf < x_free {
+                if (pulled_open && xf < x_free) || (!pulled_open && xf > x_free) {
                     x_free = xf;
                     best = w;
                 }
@@ -555,6 +595,81 @@ pub fn project(ctx: &SystemCtx, t: f64, y: &mut [f64], disc: &mut [f64]) -> bool
     modified
 }
 
+/// Keep a wire on its branch curve `xi(phi)` (or `xi(psi)`): the rate form integrates the
+/// derivative of that curve and misses the part of a transformation that a sudden stress change
+/// (a neighbour going slack, a load transfer) or a re-anchoring past the band's end skips. The
+/// missing transformation is applied at once, with its latent heat, its transformation strain
+/// and its energy, so the invariants hold; it only ever moves xi the way the branch goes.
+/// Returns whether the wire changed.
+/// Smallest miss of the branch curve that [`snap_to_branch`] applies.
+const SNAP_THRESHOLD: f64 = 1e-4;
+
+fn snap_to_branch(c: &WireConsts, y: &mut [f64], disc: &mut [f64]) -> bool {
+    let (t, xi, sig) = (y[wv::T], y[wv::XI], y[wv::SIG]);
+    let (angle_r, xi_r, front) = (disc[wd::ANGLE], disc[wd::XI_R], disc[wd::FRONT]);
+    let cooling = disc[wd::BRANCH] > 0.5;
+    let target = if cooling {
+        let psi = (c.a_m * (t - c.m_f) + c.b_m * sig).clamp(0.0, PI);
+        if psi >= front {
+            return false;
+        }
+        disc[wd::FRONT] = psi;
+        let norm = 1.0 - angle_r.cos();
+        if norm > 1e-12 {
+            1.0 - (1.0 - xi_r) * (1.0 - psi.cos()) / norm
+        } else if psi <= 0.0 {
+            1.0
+        } else {
+            xi
+        }
+        .max(xi)
+    } else {
+        let phi = (c.a_a * (t - c.a_s) + c.b_a * sig).clamp(0.0, PI);
+        if phi <= front {
+            return false;
+        }
+        disc[wd::FRONT] = phi;
+        let norm = 1.0 + angle_r.cos();
+        if norm > 1e-12 {
+            xi_r * (1.0 + phi.cos()) / norm
+        } else if phi >= PI {
+            0.0
+        } else {
+            xi
+        }
+        .min(xi)
+    };
+    // Only a real miss is applied: the ordinary integration error (far below this) is left to
+    // the integrator, whose accuracy a projection every step would spoil.
+    let delta = target.clamp(0.0, 1.0) - xi;
+    if delta.abs() < SNAP_THRESHOLD {
+        return false;
+    }
+    let g = if cooling {
+        0.0
+    } else {
+        (c.fatigue + c.trip * (sig * c.inv_bearing - 1.0).max(0.0)).min(1.0)
+    };
+    y[wv::XI] += delta;
+    y[wv::T] += c.latent_over_c * delta;
+    // The latent heat moved the wire back along its band: the frontier is where it now stands,
+    // so the rate form carries on from here without a gap.
+    let t_new = y[wv::T];
+    disc[wd::FRONT] = if cooling {
+        (c.a_m * (t_new - c.m_f) + c.b_m * sig).clamp(0.0, PI)
+    } else {
+        (c.a_a * (t_new - c.a_s) + c.b_a * sig).clamp(0.0, PI)
+    };
+    y[wv::E_LAT] -= c.latent_energy * delta;
+    y[wv::EPS_P] += c.eps_r * g * (-delta).max(0.0);
+    if disc[wd::TAUT] > 0.5 {
+        y[wv::SIG] -= (c.e_a + xi * c.de) * c.eps_r * (1.0 - g) * delta;
+    } else {
+        y[wv::EPS] += c.eps_r * (1.0 - g) * delta;
+    }
+    true
+}
+
 /// After a wire of SDS `s` went slack or took load again inside a step, its taut wires no
 /// longer carry exactly the chain's tension. Shift the SDS's contraction elastically (phase and
 /// temperature untouched) so that they do again: the instantaneous elastic response the step
@@ -577,8 +692,63 @@ fn restore_equilibrium(ctx: &SystemCtx, s: usize, y: &mut [f64], disc: &[f64]) {
     if stiffness <= 0.0 {
         return;
     }
-    let delta = (tension - y[co + chain]) / stiffness;
+    // The load answers the shift with its own stiffness (a held chain answers with its force).
+    let x_chain: f64 = (chain * topo.sds_per_chain..(chain + 1) * topo.sds_per_chain)
+        .map(|k| y[so + k])
+        .sum();
+    let load_stiffness = match ctx.load {
+        Load::Blocked | Load::Prescribed { .. } => {
+            y[co + chain] = tension.max(0.0);
+            return;
+        }
+        Load::Joint(j) => j.tendon_stiffness,
+        law => law.law(x_chain, ctx.load_scale).map_or(0.0, |(_, k)| k),
+    };
+    if disc[topo.wires() * wd::N + chain] < 0.5 {
+        // A slack chain carries nothing whatever the shift.
+        let delta = tension / stiffness;
+        y[so + s] += delta;
+        shift_sds(ctx, s, delta, y, disc);
+        return;
+    }
+    // The rest of the chain (the other SDSs in series with the load) yields elastically.
+    let sds_stiffness = |o: usize, y: &[f64]| -> f64 {
+        let mut k = ctx.silicone_stiffness;
+        for w in o * wps..(o + 1) * wps {
+            if disc[w * wd::N + wd::TAUT] > 0.5 {
+                let c = &ctx.consts[w];
+                k += c.area * (c.e_a + y[w * wv::N + wv::XI] * c.de) / c.length;
+            }
+        }
+        k.max(K_FLOOR)
+    };
+    let others = (chain * topo.sds_per_chain..(chain + 1) * topo.sds_per_chain).filter(|&o| o != s);
+    let rest_stiffness = if load_stiffness > 0.0 {
+        1.0 / (1.0 / load_stiffness
+            + others
+                .clone()
+                .map(|o| 1.0 / sds_stiffness(o, y))
+                .sum::<f64>())
+    } else {
+        0.0
+    };
+    let delta = (tension - y[co + chain]) / (stiffness + rest_stiffness);
+    let extra = rest_stiffness * delta;
+    y[co + chain] += extra;
     y[so + s] += delta;
+    shift_sds(ctx, s, delta, y, disc);
+    if extra != 0.0 {
+        for o in others {
+            let stretch = -extra / sds_stiffness(o, y);
+            y[so + o] += stretch;
+            shift_sds(ctx, o, stretch, y, disc);
+        }
+    }
+}
+
+/// Shorten the taut wires of SDS `s` elastically by `delta` (m) of extra contraction.
+fn shift_sds(ctx: &SystemCtx, s: usize, delta: f64, y: &mut [f64], disc: &[f64]) {
+    let wps = ctx.topo.wires_per_sds();
     for w in s * wps..(s + 1) * wps {
         if disc[w * wd::N + wd::TAUT] > 0.5 {
             let c = &ctx.consts[w];

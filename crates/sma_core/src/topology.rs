@@ -44,8 +44,21 @@ pub mod wd {
     /// dxi/d(angle) per unit sine of the active branch: `-xi_r/(1 + cos phi_r)` heating,
     /// `-(1 - xi_r)/(1 - cos psi_r)` cooling (0 when the denominator vanishes); set with the anchor.
     pub const COEF: usize = 5;
+    /// Frontier of the active branch: the furthest angle it has transformed to (largest phi
+    /// heating, smallest psi cooling). The branch transforms only beyond it, so re-covering
+    /// ground it already covered (a PWM off-phase, a holding oscillation) transforms nothing.
+    pub const FRONT: usize = 6;
+    /// The other branch's saved anchor angle, fraction and frontier, and the fraction at which
+    /// it was left (NaN if never): it resumes where it stopped if xi has not changed since.
+    pub const O_ANGLE: usize = 7;
+    /// See [`O_ANGLE`].
+    pub const O_XI_R: usize = 8;
+    /// See [`O_ANGLE`].
+    pub const O_FRONT: usize = 9;
+    /// See [`O_ANGLE`].
+    pub const O_EXIT: usize = 10;
     /// Count.
-    pub const N: usize = 6;
+    pub const N: usize = 11;
 }
 
 /// Shape of every system of a bank.

@@ -1,0 +1,64 @@
+"""Discontinuous events of the core: load transfer when sets go slack, zero load, PWM reversals
+inside the band. Each case once broke an invariant (chunking dependence, a stuck phase fraction,
+a stroke beyond eps_r L0, a ratchet through repeated reversals)."""
+
+from __future__ import annotations
+
+import amm
+import numpy as np
+import pytest
+
+P = amm.WireParams.table_a1()
+
+
+def _sds(load: amm.Load) -> amm.WireBank:
+    return amm.WireBank(P, 1, channels_per_sds=4, strands_per_channel=2, lead_resistance=2.38, load=load)
+
+
+def _one_set(n_sets: int) -> np.ndarray:
+    v = np.zeros((1, 4))
+    v[0, :n_sets] = 14.0
+    return v
+
+
+@pytest.mark.parametrize("chunk", [0.3, 0.05, 0.002])
+def test_zero_load_stroke_does_not_depend_on_how_calls_are_split(chunk: float) -> None:
+    bank = _sds(amm.Load.constant(0.0))
+    for _ in range(round(0.3 / chunk)):
+        bank.advance(chunk, voltage=_one_set(1))
+    assert bank.displacement[0, 0] == pytest.approx(P.length * P.eps_r, rel=2e-3)
+    assert bank.martensite_fraction[0, :2] == pytest.approx([0.0, 0.0], abs=1e-3)
+
+
+def test_load_transfer_to_the_heated_set_completes_its_transformation() -> None:
+    """Only one of four sets heated under 4.8 N: the others go slack, its stress jumps fourfold;
+    far above its shifted A_f it must end fully austenitic, not frozen part-way."""
+    bank = _sds(amm.Load.constant(4.8))
+    bank.advance(0.3, voltage=_one_set(1))
+    assert bank.temperature[0, 0] > P.a_f + bank.stress[0, 0] / P.c_a + 20
+    assert bank.martensite_fraction[0, :2] == pytest.approx([0.0, 0.0], abs=1e-3)
+
+
+@pytest.mark.parametrize("newtons", [4.0, 15.0])
+def test_partial_sets_never_contract_beyond_the_recoverable_strain(newtons: float) -> None:
+    bank = _sds(amm.Load.constant(newtons))
+    bank.advance(0.3, voltage=_one_set(2))
+    assert bank.displacement[0, 0] <= P.length * P.eps_r * (1 + 1e-6)
+    # Stress-free strain of every wire stays >= 0 (a recovered wire is not shorter than L0 (1 -
+    # eps_r)); the rate form's sigma/E is path-dependent by up to sigma (1/E_M - 1/E_A), far above 1e-4.
+    free_strain = bank.strain - bank.stress / (P.e_a + bank.martensite_fraction * (P.e_m - P.e_a))
+    assert (free_strain >= -1e-4).all()
+
+
+def test_resolved_pwm_converges_to_the_averaged_drive_without_ratchet() -> None:
+    """Every PWM off-phase inside the band reverses the branch; resuming must not re-transform
+    ground already covered, so the resolved drive converges to the averaged one."""
+    results = {}
+    for pwm, period in [("averaged", 1e-3), ("resolved", 1e-3), ("resolved", 1e-4)]:
+        bank = amm.WireBank(P, 1, channels_per_sds=8, load=amm.Load.bias_spring(500.0))
+        bank.advance(0.18, current=1.2, duty=0.5, pwm=pwm, pwm_period=period, dt=min(period / 4, 5e-5))
+        results[(pwm, period)] = bank.displacement[0, 0]
+    averaged = results[("averaged", 1e-3)]
+    assert 0.2 * P.length * P.eps_r < averaged < 0.95 * P.length * P.eps_r  # mid-transformation
+    assert results[("resolved", 1e-3)] == pytest.approx(averaged, abs=5e-6)
+    assert results[("resolved", 1e-4)] == pytest.approx(averaged, abs=5e-6)
