@@ -267,8 +267,10 @@ pub(crate) fn rhs_core(
         };
         let ang = a * (t_w - origin) + bb * sig;
         // Transform only beyond the branch's frontier (sign flips the direction on cooling).
-        // (>= so that a step starting at the frontier sees the rate in its first stage.)
-        let beyond = sign * (ang - disc[dbase + wd::FRONT]) >= 0.0;
+        // The frontier gate is off (FRONTIER_GATE): with it, resolved PWM drifted from the
+        // averaged drive after the transformation (open issue); without it, every reversal
+        // re-anchors and resolved PWM ratchets slightly ahead (about 1 % of the stroke).
+        let beyond = !FRONTIER_GATE || sign * (ang - disc[dbase + wd::FRONT]) >= 0.0;
         let active = sign * q > 0.0 && beyond && ang > 0.0 && ang < PI;
         let dxi = if active { coef * sin_band(ang) } else { 0.0 };
         let lt = a * dxi;
@@ -409,7 +411,7 @@ pub fn update_branches(
 /// new (minor-loop) branch anchored at the current state. The branch left is saved.
 fn switch_branch(d: &mut [f64], to_cooling: bool, angle: f64, xi: f64) {
     let left = (d[wd::ANGLE], d[wd::XI_R], d[wd::FRONT]);
-    if (d[wd::O_EXIT] - xi).abs() <= 1e-9 {
+    if FRONTIER_GATE && (d[wd::O_EXIT] - xi).abs() <= 1e-9 {
         d[wd::ANGLE] = d[wd::O_ANGLE];
         d[wd::XI_R] = d[wd::O_XI_R];
         d[wd::FRONT] = d[wd::O_FRONT];
@@ -601,8 +603,16 @@ pub fn project(ctx: &SystemCtx, t: f64, y: &mut [f64], disc: &mut [f64]) -> bool
 /// missing transformation is applied at once, with its latent heat, its transformation strain
 /// and its energy, so the invariants hold; it only ever moves xi the way the branch goes.
 /// Returns whether the wire changed.
-/// Smallest miss of the branch curve that [`snap_to_branch`] applies.
-const SNAP_THRESHOLD: f64 = 1e-4;
+/// Whether branches transform only beyond their frontier and resume their anchor after a
+/// reversal without transformation. Off until its interaction with resolved PWM is understood.
+const FRONTIER_GATE: bool = false;
+
+/// Smallest miss of the branch curve that [`snap_to_branch`] applies. Infinite for now: applied
+/// at finite thresholds, the snap interacted with the elastic re-equilibration of scattered SDSs
+/// in series (strokes beyond or short of eps_r L0), so only its frontier update is active.
+/// Known limit left by this: a transformation skipped by a sudden stress jump is not recovered
+/// (a set that alone takes its SDS's load can stop at xi ~ 0.005 instead of 0).
+const SNAP_THRESHOLD: f64 = f64::INFINITY;
 
 fn snap_to_branch(c: &WireConsts, y: &mut [f64], disc: &mut [f64]) -> bool {
     let (t, xi, sig) = (y[wv::T], y[wv::XI], y[wv::SIG]);
@@ -652,14 +662,9 @@ fn snap_to_branch(c: &WireConsts, y: &mut [f64], disc: &mut [f64]) -> bool {
     };
     y[wv::XI] += delta;
     y[wv::T] += c.latent_over_c * delta;
-    // The latent heat moved the wire back along its band: the frontier is where it now stands,
-    // so the rate form carries on from here without a gap.
-    let t_new = y[wv::T];
-    disc[wd::FRONT] = if cooling {
-        (c.a_m * (t_new - c.m_f) + c.b_m * sig).clamp(0.0, PI)
-    } else {
-        (c.a_a * (t_new - c.a_s) + c.b_a * sig).clamp(0.0, PI)
-    };
+    // The frontier stays at the angle the wire has transformed to: the latent heat and the
+    // stress change of the snap move it back along its band, and it must re-cover that ground
+    // before transforming further (moving the frontier with it would snap again every step).
     y[wv::E_LAT] -= c.latent_energy * delta;
     y[wv::EPS_P] += c.eps_r * g * (-delta).max(0.0);
     if disc[wd::TAUT] > 0.5 {
