@@ -15,9 +15,9 @@ import os
 import time
 from pathlib import Path
 
+import amm
 import numpy as np
 
-import amm
 from benches.peers import jax_diffrax, numba_rk4, numpy_rk4, scipy_ivp
 from benches.peers._common import WORKLOADS
 
