@@ -57,6 +57,7 @@ def test_spearman_monotone_and_constant():
 def test_deterministic_study_every_sample_equal(tmp_path):
     d = small_study_dict(samples=6, cycles=2)
     d["inputs"] = {}
+    d["sensor"] = {"noise": 0.0}  # the ADC still quantises, identically for every sample
     res = run_study(Study.from_dict(d), tmp_path, progress=False, report=False, chunk_size=4)
     for name, df in res.tables().items():
         for col in ("peak_temperature", "stroke_first", "damage", "time_above_af"):

@@ -11,6 +11,7 @@ from .runner import COLUMNS, run_chunk, run_chunk_arrays
 from .store import ChunkStore, load_results
 from .strategies import (
     Command,
+    Hardware,
     Observation,
     PDHoldStrategy,
     PulseStrategy,
@@ -19,7 +20,7 @@ from .strategies import (
     UserStrategy,
     strategy_from_dict,
 )
-from .study import AmmSpec, LifeLaw, LoadSpec, SolverSpec, Study, Thresholds, Watchdog
+from .study import AmmSpec, LifeLaw, LoadSpec, SensorSpec, SolverSpec, Study, Thresholds, WatchdogSpec
 from .summary import clopper_pearson_interval, spearman, summarize, weibull_fit, wilson_interval
 
 __all__ = [
@@ -28,19 +29,21 @@ __all__ = [
     "ChunkStore",
     "Command",
     "Distribution",
+    "Hardware",
     "LifeLaw",
     "LoadSpec",
     "Observation",
     "PDHoldStrategy",
     "PulseStrategy",
     "SelfSensingStrategy",
+    "SensorSpec",
     "SolverSpec",
     "Strategy",
     "Study",
     "StudyRun",
     "Thresholds",
     "UserStrategy",
-    "Watchdog",
+    "WatchdogSpec",
     "clopper_pearson_interval",
     "load_results",
     "run_chunk",

@@ -6,6 +6,12 @@ cycle of the strategy and returns the per-sample outputs as a `pyarrow.Table` (s
 The core is deterministic per system, so a sample's row is bit-identical whatever chunk it runs
 in, the thread count or the worker.
 
+What the controller sees comes from `amm.control`: after every advance (one control period, or
+one `solver.record_interval` piece of a longer period) the study's `SamplingVoltageSensor`
+turns the switch-closed sampling voltages at the start and end of the piece into an ADC reading
+(noise keyed by the sample index and the reading's index, which is the same for every system
+because the schedule is fixed), and the study's `amm.control.Watchdog` checks it.
+
 Time above a threshold is integrated between record points (every `solver.record_interval`
 while heating, and at 0.02, 0.1, 0.3, 1, 2.5 s and the end of the cooling phase), interpolating
 linearly while heating and exponentially (Newtonian cooling towards the ambient) while cooling.
@@ -21,6 +27,8 @@ import numpy as np
 from numpy.typing import NDArray
 
 from .._core import WireBank
+from ..control import KINDS as BREACH_KINDS
+from ..control import Measurement
 from .distributions import sample_inputs, wire_overrides
 from .strategies import Command, Observation, Strategy
 from .study import Study
@@ -52,22 +60,20 @@ COLUMNS = {
     "stroke_first": "stroke of the first cycle (max contraction - start), m",
     "stroke_last": "stroke of the last cycle, m",
     "stroke_loss": "1 - stroke_last/stroke_first",
+    "stroke_loss_per_cycle": "mean relative stroke loss per cycle, stroke_loss/(cycles - 1) (NaN: 1 cycle)",
     "stroke_per_cycle": "stroke of every cycle, m (list)",
     "residual_strain": "largest plastic strain of a wire at the end",
+    "residual_strain_per_cycle": "largest plastic strain of a wire at the end of every cycle (list)",
+    "residual_strain_growth": "growth of that residual strain in the last cycle (per cycle)",
     "residual_displacement": "chain contraction at the end of the last cycle, m",
     "max_stress": "highest wire stress, Pa",
     "damage": "Miner damage of the most damaged wire",
     "cycles_to_failure": "predicted cycles to failure, cycles/damage",
     "energy_electrical": "electrical energy into the AMM, J",
-    "breach_on_time": "cycles with a max-on-time watchdog breach",
-    "breach_on_time_first": "first cycle with that breach (-1 none)",
-    "breach_on_time_peak": "longest on-time at a breach, s",
-    "breach_temperature": "cycles with an over-temperature breach",
-    "breach_temperature_first": "first such cycle (-1 none)",
-    "breach_temperature_peak": "highest temperature at a breach, C",
-    "breach_current": "cycles with an over-current breach",
-    "breach_current_first": "first such cycle (-1 none)",
-    "breach_current_peak": "highest channel current at a breach, A",
+    **{f"breach_{k}": f"cycles with a `{k}` watchdog breach (amm.control.Watchdog)" for k in BREACH_KINDS},
+    **{f"breach_{k}_first": "first cycle with that breach (-1 none)" for k in BREACH_KINDS},
+    **{f"breach_{k}_peak": "peak of the monitored quantity at that breach (s of on-time, C, relative "
+       "resistance rise, A; NaN none)" for k in BREACH_KINDS},
     "status": "system status (0 ok; WireBank.status_names())",
     "fail_time": "time the system failed, s (NaN if not)",
     "wire_status": "per-wire status bits: 1 overheated, 2 above ageing, 4 life exhausted, 8 plastic, "
@@ -98,6 +104,10 @@ class _ChunkRun:
     def __init__(self, study: Study, strategy: Strategy, start: int, stop: int, threads: int | None):
         self.study, self.threads = study, threads
         self.strategy = copy.deepcopy(strategy)  # per-chunk controller state
+        hw = study.hardware(strategy)
+        self.strategy.prepare(hw)
+        self.sensor = hw.sensor
+        self.watchdog = study.watchdog.build()
         a = study.amm
         self.samples = np.arange(start, stop, dtype=np.int64)
         n, w = len(self.samples), a.wires
@@ -121,11 +131,14 @@ class _ChunkRun:
         self.ambient = wire_field("ambient_temperature")
         th = study.thresholds
         self.age_th = np.full((n, w), th.ageing_temperature)
+        # sensor readings: one index per reading, the same for every system (fixed schedule)
+        self.reading = 0
+        self.measurement: Measurement | None = None
+        self._v_start: FloatArray | None = None
         # per-cycle state (set by run_cycle)
         self._xmax = np.zeros(n)
         self._sigma_cyc = np.zeros((n, w))
         self._t_af_cyc = np.zeros((n, w))
-        self._breached: dict[str, NDArray[np.bool_]] = {}
         # accumulators
         self.t_af = np.zeros((n, w))
         self.t_age = np.zeros((n, w))
@@ -139,8 +152,9 @@ class _ChunkRun:
         self.longest_on = np.zeros(n)
         self.run_on = np.zeros((n, self.ch))
         self.stroke = np.zeros((n, study.cycles))
-        self.breach = {k: (np.zeros(n, dtype=np.int64), np.full(n, -1, dtype=np.int64), np.zeros(n))
-                       for k in ("on_time", "temperature", "current")}
+        self.residual = np.zeros((n, study.cycles))
+        self.breach = {k: (np.zeros(n, dtype=np.int64), np.full(n, -1, dtype=np.int64), np.full(n, np.nan))
+                       for k in BREACH_KINDS}
 
     # -- one record step ------------------------------------------------------------------------
     def _advance(self, h: float, duty: FloatArray | None, cooling: bool) -> None:
@@ -161,69 +175,103 @@ class _ChunkRun:
         self._sigma_cyc = np.maximum(self._sigma_cyc, b.stress)
         self._xmax = np.maximum(self._xmax, b.displacement[:, 0])
 
-    def _heat_period(self, cmd: Command, done: NDArray[np.bool_], cut: NDArray[np.bool_], period: float,
-                     cycle: int) -> None:
-        wd, rec = self.study.watchdog, self.study.solver.record_interval
-        duty = np.where(done[:, None] | cut, 0.0, cmd.duty)
+    def _idle_period(self, period: float, t0: float) -> None:
+        """Every switch open for `period`: integrated like the cooling phase, no readings."""
+        edges = [p for p in COOL_POINTS if p < period - 1e-9] + [period]
+        prev = 0.0
+        for e in edges:
+            if e - prev > 1e-12:
+                self._advance(e - prev, None, cooling=True)
+            prev = e
+        self.run_on[:] = 0.0
+        self.measurement, self._v_start = None, None
+        if self.watchdog is not None:
+            # a new heating follows: keep the records, re-arm the monitors (the resistance
+            # monitor's cold value and minimum belong to one heating)
+            self._harvest_watchdog()
+            self.watchdog.reset(self.n, self.ch)
+
+    def _harvest_watchdog(self) -> None:
+        """Merge the watchdog's records into this cycle's."""
+        wd = self.watchdog
+        assert wd is not None
+        self._wd_hit |= np.isfinite(wd.first_time)
+        self._wd_peak = np.where(np.isfinite(wd.first_time), np.fmax(self._wd_peak, wd.peak), self._wd_peak)
+
+    def _heat_period(self, cmd: Command, done: NDArray[np.bool_], period: float, t0: float) -> None:
+        """Advance one control period in record-interval pieces; after each piece the sensor
+        reads every channel and the watchdog checks (and, enforcing, latches channels off)."""
+        wd, rec = self.watchdog, self.study.solver.record_interval
+        if cmd.idle:
+            self._idle_period(period, t0)
+            return
+        duty = np.where(done[:, None], 0.0, cmd.duty)
+        if wd is not None:
+            duty = wd.gate(duty)
         pieces = max(1, int(np.ceil(period / rec - 1e-9)))
         h = period / pieces
-        for _ in range(pieces):
+        rs, v_nom = self.study.amm.sampling_resistance, self.strategy.voltage
+        for i in range(pieces):
+            v0 = self._v_start if self._v_start is not None else np.asarray(
+                self.bank.sampling_voltage(self.supply))
             self._advance(h, duty, cooling=False)
+            v1 = np.asarray(self.bank.sampling_voltage(self.supply))
+            self._v_start = v1
+            t = t0 + (i + 1) * h
+            v_meas, valid = self.sensor.sample(v0, v1, duty, h, self.samples, self.reading)
+            self.reading += 1
+            self.measurement = Measurement(t, self.reading, v_meas, valid)
             on = duty >= ON_DUTY
             self.run_on = np.where(on, self.run_on + h, 0.0)
             self.longest_on = np.maximum(self.longest_on, self.run_on.max(axis=1))
-            breach_ch = np.zeros_like(on)
-            if wd.max_on_time > 0:
-                b = self.run_on > wd.max_on_time + 1e-12
-                self._flag("on_time", np.asarray(b.any(axis=1)), self.run_on.max(axis=1), cycle)
-                breach_ch |= b
-            if wd.max_temperature > 0:
-                tch = self.bank.temperature.reshape(self.n, self.ch, -1).max(axis=2)
-                b = (tch > wd.max_temperature) & (duty > 0)
-                self._flag("temperature", np.asarray(b.any(axis=1)), tch.max(axis=1), cycle)
-                breach_ch |= b
-            if wd.max_current > 0:
-                cur = np.asarray(self.bank.channel_current(self.supply)) * (duty > 0)
-                b = cur > wd.max_current
-                self._flag("current", np.asarray(b.any(axis=1)), cur.max(axis=1), cycle)
-                breach_ch |= b
-            if wd.enforce and breach_ch.any():
-                cut |= breach_ch
-                duty = np.where(cut, 0.0, duty)
-
-    def _flag(self, kind: str, hit: NDArray[np.bool_], value: FloatArray, cycle: int) -> None:
-        count, first, peak = self.breach[kind]
-        newc = hit & ~self._breached[kind]
-        self._breached[kind] |= hit
-        count += newc
-        first[:] = np.where(hit & (first < 0), cycle, first)
-        peak[:] = np.where(hit, np.maximum(peak, value), peak)
+            if wd is not None:
+                temp = (self.bank.temperature.reshape(self.n, self.ch, -1).max(axis=2)
+                        if wd.temperature_limit is not None else None)
+                # the controller knows its nominal supply, not the sample's actual one
+                wd.check(t, h, duty, v_meas, rs, v_nom, temp)
+                duty = wd.gate(duty)
 
     def run_cycle(self, cycle: int) -> None:
         """Heating phase (strategy commands), then cooling to the cycle end."""
-        b, s = self.bank, self.strategy
+        b, s, wd = self.bank, self.strategy, self.watchdog
         b.reset_peaks()
         x0 = b.displacement[:, 0].copy()
         self._xmax = x0.copy()
         self._sigma_cyc = b.stress.copy()
         self._t_af_cyc = np.zeros((self.n, self.w))
-        self._breached = {k: np.zeros(self.n, dtype=bool) for k in self.breach}
         self.run_on[:] = 0.0
+        self.measurement, self._v_start = None, None
+        if wd is not None:
+            wd.reset(self.n, self.ch)
+            self._wd_hit = np.zeros((self.n, len(BREACH_KINDS)), dtype=bool)
+            self._wd_peak = np.full((self.n, len(BREACH_KINDS)), np.nan)
         s.begin_cycle(self.n, self.ch, cycle)
         done = np.zeros(self.n, dtype=bool)
-        cut = np.zeros((self.n, self.ch), dtype=bool)
         t = 0.0
         # The heating phase always lasts the whole window (systems that are done idle at zero
         # duty): a chunk-wide early exit would make a system's cooling depend on its neighbours.
-        while t < s.heat_window - 1e-12:
-            vs = np.asarray(b.sampling_voltage(self.supply))
-            cmd = s.command(Observation(cycle, t, vs, self.supply, self.samples))
-            period = min(cmd.period, s.heat_window - t)
-            self._heat_period(cmd, done, cut, period, cycle)
+        nan = np.full((self.n, self.ch), np.nan)
+        no = np.zeros((self.n, self.ch), dtype=bool)
+        window = s.heat_window_of(cycle)
+        while t < window - 1e-12:
+            m = self.measurement
+            obs = Observation(cycle, t, nan if m is None else m.voltage, self.supply, self.samples,
+                              no if m is None else m.valid, m)
+            cmd = s.command(obs)
+            period = min(cmd.period, window - t)
+            self._heat_period(cmd, done, period, t)
             done |= cmd.done
             t += period
+        if wd is not None:
+            self._harvest_watchdog()
+            hit = self._wd_hit
+            for j, k in enumerate(BREACH_KINDS):
+                count, first, peak = self.breach[k]
+                count += hit[:, j]
+                first[:] = np.where(hit[:, j] & (first < 0), cycle, first)
+                peak[:] = np.where(hit[:, j], np.fmax(peak, self._wd_peak[:, j]), peak)
         self.run_on[:] = 0.0
-        rest = s.cycle_time - t
+        rest = s.cycle_time_of(cycle) - t
         edges = [p for p in COOL_POINTS if p < rest - 1e-9] + [rest]
         prev = 0.0
         for e in edges:
@@ -244,10 +292,11 @@ class _ChunkRun:
         self.max_stress = np.maximum(self.max_stress, self._sigma_cyc.max(axis=1))
         self.damage += 1.0 / self.study.life.cycles_to_failure(self._sigma_cyc)
         self.stroke[:, cycle] = self._xmax - x0
+        self.residual[:, cycle] = b.plastic_strain.max(axis=1)
 
     def results(self) -> dict[str, Any]:
         """Per-sample outputs."""
-        b, n = self.bank, self.n
+        b, n, cycles = self.bank, self.n, self.study.cycles
         plastic = b.plastic_strain
         dmax = self.damage.max(axis=1)
         status = np.asarray(b.status).astype(np.int64)
@@ -255,8 +304,10 @@ class _ChunkRun:
               + WIRE_LIFE_EXHAUSTED * (self.damage >= 1.0) + WIRE_PLASTIC * (plastic > 0)
               + WIRE_SOLVER_FAILED * (status != 0)[:, None]).astype(np.uint8)
         with np.errstate(divide="ignore", invalid="ignore"):
-            life = np.where(dmax > 0, self.study.cycles / dmax, np.inf)
+            life = np.where(dmax > 0, cycles / dmax, np.inf)
             loss = np.where(self.stroke[:, 0] > 0, 1.0 - self.stroke[:, -1] / self.stroke[:, 0], np.nan)
+        loss_rate = loss / (cycles - 1) if cycles > 1 else np.full(n, np.nan)
+        growth = self.residual[:, -1] - (self.residual[:, -2] if cycles > 1 else 0.0)
         out: dict[str, Any] = {"sample": self.samples}
         for name, v in self.values.items():
             out[f"in_{name}"] = v.mean(axis=1)
@@ -267,8 +318,9 @@ class _ChunkRun:
             "time_above_af": self.t_af.max(axis=1), "time_above_ageing": self.t_age.max(axis=1),
             "longest_on_time": self.longest_on,
             "stroke_first": self.stroke[:, 0], "stroke_last": self.stroke[:, -1], "stroke_loss": loss,
-            "stroke_per_cycle": list(self.stroke),
-            "residual_strain": plastic.max(axis=1), "residual_displacement": b.displacement[:, 0].copy(),
+            "stroke_loss_per_cycle": loss_rate, "stroke_per_cycle": list(self.stroke),
+            "residual_strain": plastic.max(axis=1), "residual_strain_per_cycle": list(self.residual),
+            "residual_strain_growth": growth, "residual_displacement": b.displacement[:, 0].copy(),
             "max_stress": self.max_stress, "damage": dmax, "cycles_to_failure": life,
             "energy_electrical": b.energy_electrical.sum(axis=1),
         })

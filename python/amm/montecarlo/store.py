@@ -37,7 +37,7 @@ def to_table(cols: Mapping[str, Any]) -> Any:
 
     arrays: dict[str, Any] = {}
     for k, v in cols.items():
-        if k == "stroke_per_cycle":
+        if k in ("stroke_per_cycle", "residual_strain_per_cycle"):
             arrays[k] = pa.array([np.asarray(r, dtype=np.float64) for r in v], type=pa.list_(pa.float64()))
         elif k == "wire_status":
             arrays[k] = pa.array([np.asarray(r, dtype=np.uint8) for r in v], type=pa.list_(pa.uint8()))

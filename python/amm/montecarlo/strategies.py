@@ -1,15 +1,27 @@
 """Drive strategies, vectorised over a chunk of AMMs: one `command` per control period.
 
-A strategy sees an `Observation` (the measured sampling voltage of every channel, what a real
-STM32-class controller measures) and returns a `Command`: the PWM duty of every channel for the
-next period, which systems have finished heating this cycle, and the period length. The runner
-makes one `WireBank.advance` call per period for the whole chunk.
+A strategy sees an `Observation`: what a real STM32-class controller measures, i.e. the
+sampling voltage of every channel after it went through the `amm.control` sensor model
+(`SamplingVoltageSensor`: noise, offset, clipping and quantisation of a 12-bit ADC; NaN where the
+switch was open and nothing could be sampled). It returns a `Command`: the PWM duty of every
+channel for the next period, which systems have finished heating this cycle, and the period
+length. The runner makes one `WireBank.advance` call per period for the whole chunk.
 
-Built in: `PulseStrategy` (the paper's open-loop 14 V / 300 ms / 6 s pulses, and the explosive
-40 V / 50 ms drive), `SelfSensingStrategy` (heat until the sampling-voltage maximum, point B, is
-seen; paper 4.4, Fig. 9), `PDHoldStrategy` (eq. 9 set-point and a PD law on the duty) and
-`UserStrategy` (any Python callable). The self-sensing detector and PD law here are minimal
-versions local to the Monte Carlo package (`amm.control` is being written alongside).
+The controllers are those of `amm.control` (one home for each concept), driven with the
+chunk's `(n_amms, channels)` arrays:
+
+* `PulseStrategy`: the paper's open-loop 14 V / 300 ms / 6 s pulses, and the explosive
+  40 V / 50 ms drive (`amm.control.OpenLoop`).
+* `SelfSensingStrategy`: resistance self-feedback heating, cut at point B
+  (`amm.control.SelfSensingHeater` with `TransformationDetector.for_sensor`; paper 4.4, Fig. 9).
+* `PDHoldStrategy`: a self-sensing calibration heating to B in the first cycle, then PD holding
+  at `V_d = V_max - eps_c (V_max - V_min)` from its A and B (`amm.control.PDHolder`, eq. 9) for
+  `hold_time` in every cycle, as `amm.control.hold` does.
+* `UserStrategy`: an `amm.control.Controller`, or any Python callable of the `Observation`.
+
+Every controller is reset at the start of each cycle; its schedule (control periods, heating
+window) is the same for every system, so a system's drive never depends on its neighbours in the
+chunk.
 """
 
 from __future__ import annotations
@@ -22,7 +34,18 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from ..control import (
+    Controller,
+    Measurement,
+    OpenLoop,
+    PDHolder,
+    SamplingVoltageSensor,
+    SelfSensingHeater,
+    TransformationDetector,
+    nominal_bias_duty,
+)
 from ..errors import ConfigError
+from ..matrix import AMM
 
 FloatArray = NDArray[np.float64]
 BoolArray = NDArray[np.bool_]
@@ -31,24 +54,46 @@ BoolArray = NDArray[np.bool_]
 @dataclass
 class Observation:
     """What a controller measures at the start of a control period (all `(n, channels)` unless
-    noted): `sampling_voltage` (V across the sampling resistor with the switch closed, with the
-    sensor model applied), `supply` `(n, 1)` V, `time` in the cycle (s), `cycle`, `samples` `(n,)`."""
+    noted): `sampling_voltage` (V across the sampling resistor, the sensor's reading over the
+    previous period; NaN where the switch was open and nothing was sampled, and at the start of
+    a cycle), `valid` (a reading exists), `supply` `(n, 1)` V, `time` in the cycle (s), `cycle`,
+    `samples` `(n,)`, and `measurement`: the same reading as the `amm.control.Measurement` a
+    `Controller` takes (`None` before the first reading of the cycle)."""
 
     cycle: int
     time: float
     sampling_voltage: FloatArray
     supply: FloatArray
     samples: NDArray[np.int64]
+    valid: BoolArray
+    measurement: Measurement | None = None
 
 
 @dataclass
 class Command:
     """Duty `(n, channels)` in [0, 1] for the next `period` seconds; `done` `(n,)`: the system has
-    finished its heating phase this cycle (the runner holds its duty at 0 until the next cycle)."""
+    finished its heating phase this cycle (the runner holds its duty at 0 until the next cycle).
+    `idle`: every switch stays open for the whole period (duty ignored; no sensor readings, the
+    runner integrates it like the cooling phase). It must not depend on the chunk's state."""
 
     duty: FloatArray
     done: BoolArray
     period: float
+    idle: bool = False
+
+
+@dataclass(frozen=True)
+class Hardware:
+    """What a strategy's controller knows of the hardware: the sensor model (its noise and LSB
+    set the detector's hysteresis) and the nominal AMM (design values, for feed-forward; the
+    scattered wires stay unknown to the controller)."""
+
+    sensor: SamplingVoltageSensor
+    amm: AMM
+
+
+def _default_hardware() -> Hardware:
+    return Hardware(SamplingVoltageSensor(), AMM())
 
 
 @dataclass
@@ -63,6 +108,7 @@ class Strategy:
     heat_window: float = 0.3
     dt: float = 1e-3
     kind: str = "base"
+    _hw: Hardware = field(default_factory=_default_hardware, repr=False, compare=False)
 
     def validate(self) -> None:
         """Raise `ConfigError` naming the key of an invalid setting."""
@@ -73,6 +119,18 @@ class Strategy:
                 raise ConfigError(f"invalid `{key}.{f}`: {v} (allowed: finite and > 0)")
         if self.heat_window > self.cycle_time:
             raise ConfigError(f"invalid `{key}`: heating window {self.heat_window} s exceeds cycle_time")
+
+    def heat_window_of(self, cycle: int) -> float:
+        """The heating phase of `cycle` (s): `heat_window` unless a strategy says otherwise."""
+        return self.heat_window
+
+    def cycle_time_of(self, cycle: int) -> float:
+        """The length of `cycle` (s): `cycle_time` unless a strategy says otherwise."""
+        return self.cycle_time
+
+    def prepare(self, hardware: Hardware) -> None:
+        """Attach the hardware (once per chunk, before the first cycle)."""
+        self._hw = hardware
 
     def begin_cycle(self, n: int, channels: int, cycle: int) -> None:
         """Reset per-cycle state for `n` systems of `channels` channels."""
@@ -88,7 +146,9 @@ class Strategy:
 
 @dataclass
 class PulseStrategy(Strategy):
-    """Open loop: every channel on at `voltage` for `heat_time`, then off until `cycle_time`."""
+    """Open loop (`amm.control.OpenLoop`): every channel on at `voltage` for `heat_time`, then
+    off until `cycle_time`. The pulse is one control period (the runner still reads the sensor
+    and checks the watchdog every `solver.record_interval`)."""
 
     heat_time: float = 0.3
     kind: str = "pulse"
@@ -98,26 +158,30 @@ class PulseStrategy(Strategy):
         self.heat_window = self.heat_time
         super().validate()
 
+    def begin_cycle(self, n: int, channels: int, cycle: int) -> None:
+        """A fresh open-loop controller for the cycle."""
+        self._ctl = OpenLoop(True, 1.0, on_time=self.heat_time)
+        self._ctl.reset((n, channels))
+
     def command(self, obs: Observation) -> Command:
         """Full duty for the whole pulse, in one period."""
-        n, ch = obs.sampling_voltage.shape
-        return Command(np.ones((n, ch)), np.zeros(n, dtype=bool), self.heat_time)
+        duty = np.broadcast_to(self._ctl.duty(obs.time, obs.measurement), obs.sampling_voltage.shape)
+        return Command(np.asarray(duty, dtype=np.float64), np.zeros(len(duty), dtype=bool),
+                       self.heat_time - obs.time)
 
 
 @dataclass
 class SelfSensingStrategy(Strategy):
-    """Resistance self-feedback heating (paper 4.4): full voltage, sampling voltage read every
-    `control_period`; point A is its minimum (found once it rises `threshold` (relative) above the
-    running minimum), point B its maximum after A (found once it falls `threshold` below the
-    running maximum); each channel is cut at B, or at `heat_window` at the latest."""
+    """Resistance self-feedback heating (paper 4.4): full voltage, the sensor read every
+    `control_period`, each channel cut once `amm.control.TransformationDetector` confirms point
+    B (the sampling-voltage maximum after the minimum A), or at `heat_window` at the latest. The
+    detector's hysteresis follows the sensor (`TransformationDetector.for_sensor`); `window` and
+    `slope_fraction` are its filter length (samples) and B criterion."""
 
     control_period: float = 1e-3
-    threshold: float = 5e-4
+    window: int = 7
+    slope_fraction: float = 0.25
     kind: str = "self_sensing"
-    _vmin: FloatArray = field(default_factory=lambda: np.zeros((0, 0)), repr=False)
-    _vmax: FloatArray = field(default_factory=lambda: np.zeros((0, 0)), repr=False)
-    _a: BoolArray = field(default_factory=lambda: np.zeros((0, 0), dtype=bool), repr=False)
-    _cut: BoolArray = field(default_factory=lambda: np.zeros((0, 0), dtype=bool), repr=False)
 
     def validate(self) -> None:
         """Check the settings."""
@@ -126,98 +190,137 @@ class SelfSensingStrategy(Strategy):
         if not (np.isfinite(self.control_period) and 0 < self.control_period <= self.heat_window):
             raise ConfigError(
                 f"invalid `{key}.control_period`: {self.control_period} (allowed: (0, heat_window])")
-        if not (np.isfinite(self.threshold) and 0 < self.threshold < 0.5):
-            raise ConfigError(f"invalid `{key}.threshold`: {self.threshold} (allowed: (0, 0.5))")
+        if isinstance(self.window, bool) or int(self.window) != self.window or self.window < 3:
+            raise ConfigError(f"invalid `{key}.window`: {self.window} (allowed: an integer >= 3)")
+        self.window = int(self.window)
+        if not 0.0 < self.slope_fraction < 1.0:
+            raise ConfigError(f"invalid `{key}.slope_fraction`: {self.slope_fraction} (allowed: (0, 1))")
+
+    def detector(self) -> TransformationDetector:
+        """A fresh detector matched to the sensor."""
+        s = self._hw.sensor
+        return TransformationDetector.for_sensor(s.noise, s.lsb, window=self.window,
+                                                 slope_fraction=self.slope_fraction)
 
     def begin_cycle(self, n: int, channels: int, cycle: int) -> None:
-        """Forget the previous cycle's extrema."""
-        self._vmin = np.full((n, channels), np.inf)
-        self._vmax = np.full((n, channels), -np.inf)
-        self._a = np.zeros((n, channels), dtype=bool)
-        self._cut = np.zeros((n, channels), dtype=bool)
+        """A fresh heater (and detector) for the cycle."""
+        self._heater = SelfSensingHeater(True, self.detector())
+        self._heater.reset((n, channels))
 
-    def detect(self, v: FloatArray) -> BoolArray:
-        """Update the A/B detector with one reading per channel; True where B has been seen."""
-        self._vmin = np.minimum(self._vmin, v)
-        self._a |= v > self._vmin * (1.0 + self.threshold)
-        self._vmax = np.where(self._a, np.maximum(self._vmax, v), self._vmax)
-        self._cut |= self._a & (v < self._vmax * (1.0 - self.threshold))
-        return self._cut
+    @property
+    def points(self) -> TransformationDetector:
+        """The detector of the current cycle (points A and B found so far)."""
+        return self._heater.detector
 
     def command(self, obs: Observation) -> Command:
         """Full duty on channels that have not reached B."""
-        cut = self.detect(obs.sampling_voltage)
-        done = np.asarray(cut.all(axis=1), dtype=bool)
-        return Command((~cut).astype(np.float64), done, self.control_period)
+        duty = self._heater.duty(obs.time, obs.measurement)
+        done = np.asarray(self._heater.detector.b_found.all(axis=1), dtype=bool)
+        return Command(np.asarray(duty, dtype=np.float64), done, self.control_period)
 
 
 @dataclass
 class PDHoldStrategy(SelfSensingStrategy):
-    """Self-sensing heating to B, then hold `V_d = V_max - eps_c (V_max - V_min)` (eq. 9) for
-    `hold_time` with a PD law on the averaged PWM duty, `duty = clip(feedforward + kp e + kd de/dt)`,
-    `e = (V_d - V) / (V_max - V_min)`. The sampling voltage is read every `control_period` until
-    `fast_time`, then every `hold_period` (a fixed schedule, the same for every system)."""
+    """PD holding (paper eq. 9, Fig. 12; the procedure of `amm.control.hold`). Calibration, in
+    the first cycle only: self-sensing heating to point B for at most `fast_time`, then
+    `cool_time` switched off (nothing to measure). Every cycle (the first one after its
+    calibration) then holds for `hold_time` from the cold state with `amm.control.PDHolder`:
+    `V_d = V_max - eps_c (V_max - V_min)` from the calibration's A and B, PD on the duty with
+    gains `kp`, `kd`, the nominal feed-forward duty (`amm.control.nominal_bias_duty`, if `bias`),
+    `probe_duty` (keeps the ADC sampling) and `approach_duty` until the hold's detector confirms
+    point A; the channels of an SDS are driven together. The sensor is read every `hold_period`.
+    A channel whose B was not seen is not held (duty 0: no calibration, no set-point). The first
+    cycle is `fast_time + cool_time` longer than `cycle_time` (= `hold_time` + cooling)."""
 
     eps_c: float = 0.5
     hold_time: float = 2.0
-    hold_period: float = 0.01
-    kp: float = 0.5
-    kd: float = 0.01
-    feedforward: float = 0.03
+    hold_period: float = 1e-3
+    kp: float = 0.05
+    kd: float = 0.02
+    bias: bool = True
+    probe_duty: float = 0.01
+    approach_duty: float = 0.25
     fast_time: float = 0.3
-    heat_window: float = 2.5
+    cool_time: float = 4.0
+    heat_window: float = 2.0
     kind: str = "pd_hold"
-    _vd: FloatArray = field(default_factory=lambda: np.zeros((0, 0)), repr=False)
-    _e: FloatArray = field(default_factory=lambda: np.zeros((0, 0)), repr=False)
-    _tb: FloatArray = field(default_factory=lambda: np.zeros((0, 0)), repr=False)
 
     def validate(self) -> None:
-        """Check the settings."""
-        super().validate()
+        """Check the settings; the heating window is `hold_time` (plus the calibration)."""
         key = f"strategies.{self.name}"
-        if not 0.0 <= self.eps_c <= 1.0:
-            raise ConfigError(f"invalid `{key}.eps_c`: {self.eps_c} (allowed: [0, 1])")
-        for f in ("hold_time", "hold_period"):
+        for f in ("hold_time", "hold_period", "fast_time", "cool_time"):
             if not (np.isfinite(getattr(self, f)) and getattr(self, f) > 0):
                 raise ConfigError(f"invalid `{key}.{f}`: {getattr(self, f)} (allowed: > 0)")
+        self.heat_window = self.hold_time
+        super().validate()
+        if not 0.0 <= self.eps_c <= 1.0:
+            raise ConfigError(f"invalid `{key}.eps_c`: {self.eps_c} (allowed: [0, 1])")
+        for f in ("probe_duty", "approach_duty"):
+            if not 0.0 <= getattr(self, f) <= 1.0:
+                raise ConfigError(f"invalid `{key}.{f}`: {getattr(self, f)} (allowed: [0, 1])")
+        if not isinstance(self.bias, bool):
+            raise ConfigError(f"invalid `{key}.bias`: {self.bias!r} (allowed: true or false)")
+
+    def _calibration_time(self, cycle: int) -> float:
+        return self.fast_time + self.cool_time if cycle == 0 else 0.0
+
+    def heat_window_of(self, cycle: int) -> float:
+        """The hold, after the calibration in the first cycle."""
+        return self.heat_window + self._calibration_time(cycle)
+
+    def cycle_time_of(self, cycle: int) -> float:
+        """`cycle_time`, plus the calibration in the first cycle."""
+        return self.cycle_time + self._calibration_time(cycle)
 
     def begin_cycle(self, n: int, channels: int, cycle: int) -> None:
-        """Reset detector and holding state."""
-        super().begin_cycle(n, channels, cycle)
-        self._vd = np.full((n, channels), np.nan)
-        self._e = np.zeros((n, channels))
-        self._tb = np.full((n, channels), np.nan)
+        """Heater in the first cycle; the holder is built when the hold starts."""
+        self._shape = (n, channels)
+        self._cycle = cycle
+        self._holder: PDHolder | None = None
+        if cycle == 0:
+            super().begin_cycle(n, channels, cycle)
+            self._cal: tuple[FloatArray, FloatArray, BoolArray] | None = None
 
     def command(self, obs: Observation) -> Command:
-        """Heat to B, then PD on the duty; done after `hold_time` past B."""
-        v = obs.sampling_voltage
-        was_cut = self._cut.copy()
-        cut = self.detect(v)
-        new = cut & ~was_cut
-        with np.errstate(invalid="ignore"):
-            vd = self._vmax - self.eps_c * (self._vmax - self._vmin)
-        self._vd = np.where(new, vd, self._vd)
-        self._tb = np.where(new, obs.time, self._tb)
-        with np.errstate(invalid="ignore"):
-            span = np.maximum(self._vmax - self._vmin, 1e-9)
-            e = np.where(cut, (self._vd - v) / span, 0.0)
-        # a fixed schedule (never the chunk's state): fast reads until `fast_time`, then `hold_period`
-        period = self.control_period if obs.time < self.fast_time - 1e-12 else self.hold_period
-        de = (e - self._e) / period
-        self._e = e
-        hold = np.clip(self.feedforward + self.kp * e + self.kd * de, 0.0, 1.0)
-        finished = cut & (obs.time - np.nan_to_num(self._tb, nan=np.inf) >= self.hold_time)
-        duty = np.where(cut, np.where(finished, 0.0, hold), 1.0)
-        return Command(duty, np.asarray(finished.all(axis=1), dtype=bool), period)
+        """Calibrate (first cycle), then PD holding for `hold_time`."""
+        n = self._shape[0]
+        t, t_hold = obs.time, self._calibration_time(self._cycle)
+        if t < self.fast_time - 1e-12 and self._cycle == 0:
+            cmd = super().command(obs)
+            return Command(cmd.duty, np.zeros(n, dtype=bool), min(self.control_period, self.fast_time - t))
+        if self._cal is None:
+            det = self._heater.detector
+            found = det.b_found.copy()
+            self._cal = (np.where(found, det.v_min, np.nan), np.where(found, det.v_max, np.nan), found)
+        if t < t_hold - 1e-12:
+            return Command(np.zeros(self._shape), np.zeros(n, dtype=bool), t_hold - t, idle=True)
+        if self._holder is None:
+            v_min, v_max, found = self._cal
+            amm = self._hw.amm
+            self._holder = PDHolder(
+                found, eps_c=self.eps_c, v_min=v_min, v_max=v_max, kp=self.kp, kd=self.kd,
+                bias_duty=nominal_bias_duty(amm) if self.bias else 0.0, probe_duty=self.probe_duty,
+                heat_duty=self.approach_duty, detector=self.detector(), channels_per_sds=amm.n)
+            self._holder.reset(self._shape)
+        duty = self._holder.duty(t, obs.measurement)
+        return Command(np.asarray(duty, dtype=np.float64), np.zeros(n, dtype=bool),
+                       min(self.hold_period, t_hold + self.hold_time - t))
+
+    @property
+    def holder(self) -> PDHolder | None:
+        """The PD holder of the current cycle (`None` before the hold starts)."""
+        return self._holder
 
 
 @dataclass
 class UserStrategy(Strategy):
-    """A user controller: `controller(obs) -> duty` or `-> (duty, done)`, `duty` broadcastable to
-    `(n, channels)`. In TOML, `callable = "package.module:factory"` names a zero-argument factory
-    returning the controller (a fresh one per chunk). `period` is the control period."""
+    """A user controller: an `amm.control.Controller` (reset every cycle with the chunk's shape,
+    asked `duty(time, measurement)`), or a callable `controller(obs) -> duty` or `-> (duty, done)`,
+    `duty` broadcastable to `(n, channels)`. In TOML, `callable = "package.module:factory"` names
+    a zero-argument factory returning the controller (a fresh one per chunk). `period` is the
+    control period."""
 
-    controller: Callable[[Observation], Any] | None = None
+    controller: Controller | Callable[[Observation], Any] | None = None
     callable: str = ""
     period: float = 1e-3
     kind: str = "user"
@@ -230,11 +333,17 @@ class UserStrategy(Strategy):
                 raise ConfigError(f"missing `strategies.{self.name}.callable` (\"module:factory\")")
             self.controller = load_callable(self.callable, f"strategies.{self.name}.callable")()
 
+    def begin_cycle(self, n: int, channels: int, cycle: int) -> None:
+        """Reset an `amm.control.Controller`."""
+        if isinstance(self.controller, Controller):
+            self.controller.reset((n, channels))
+
     def command(self, obs: Observation) -> Command:
         """Ask the user controller."""
-        assert self.controller is not None
-        out = self.controller(obs)
+        c = self.controller
+        assert c is not None
         n, ch = obs.sampling_voltage.shape
+        out = c.duty(obs.time, obs.measurement) if isinstance(c, Controller) else c(obs)
         if isinstance(out, tuple):
             duty, done = out
         else:
@@ -247,7 +356,8 @@ class UserStrategy(Strategy):
         d = super().to_dict()
         c = d.pop("controller", None)
         if not d.get("callable") and c is not None:
-            d["callable"] = f"{getattr(c, '__module__', '?')}:{getattr(c, '__qualname__', repr(c))}"
+            obj = c if callable(c) and not isinstance(c, Controller) else type(c)
+            d["callable"] = f"{getattr(obj, '__module__', '?')}:{getattr(obj, '__qualname__', repr(obj))}"
         return d
 
 

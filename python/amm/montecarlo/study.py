@@ -17,6 +17,9 @@ Choices documented here (MODEL.md section 6, all exposed):
   below it harmless. Predicted cycles to failure: `cycles / D` of the most damaged wire.
 - Functional fatigue: the core's plastic strain (bearing stress, `trip_coefficient`,
   `fatigue_coefficient`).
+- Measurement and protection come from `amm.control`: the controllers read the sampling voltage
+  through `[sensor]` (`SamplingVoltageSensor`, a 12-bit ADC with 2 mV rms noise by default) and
+  `[watchdog]` configures an `amm.control.Watchdog`.
 """
 
 from __future__ import annotations
@@ -34,7 +37,7 @@ import numpy as np
 from .._core import Load, WireParams, parameter_names
 from ..errors import ConfigError, ParameterError
 from .distributions import Distribution, input_names
-from .strategies import Strategy, strategy_from_dict
+from .strategies import Hardware, Strategy, strategy_from_dict
 
 LOAD_KINDS = ("bias_spring", "constant", "linear_spring", "blocked")
 
@@ -137,17 +140,87 @@ class LifeLaw:
 
 
 @dataclass(frozen=True)
-class Watchdog:
-    """Watchdog: breaches of `max_on_time` (s of continuous full-on), `max_temperature` (C, true
-    wire temperature) and `max_current` (A per channel) are recorded per sample; with `enforce`
-    a breaching channel is switched off for the rest of the heating phase. 0 disables a check.
-    Checks run at every record point while heating (`solver.record_interval`, or the strategy's
-    control period if shorter), so a cut lands within one interval of the limit."""
+class WatchdogSpec:
+    """Settings of the `amm.control.Watchdog` that guards every strategy (TOML `[watchdog]`); 0
+    switches a check off. `max_on_time`: equivalent full-power on-time, a leaky integral of the
+    duty with time constant `on_time_tau` (s); `max_temperature`: hottest strand of a channel (C,
+    the true temperature: only a simulation can see it); `max_current`: measured channel current
+    (A, from the sampling voltage); `resistance_rise`: relative rise of the filtered set
+    resistance above its minimum once it has dropped `resistance_arm_drop` below its cold value
+    (what hardware can do), filtered over `resistance_filter` s. Every breach is recorded per
+    sample; with `enforce` a breaching channel is latched off for the rest of the heating phase.
+    The watchdog checks after every sensor reading (every control period, and every
+    `solver.record_interval` within a longer one) and is re-armed (records kept) at the start of
+    every cycle and after every period with all switches open (a new heating follows), so the
+    on-time integral restarts at 0 then (after a 6 s cooling it would be down to e^-3 anyway)."""
 
     max_on_time: float = 0.0
+    on_time_tau: float = 2.0
     max_temperature: float = 0.0
     max_current: float = 0.0
+    resistance_rise: float = 0.0
+    resistance_arm_drop: float = 0.05
+    resistance_filter: float = 5e-3
     enforce: bool = False
+
+    @property
+    def active(self) -> bool:
+        """Some check is switched on."""
+        return any(v > 0 for v in (self.max_on_time, self.max_temperature, self.max_current,
+                                   self.resistance_rise))
+
+    def build(self) -> Any:
+        """The `amm.control.Watchdog` (or `None` when every check is off)."""
+        from ..control import Watchdog
+
+        if not self.active:
+            return None
+
+        def opt(v: float) -> float | None:
+            return v if v > 0 else None
+
+        return Watchdog(enforce=self.enforce, max_on_time=opt(self.max_on_time),
+                        on_time_tau=self.on_time_tau, temperature_limit=opt(self.max_temperature),
+                        resistance_rise=opt(self.resistance_rise),
+                        resistance_arm_drop=self.resistance_arm_drop,
+                        resistance_filter=self.resistance_filter, current_limit=opt(self.max_current))
+
+
+@dataclass(frozen=True)
+class SensorSpec:
+    """The sampling-voltage sensor every controller reads (TOML `[sensor]`): the
+    `amm.control.SamplingVoltageSensor` of a 12-bit ADC at a 3.3 V reference (`bits`, `reference`,
+    `gain`, `offset`, `sample_phase`, `min_on_time`) with `noise` V rms at the sampling resistor
+    (2 mV by default: the value `amm.control.hold` assumes for the paper's board). The noise is
+    counter-based: reading `k` of channel `c` of sample `s` is a function of `(seed, s, c, k)`
+    only, so it does not depend on the chunk, the thread count or the worker. `seed = -1` (the
+    default) uses the study seed."""
+
+    bits: int = 12
+    reference: float = 3.3
+    gain: float = 1.0
+    noise: float = 2e-3
+    offset: float = 0.0
+    sample_phase: float = 0.5
+    min_on_time: float = 2e-6
+    seed: int = -1
+
+    def __post_init__(self) -> None:
+        if self.seed < -1:
+            raise ConfigError(f"invalid `sensor.seed`: {self.seed} (allowed: -1 or an integer >= 0)")
+        try:
+            self.build(0)
+        except ParameterError as exc:
+            raise ConfigError(f"invalid `sensor`: {exc}") from exc
+
+    def build(self, study_seed: int) -> Any:
+        """The `amm.control.SamplingVoltageSensor`."""
+        from ..control import SamplingVoltageSensor
+
+        return SamplingVoltageSensor(bits=self.bits, reference=self.reference, gain=self.gain,
+                                     noise=self.noise, offset=self.offset, sample_phase=self.sample_phase,
+                                     min_on_time=self.min_on_time,
+                                     seed=study_seed if self.seed < 0 else self.seed)
 
 
 @dataclass(frozen=True)
@@ -178,7 +251,8 @@ class Study:
     strategies: list[Strategy] = field(default_factory=list)
     thresholds: Thresholds = field(default_factory=Thresholds)
     life: LifeLaw = field(default_factory=LifeLaw)
-    watchdog: Watchdog = field(default_factory=Watchdog)
+    watchdog: WatchdogSpec = field(default_factory=WatchdogSpec)
+    sensor: SensorSpec = field(default_factory=SensorSpec)
     solver: SolverSpec = field(default_factory=SolverSpec)
     output: str = ""
 
@@ -202,6 +276,17 @@ class Study:
             return WireParams.table_a1().replace(**self.wire) if self.wire else WireParams.table_a1()
         except (ValueError, TypeError) as exc:
             raise ConfigError(f"invalid `wire`: {exc}") from exc
+
+    def hardware(self, strategy: Strategy) -> Hardware:
+        """What `strategy`'s controller knows: the sensor and the nominal AMM at its supply."""
+        from ..matrix import AMM, DriveElectronics
+
+        a = self.amm
+        nominal = AMM(n=a.channels, m=a.sds, strands_per_channel=a.strands, params=self.wire_params(),
+                      drive=DriveElectronics(supply_voltage=strategy.voltage,
+                                             sampling_resistance=a.sampling_resistance),
+                      lead_resistance=a.lead_resistance, silicone_stiffness=a.silicone_stiffness)
+        return Hardware(self.sensor.build(self.seed), nominal)
 
     def strategy(self, name: str) -> Strategy:
         """The strategy called `name`."""
@@ -228,6 +313,7 @@ class Study:
             "thresholds": self.thresholds.__dict__.copy(),
             "life": self.life.__dict__.copy(),
             "watchdog": self.watchdog.__dict__.copy(),
+            "sensor": self.sensor.__dict__.copy(),
             "solver": self.solver.__dict__.copy(),
         }
 
@@ -253,7 +339,7 @@ class Study:
     def from_dict(cls, data: Mapping[str, Any]) -> Study:
         """Build from the TOML structure (see the example studies)."""
         _check_keys(data, {"study", "amm", "wire", "inputs", "strategies", "thresholds", "life",
-                           "watchdog", "solver"}, "")
+                           "watchdog", "sensor", "solver"}, "")
         st = dict(data.get("study", {}))
         _check_keys(st, {"name", "seed", "samples", "cycles", "chunk_size", "output"}, "study.")
         seed = st.get("seed", 0)
@@ -306,6 +392,8 @@ class Study:
                     if not isinstance(v, bool):
                         raise ConfigError(f"invalid `{key}.{k}`: {v!r} (allowed: true or false)")
                     kw[k] = v
+                elif isinstance(fields[k].default, int):
+                    kw[k] = _int(d, k, 0, f"{key}.", minimum=-1)
                 else:
                     kw[k] = _num(d, k, 0.0, f"{key}.")
             return cls_(**kw)
@@ -317,6 +405,7 @@ class Study:
                 chunk_size=_int(st, "chunk_size", 256, "study."), output=str(st.get("output", "")),
                 amm=amm_spec, wire=wire, inputs=inputs, strategies=strategies,
                 thresholds=sub("thresholds", Thresholds), life=sub("life", LifeLaw),
-                watchdog=sub("watchdog", Watchdog), solver=sub("solver", SolverSpec))
+                watchdog=sub("watchdog", WatchdogSpec), sensor=sub("sensor", SensorSpec),
+                solver=sub("solver", SolverSpec))
         except ParameterError as exc:
             raise ConfigError(str(exc)) from exc
