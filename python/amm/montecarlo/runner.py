@@ -139,6 +139,8 @@ class _ChunkRun:
         self._xmax = np.zeros(n)
         self._sigma_cyc = np.zeros((n, w))
         self._t_af_cyc = np.zeros((n, w))
+        self._wd_hit: NDArray[np.bool_] = np.zeros((n, len(BREACH_KINDS)), dtype=bool)
+        self._wd_peak: FloatArray = np.full((n, len(BREACH_KINDS)), np.nan)
         # accumulators
         self.t_af = np.zeros((n, w))
         self.t_age = np.zeros((n, w))
@@ -264,12 +266,12 @@ class _ChunkRun:
             t += period
         if wd is not None:
             self._harvest_watchdog()
-            hit = self._wd_hit
             for j, k in enumerate(BREACH_KINDS):
                 count, first, peak = self.breach[k]
-                count += hit[:, j]
-                first[:] = np.where(hit[:, j] & (first < 0), cycle, first)
-                peak[:] = np.where(hit[:, j], np.fmax(peak, self._wd_peak[:, j]), peak)
+                hit_k = self._wd_hit[:, j]
+                count += hit_k
+                first[:] = np.where(hit_k & (first < 0), cycle, first)
+                peak[:] = np.where(hit_k, np.fmax(peak, self._wd_peak[:, j]), peak)
         self.run_on[:] = 0.0
         rest = s.cycle_time_of(cycle) - t
         edges = [p for p in COOL_POINTS if p < rest - 1e-9] + [rest]
