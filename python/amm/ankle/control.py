@@ -356,12 +356,6 @@ class _Runner:
         return duty
 
 
-def _set_eps(holder: PDHolder, eps: NDArray[np.float64], channel_eps: NDArray[np.float64]) -> None:
-    """Move the holder's set-point: eq. 9 with a new `eps_c` per channel."""
-    holder.eps_c = channel_eps
-    holder._vd = np.broadcast_to(holder.v_desired, holder._vd.shape).copy()
-
-
 def hold_angles(
     geometry: AnkleGeometry,
     setpoints_deg: Sequence[float],
@@ -458,7 +452,7 @@ def hold_angles(
     holder.reset(masks.shape)
     holder.mask = masks.copy()
     # the PD's floor is the duty that parks the wire inside its hysteresis window (per system)
-    holder.probe_duty = probe[:, None]  # type: ignore[assignment]
+    holder.probe_duty = probe[:, None]
     if s.watchdog is not None:
         s.watchdog.reset(*masks.shape)
     run = _Runner(bank, s, volts)
@@ -489,12 +483,12 @@ def hold_angles(
             err = enc - np.abs(sp)
             err = np.where(np.abs(err) <= s.deadband_deg, 0.0, err)
             eps = np.clip(eps + np.where(settled, s.k_angle * err * s.outer_period, 0.0), 0.0, 1.0)
-            _set_eps(holder, eps, np.repeat(eps[:, None], masks.shape[1], axis=1) * masks)
+            holder.set_eps_c(eps[:, None] * masks)  # eq. 9's set-point, one eps_c per ankle
             # overshoot: the fraction is frozen in the hysteresis window, so cool below it
             over = holding & (enc > np.abs(sp) + s.overshoot_deg)
             back = enc <= np.abs(sp) + s.deadband_deg
             cooling = (cooling | over) & ~back
-            holder.probe_duty = np.where(cooling, 0.0, probe)[:, None]  # type: ignore[assignment]
+            holder.probe_duty = np.where(cooling, 0.0, probe)[:, None]
         if (p + 1) % rec_every == 0:
             theta = np.degrees(np.asarray(bank.angle))
             meas = run.meas.voltage if run.meas is not None else np.full(masks.shape, np.nan)
@@ -506,7 +500,7 @@ def hold_angles(
             with np.errstate(all="ignore"), warnings.catch_warnings():
                 warnings.simplefilter("ignore", RuntimeWarning)  # no sample while the switch is open
                 cols["v"].append(np.nanmean(np.where(masks, meas, np.nan), axis=1))
-            cols["vd"].append(np.nanmean(np.where(masks, holder._vd, np.nan), axis=1))
+            cols["vd"].append(holder.v_desired_per_amm())
             cols["eps"].append(eps.copy())
             if progress is not None:
                 progress((p + 1) / n_periods)

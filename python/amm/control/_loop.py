@@ -8,7 +8,7 @@ checks. The number of Python calls per period does not depend on the number of A
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -107,8 +107,16 @@ class ClosedLoop:
         record: Sequence[str] = DEFAULT_RECORD,
         record_every: int = 1,
         supply_voltage: float | None = None,
+        supervisor: Callable[[ClosedLoop, float, Measurement], None] | None = None,
+        supervisor_every: int = 1,
     ) -> LoopResult:
-        """Run `controller` for `duration` seconds (whole PWM periods) from the bank's state."""
+        """Run `controller` for `duration` seconds (whole PWM periods) from the bank's state.
+
+        `supervisor(loop, t, measurement)` is called after every `supervisor_every` periods,
+        once the period's measurement and watchdog check are done: an outer loop that moves the
+        controller's set-point through its public API (e.g. `PDHolder.set_eps_c`), as the
+        ankle's encoder loop does (Fig. 11). It sees the loop (and so the bank) and acts on the
+        next period's duty."""
         drive = self.amm.drive
         period = drive.pwm_period
         vs = drive.supply_voltage if supply_voltage is None else float(supply_voltage)
@@ -119,6 +127,8 @@ class ClosedLoop:
             raise ParameterError(f"invalid `duration`: {duration} (allowed: finite and >= 0 s)")
         if int(record_every) != record_every or record_every < 1:
             raise ParameterError(f"invalid `record_every`: {record_every} (allowed: integer >= 1)")
+        if int(supervisor_every) != supervisor_every or supervisor_every < 1:
+            raise ParameterError(f"invalid `supervisor_every`: {supervisor_every} (allowed: integer >= 1)")
         n_periods = round(duration / period)
         bank, sensor, wd = self.bank, self.sensor, self.watchdog
         assert self.amm_ids is not None
@@ -152,6 +162,8 @@ class ClosedLoop:
                 temp = self.channel_temperature() if wd.temperature_limit is not None else None
                 wd.check(t, period, duty, v_meas, drive.sampling_resistance, vs, temp)
             v_prev = v_now
+            if supervisor is not None and (k + 1) % supervisor_every == 0:
+                supervisor(self, t, meas)
             if (k + 1) % record_every == 0:
                 times.append(t)
                 self._record(rows, duty, v_meas, v_now)
