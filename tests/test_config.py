@@ -94,6 +94,11 @@ def test_run_shipped_sds_example(tmp_path):
 
 
 def test_unknown_experiment_is_a_config_error(tmp_path):
-    cfg = parse_config("[scenario]\nkind = 'experiment'\n[experiment]\nname = 'fig99'\n", "e.toml")
+    """Found by the validation (so `amm simulate --check` reports it), and by the run too."""
+    text = "[scenario]\nkind = 'experiment'\n[experiment]\nname = 'fig99'\n"
+    with pytest.raises(ConfigError, match=r"e.toml:4: .*unknown experiment 'fig99'"):
+        parse_config(text, "e.toml")
+    cfg = parse_config(text.replace("fig99", "table1"), "e.toml")
+    cfg.data["experiment"]["name"] = "fig99"
     with pytest.raises(ConfigError, match="unknown experiment"):
         run_config(cfg, tmp_path)

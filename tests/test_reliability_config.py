@@ -10,11 +10,27 @@ from __future__ import annotations
 
 import json
 import math
+import re
+from pathlib import Path
 from typing import Any
 
 import pytest
 from amm import ConfigError
-from amm.config import TABLES, example_configs, parse_config, wire_params
+from amm.config import (
+    KIND_TABLES,
+    KINDS,
+    SPECS,
+    TABLES,
+    _Bool,
+    _experiment_specs,
+    _List,
+    _Num,
+    _Str,
+    example_configs,
+    experiments,
+    parse_config,
+    wire_params,
+)
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
@@ -116,42 +132,231 @@ def test_the_error_gives_the_line() -> None:
         _load(text)
 
 
-# What the loader accepts today although it should not (or rejects although it should not).
-GAPS = [
-    ("drive", "duration = nan", "duration", "NaN passes `_is_number` and `float(v) < 0`"),
-    ("drive", "duration = inf", "duration", "inf passes the >= 0 check"),
-    ("drive", "voltage = nan", "voltage", "NaN passes"),
-    ("load", "force = inf", "force", "inf passes"),
-    ("output", "record_every = inf", "record_every", "only > 0 is checked"),
-    ("solver", "dt = 0.0", "dt", "0 passes the >= 0 check; the core rejects it only at run time"),
-    ("amm", "sds = 0", "sds", "integers are only checked >= 0; WireBank rejects 0 at run time"),
-    ("amm", "channels = 100000", "channels", "no upper bound; WireBank allows at most 4096"),
+# Once gaps of the loader (strict xfails until amm.config closed them): NaN and inf, zero steps
+# and counts, no upper bound on the counts, temperatures refused below 0 C, integers too large
+# for a float escaping as OverflowError.
+FIXED = [
+    ("drive", "duration = nan", "duration", "nan", "> 0 s"),
+    ("drive", "duration = inf", "duration", "inf", "> 0 s"),
+    ("drive", "duration = -inf", "duration", "-inf", "> 0 s"),
+    ("drive", "duration = 0.0", "duration", "0.0", "> 0 s"),
+    ("drive", "voltage = nan", "voltage", "nan", ">= 0 V"),
+    ("drive", "current = -nan", "current", "nan", ">= 0 A"),
+    ("load", "stiffness = inf", "stiffness", "inf", ">= 0 N/m"),
+    ("output", "record_every = inf", "record_every", "inf", "> 0 s"),
+    ("solver", "dt = 0.0", "dt", "0.0", "> 0 s"),
+    ("solver", "dt = nan", "dt", "nan", "> 0 s"),
+    ("amm", "sds = 0", "sds", "0", "1..4096"),
+    ("amm", "channels = 100000", "channels", "100000", "1..4096"),
+    ("amm", "strands = 4097", "strands", "4097", "1..4096"),
+    ("amm", "sampling_resistance = inf", "sampling_resistance", "inf", ">= 0 ohm"),
+    ("wire", "h0 = nan", "h0", "nan", "finite"),
+    ("wire", "ambient_temperature = -300.0", "ambient_temperature", "-300.0", "absolute zero"),
+    ("wire", "m_f = -274", "m_f", "-274", "absolute zero"),
+    ("wire", "ambient_temperature = -150.0", "ambient_temperature", "-150", "-100 <= ambient_temperature"),
+    ("wire", "m_f = 60.0", "m_f", "60", "m_f < m_s"),
+    ("drive", "voltage = 1" + "0" * 400, "voltage", "too large for a float", ">= 0 V"),
+    ("drive", "duration = -1" + "0" * 400, "duration", "too large for a float", "> 0 s"),
+    ("wire", "h0 = 1" + "0" * 400, "h0", "too large for a float", "finite"),
+    ("amm", "sds = 1" + "0" * 400, "sds", "...", "1..4096"),
+    ("drive", 'voltage = "14 V"', "voltage", "'14 V'", "without quotes"),
+    ("drive", "voltage = 1979-05-27", "voltage", "datetime", ">= 0 V"),
+    ("drive", "voltage = [14.0]", "voltage", "[14.0]", ">= 0 V"),
+    ("drive", "voltage = {v = 14.0}", "voltage", "{'v': 14.0}", ">= 0 V"),
 ]
 
 
-@pytest.mark.parametrize(("table", "line", "key", "why"), GAPS, ids=[f"{t}.{k}" for t, _, k, _ in GAPS])
-@pytest.mark.xfail(strict=True, reason="amm.config accepts it (see the case's `why`)")
-def test_known_gaps_in_the_loader(table: str, line: str, key: str, why: str) -> None:
-    with pytest.raises(ConfigError, match=key):
-        _load(_with(table, line))
+@pytest.mark.parametrize(("table", "line", "key", "shown", "allowed"), FIXED,
+                         ids=[f"{t}.{k}={line.split('=', 1)[1].strip()[:12]}" for t, line, k, _, _ in FIXED])
+def test_bad_values_name_the_key_the_value_and_what_is_allowed(
+    table: str, line: str, key: str, shown: str, allowed: str
+) -> None:
+    text = _with(table, line)
+    with pytest.raises(ConfigError) as info:
+        _load(text)
+    msg = str(info.value)
+    lineno = next(i + 1 for i, s in enumerate(text.splitlines()) if s == line)
+    assert msg.startswith(f"<config>:{lineno}: "), msg
+    assert f"`{key}`" in msg and shown in msg and allowed in msg, msg
+    assert len(msg) < 400, msg  # a 400-digit integer is shortened
 
 
-@pytest.mark.xfail(strict=True, reason="negative values are refused for every numeric key but temperatures "
-                   "(ambient -100..300 C, transformation temperatures) may be negative")
-def test_a_cold_ambient_is_accepted() -> None:
-    _load(_with("wire", "ambient_temperature = -10.0"))
+@pytest.mark.parametrize("line", [
+    "ambient_temperature = -10.0",
+    "ambient_temperature = -100.0",
+    "resistivity_reference_temperature = -40.0",
+    "alpha_m = -0.005",
+])
+def test_negative_values_are_accepted_where_physical(line: str) -> None:
+    wire_params(parse_config(_with("wire", line)))
 
 
-@pytest.mark.xfail(strict=True, reason="tomllib reads integers of any size; float(v) in parse_config raises "
-                   "OverflowError, which escapes as itself rather than ConfigError")
+def test_a_cold_alloy_is_accepted_and_its_order_is_checked() -> None:
+    cold = "m_f = -140.0\nm_s = -120.0\na_s = -100.0\na_f = -90.0\nambient_temperature = -50.0"
+    params = wire_params(parse_config(_with("wire", cold)))
+    assert (params.m_f, params.a_f, params.ambient_temperature) == (-140.0, -90.0, -50.0)
+    with pytest.raises(ConfigError, match=r"`m_f`.*m_f < m_s"):
+        _load(_with("wire", cold.replace("m_f = -140.0", "m_f = -110.0")))
+    with pytest.raises(ConfigError, match=r"`a_s`.*a_s < a_f"):
+        _load(_with("wire", cold.replace("a_s = -100.0", "a_s = -80.0")))
+
+
 def test_an_integer_too_large_for_a_float_is_a_config_error() -> None:
-    with pytest.raises(ConfigError, match="voltage"):
+    with pytest.raises(ConfigError, match=r"voltage.*too large for a float"):
         _load(_with("drive", "voltage = 1" + "0" * 400))
 
 
+ANKLE = """\
+[scenario]
+kind = "ankle"
+
+[ankle]
+load_torque = 0.1
+
+[[drive]]
+duration = 0.3
+voltage = 14.0
+n = 4
+m = 2
+"""
+
+
+def _ankle(extra: str, table: str = "ankle") -> str:
+    return ANKLE.replace(f"[{table}]\n", f"[{table}]\n{extra}\n") if f"[{table}]\n" in ANKLE \
+        else ANKLE + f"\n[{table}]\n{extra}\n"
+
+
+SPRING = 'kind = "bias_spring"\nstiffness = 500.0'
+# Physically impossible or contradictory combinations, each naming the key.
+COMBINATIONS = [
+    (_with("drive", "n = 5"), "`n`", "0..4"),
+    (_with("drive", "m = 3"), "`m`", "0..2"),
+    (_ankle("m = 5", "[drive]").replace("m = 2\n", ""), "`m`", "0..4"),
+    (_with("load", "force = 3.0"), "`force`", "does not apply to load kind 'bias_spring'"),
+    (BASE.replace(SPRING, 'kind = "tabulated"\nx = [0.0, 0.0]\nf = [1.0, 2.0]'), "`x`", "increasing"),
+    (BASE.replace(SPRING, 'kind = "tabulated"\nx = [0.0]\nf = [1.0]'), "`x`", "at least 2 points"),
+    (BASE.replace(SPRING, 'kind = "constant"'), "load", "needs `force`"),
+    (BASE.replace('kind = "bias_spring"\n', ""), "`kind`", "missing"),
+    (_with("solver", "rtol = 1e-3"), "`rtol`", "does not apply to method = 'rk4'"),
+    (BASE.replace('method = "rk4"\ndt = 1e-4', 'method = "adaptive"\ndt = 1e-4'), "`dt`", "'adaptive'"),
+    (BASE.replace('method = "rk4"\ndt = 1e-4', "rtol = 0.0\natol = 0"), "`atol`", "both 0"),
+    (BASE.replace("voltage = 10.0", "duty = 0.5"), "`duty`", "needs `voltage` or `current`"),
+    (_with("drive", 'pwm = "resolved"'), "`pwm`", "needs `pwm_period`"),
+    (_with("drive", "pwm_period = 1e-3"), "`pwm_period`", 'only applies with pwm = "resolved"'),
+    (_with("drive", "current = 1.0"), "`current`", "not both"),
+    (_ankle("blocked = true"), "`load_torque`", "blocked joint"),
+    (_ankle("moment_arm = 0.0"), "`moment_arm`", "> 0 m"),
+    (_ankle("channels = 64\nsds = 64"), "`channels`", "at most 4096"),
+    (_with("amm", "strands = 1024"), "`channels`", "8192 wires"),
+    (_with("output", "record_every = 1e-9"), "`record_every`", "at most 2000000"),
+    (_with("drive", "duration = 1e300"), "`record_every`", "at most 2000000"),
+    (_with("scenario", 'name = "../../etc"'), "`name`", "plain file name"),
+    (_with("scenario", 'name = "a\\u0000b"'), "`name`", "plain file name"),
+    (BASE + '\n[experiment]\nname = "table1"\n', "[experiment]", "does not apply to kind = 'amm'"),
+    (ANKLE + "\n[amm]\nsds = 2\n", "[amm]", "does not apply to kind = 'ankle'"),
+    ('[scenario]\nkind = "experiment"\n[experiment]\nname = "table1"\n[wire]\nh0 = 10.0\n',
+     "[wire]", "does not apply to kind = 'experiment'"),
+    (_with("drive", 'direction = "dorsiflexion"'), "`direction`", "only ankle"),
+]
+
+
+@pytest.mark.parametrize(("text", "key", "why"), COMBINATIONS,
+                         ids=[f"{k}:{w[:24]}" for _, k, w in COMBINATIONS])
+def test_impossible_combinations_are_rejected_with_the_key(text: str, key: str, why: str) -> None:
+    with pytest.raises(ConfigError) as info:
+        _load(text)
+    assert key in str(info.value) and why in str(info.value), str(info.value)
+
+
+EXPERIMENT = '[scenario]\nkind = "experiment"\n[experiment]\nname = "{name}"\n{extra}\n'
+
+
+@pytest.mark.parametrize(("name", "extra", "fragment"), [
+    ("Watchdog", "", "unknown experiment 'Watchdog'"),  # a class of the matrix module, not a figure
+    ("dataclass", "", "unknown experiment 'dataclass'"),
+    ("hold", "", "unknown experiment 'hold'"),
+    ("holding", "setpoint = 20.0", "`setpoint`: unknown key"),
+    ("holding", "geometry = 1.0", "`geometry`: unknown key"),  # an object: not settable from TOML
+    ("holding", "setpoint_deg = nan", "`setpoint_deg`: expected a number"),
+    ("holding", 'setpoint_deg = "20 deg"', "without quotes"),
+    ("holding", "hold_s = -1.0", "`hold_s`: expected a number (finite, > 0 s)"),
+    ("holding", "plantarflexion = 1", "`plantarflexion`: expected true or false"),
+    ("holding", "loads = []", "`loads`: expected a non-empty list"),
+    ("holding", "same_drive_nm = [4]", "`same_drive_nm`: expected 2 integers"),
+    ("table1", "sds = [1, 2.5]", "`sds`: expected a non-empty list of integers"),
+    ("table2", "quick = 'yes'", "`quick`: expected true or false"),
+    ("fig12_holding", "duration = inf", "`duration`"),
+    ("fig9_self_sensing", "seed = 1.5", "`seed`: expected an integer"),
+    ("fig4_bearing_capacity", "loads = [12.0, -1.0]", "`loads`"),
+])
+def test_experiment_parameters_are_checked_against_the_experiment(
+    name: str, extra: str, fragment: str
+) -> None:
+    with pytest.raises(ConfigError, match=re.escape(fragment)):
+        parse_config(EXPERIMENT.format(name=name, extra=extra))
+
+
+def test_every_settable_experiment_parameter_is_in_the_signature() -> None:
+    import inspect
+
+    from amm.config import _experiment_specs, experiments
+
+    for name, fn in experiments().items():
+        params = inspect.signature(fn).parameters
+        assert set(_experiment_specs(fn)) <= set(params), name
+        assert "progress" not in _experiment_specs(fn), name
+
+
+def test_check_validates_what_the_run_would_reject(tmp_path: Path) -> None:
+    """`amm simulate --check` runs the whole validation: the wire's and the ankle's too."""
+    from amm.cli import main
+
+    for i, text in enumerate([_with("wire", "a_s = 95.0"), _ankle("inertia = 0.0")]):
+        p = tmp_path / f"c{i}.toml"
+        p.write_text(text, encoding="utf-8")
+        assert main(["simulate", str(p), "--check"]) == 2
+
+
+def test_files_that_cannot_be_read_are_config_errors(tmp_path: Path) -> None:
+    from amm.config import load_config
+
+    (tmp_path / "latin1.toml").write_bytes(b'[scenario]\nkind = "amm"\nname = "caf\xe9"\n')
+    with pytest.raises(ConfigError, match="UTF-8"):
+        load_config(tmp_path / "latin1.toml")
+    (tmp_path / "dir.toml").mkdir()
+    with pytest.raises(ConfigError, match="cannot read"):
+        load_config(tmp_path / "dir.toml")
+    with pytest.raises(ConfigError, match="no such file"):
+        load_config("a\0b.toml")
+    with pytest.raises(ConfigError, match="no such file"):
+        load_config("x" * 5000 + ".toml")
+    with pytest.raises(ConfigError, match="nested too deeply"):
+        parse_config("[scenario]\nkind = 'amm'\n[amm]\nsds = " + "[" * 5000 + "]" * 5000 + "\n")
+
+
 # ----- fuzzing: only ConfigError may escape ---------------------------------------------------------
+#
+# Three generators: free-form documents (any table, nested tables, dotted and quoted keys, unknown
+# keys, every TOML value type including dates, NaN/inf literals and integers of hundreds of
+# digits), documents built from the loader's own key specs with values at and beyond every bound
+# (so that the deep checks, not just the unknown-key one, are reached), and mutated shipped
+# examples. The property: parsing raises nothing but ConfigError, and a document it accepts builds
+# (the bank, every segment's channel mask, the experiment's keyword arguments) without an error.
+
+
+class _Raw:
+    """A TOML literal written as is (dates, hex, `+nan`, `1e999`, underscores)."""
+
+    def __init__(self, text: str) -> None:
+        self.text = text
+
+    def __repr__(self) -> str:
+        return self.text
+
 
 def _toml_value(v: Any) -> str:
+    if isinstance(v, _Raw):
+        return v.text
     if isinstance(v, bool):
         return "true" if v else "false"
     if isinstance(v, int):
@@ -169,54 +374,188 @@ def _toml_value(v: Any) -> str:
     return "{" + ", ".join(f"{json.dumps(k)} = {_toml_value(x)}" for k, x in v.items()) + "}"
 
 
+RAW = st.sampled_from([
+    "nan", "+nan", "-nan", "inf", "+inf", "-inf", "1e999", "-1e999", "1e-999", "5e-324", "0x10", "0o17",
+    "0b101", "1_000", "-0.0", "+0", "1979-05-27", "07:32:00", "1979-05-27T07:32:00Z", "1979-05-27 07:32:00",
+    "1" + "0" * 400, "-" + "9" * 310, '"nan"', '"inf"', '"-inf"', '"1e999"', '"2 s"', '"14 V"', '"80 mm"',
+    '""', "'''multi\nline'''", "[]", "{}", "[[]]", "[{}]", '[1, "a", true]',
+]).map(_Raw)
+huge_ints = st.one_of(st.integers(-(10**400), 10**400), st.integers(2**53, 2**70),
+                      st.integers(-(2**70), -(2**53)))
 scalars = st.one_of(
     st.integers(-(2**63), 2**63 - 1),
+    huge_ints,
     st.floats(allow_nan=True, allow_infinity=True),
-    st.sampled_from([0, 1, 2, 4, 0.0, 0.5, 1.0, 1e-4, 14.0, 500.0, -1.0, 80.0]),
+    st.sampled_from([0, 1, 2, 4, 4096, 4097, 0.0, 0.5, 1.0, 1e-4, 14.0, 500.0, -1.0, 80.0, -273.15, -300.0]),
     st.text(max_size=12),
     st.sampled_from(["amm", "ankle", "experiment", "rk4", "adaptive", "resolved", "averaged",
-                     "table_a1", "flexinol_lt_006", "bias_spring", "tabulated", "blocked", "dorsiflexion"]),
+                     "table_a1", "flexinol_lt_006", "bias_spring", "tabulated", "blocked", "dorsiflexion",
+                     "holding", "table1", "fig12_holding", "Watchdog", "nan", "inf", "2 s"]),
     st.booleans(),
+    RAW,
 )
 values = st.recursive(scalars, lambda inner: st.lists(inner, max_size=3)
-                      | st.dictionaries(st.sampled_from(["a", "kind", "x"]), inner, max_size=2), max_leaves=4)
+                      | st.dictionaries(st.sampled_from(["a", "kind", "x", "duration"]), inner, max_size=2),
+                      max_leaves=5)
+odd_keys = st.sampled_from(["bogus", "Kind", "colour", '"sds "', '""', '"a.b"', "x.y", "sds.value",
+                            "duration.s", '"duration"', "'voltage'", '"\\u00fc"'])
+
+
+def _key(key: str) -> str:
+    return key if key[0] in "\"'" or "." in key else json.dumps(key)
 
 
 @st.composite
 def documents(draw: st.DrawFn) -> str:
     lines: list[str] = []
-    tables = draw(st.lists(st.sampled_from([*TABLES, "experiment", "extra"]), max_size=6, unique=True))
+    if draw(st.booleans()):  # keys before any table header
+        top = draw(st.sampled_from(["kind", "scenario", "drive", "x"]))
+        lines.append(f"{top} = {_toml_value(draw(values))}")
+    names = [*TABLES, "experiment", "extra", "amm.sub", "scenario.kind", "drive.extra", "wire.h0"]
+    tables = draw(st.lists(st.sampled_from(names), max_size=7, unique=True))
     for table in tables:
-        known = TABLES.get(table, ("name", "kind"))
+        known = list(SPECS.get(table, {})) or ["name", "kind"]
         repeats = draw(st.integers(1, 3)) if table == "drive" else 1
         for _ in range(repeats):
-            lines.append(f"[[{table}]]" if table == "drive" else f"[{table}]")
-            keys = draw(st.lists(st.one_of(st.sampled_from(known), st.sampled_from(["bogus", "Kind"])),
-                                 max_size=5, unique=True))
-            for key in keys:
-                lines.append(f"{json.dumps(key)} = {_toml_value(draw(values))}")
+            array = table == "drive" or draw(st.integers(0, 9)) == 0
+            lines.append(f"[[{table}]]" if array else f"[{table}]")
+            keys = draw(st.lists(st.one_of(st.sampled_from(known), odd_keys), max_size=6, unique=True))
+            lines += [f"{_key(key)} = {_toml_value(draw(values))}" for key in keys]
     return "\n".join(lines) + "\n"
 
 
-@settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+def _bounds(spec: Any) -> st.SearchStrategy[Any]:
+    """Values for a key: valid ones, the bounds and just beyond, and wrong types."""
+    wrong = st.one_of(st.sampled_from([True, "1.0", [1.0], {"v": 1.0}]), RAW, huge_ints)
+    if isinstance(spec, _Num):
+        edges = [v for v in (spec.lo, spec.hi) if math.isfinite(v)]
+        near = [x + d for x in edges for d in (-1, -1e-9, 0, 1e-9, 1)]
+        if spec.integer:
+            return st.one_of(st.integers(int(max(spec.lo, -5)), int(min(spec.hi, 8))),
+                             st.sampled_from([int(x) for x in near]), wrong, st.sampled_from([2.0, 1.5]))
+        return st.one_of(st.floats(-1e3, 1e3), st.sampled_from(near or [0.0]), st.floats(), wrong,
+                         st.sampled_from([1e-12, 1e300, 0.3, 14.0, 72.0, -10.0]))
+    if isinstance(spec, _Str):
+        return st.one_of(st.sampled_from(spec.choices or ("a", "x.y")), st.text(max_size=6), wrong)
+    if isinstance(spec, _Bool):
+        return st.one_of(st.booleans(), wrong)
+    if isinstance(spec, _List):
+        return st.one_of(st.lists(_bounds(spec.item), max_size=5),
+                         st.lists(st.floats(0, 1), min_size=2, max_size=4).map(sorted), wrong)
+    return wrong
+
+
+@st.composite
+def spec_documents(draw: st.DrawFn) -> str:
+    """Documents of the right shape: a kind, its tables, their keys, values at the bounds."""
+    kind = draw(st.sampled_from(KINDS))
+    data: dict[str, Any] = {"scenario": {"kind": kind}}
+    if draw(st.booleans()):
+        data["scenario"]["name"] = draw(st.sampled_from(["t", "../t", "a/b", ".", "ok name", "a\x00b", ""]))
+    tables = list(KIND_TABLES[kind])
+    if draw(st.integers(0, 5)) == 0:
+        tables.append(draw(st.sampled_from(sorted(TABLES))))  # sometimes a table of another kind
+    drive: list[dict[str, Any]] = []
+    for table in tables:
+        if table == "experiment":
+            exps = experiments()
+            name = draw(st.sampled_from([*exps, "Watchdog", "hold"]))
+            specs = _experiment_specs(exps[name]) if name in exps else {}
+            keys = draw(st.lists(st.sampled_from([*specs, "bogus"]), max_size=3, unique=True))
+            data[table] = {"name": name, **{k: draw(_bounds(specs.get(k))) for k in keys}}
+            continue
+        if table != "drive" and draw(st.booleans()):
+            continue
+        specs = SPECS[table]
+        for _ in range(draw(st.integers(1, 3)) if table == "drive" else 1):
+            keys = draw(st.lists(st.sampled_from(list(specs)), max_size=5, unique=True))
+            row = {k: draw(_bounds(specs[k])) for k in keys}
+            if table == "drive":
+                row.setdefault("duration", draw(st.sampled_from([0.01, 0.3, 1e-6])))
+                drive.append(row)
+            else:
+                data[table] = row
+    lines: list[str] = []
+    for table, row in data.items():
+        lines.append(f"[{table}]")
+        lines += [f"{json.dumps(k)} = {_toml_value(v)}" for k, v in row.items()]
+    for row in drive:
+        lines.append("[[drive]]")
+        lines += [f"{json.dumps(k)} = {_toml_value(v)}" for k, v in row.items()]
+    return "\n".join(lines) + "\n"
+
+
+def _load_and_build(text: str) -> bool:
+    """The loader on `text` and, for an accepted document, what a run builds from it (the bank,
+    each segment's channel mask, the experiment's arguments). True when accepted."""
+    import inspect
+
+    import numpy as np
+    from amm.config import _build
+
+    try:
+        cfg = parse_config(text)
+        wire_params(cfg)
+    except ConfigError:
+        return False
+    if cfg.kind == "experiment":
+        exp = cfg.section("experiment")
+        inspect.signature(experiments()[exp.pop("name")]).bind(**exp)
+        return True
+    bank, mask_of, _ = _build(cfg)
+    for seg in cfg.drive:
+        mask = np.asarray(mask_of(seg))
+        assert mask.shape == (bank.channels_per_system,) and set(np.unique(mask)) <= {0.0, 1.0}
+    return True
+
+
+def _fuzz(n: int) -> Any:
+    return settings(max_examples=n, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+
+
+@_fuzz(150)
 @given(text=documents())
 def test_fuzzed_documents_only_ever_raise_config_error(text: str) -> None:
-    try:
-        _load(text)
-    except ConfigError:
-        pass
+    _load_and_build(text)
 
 
-@settings(max_examples=100, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@_fuzz(250)
+@given(text=spec_documents())
+def test_documents_at_the_bounds_only_ever_raise_config_error(text: str) -> None:
+    _load_and_build(text)
+
+
+def test_the_bound_generator_reaches_accepted_documents() -> None:
+    """The generator at the bounds does not only produce rejects (else the property is weak)."""
+    accepted = {"amm": 0, "ankle": 0, "experiment": 0}
+
+    @settings(max_examples=300, deadline=None, suppress_health_check=[HealthCheck.too_slow], database=None)
+    @given(text=spec_documents())
+    def run(text: str) -> None:
+        if _load_and_build(text):
+            accepted[parse_config(text).kind] += 1
+
+    run()
+    assert all(n > 0 for n in accepted.values()), accepted
+
+
+@pytest.mark.slow
+@_fuzz(5000)
+@given(text=st.one_of(documents(), spec_documents()))
+def test_long_fuzzing_of_the_loader(text: str) -> None:
+    _load_and_build(text)
+
+
+@_fuzz(100)
 @given(data=st.data())
 def test_mutated_examples_only_ever_raise_config_error(data: st.DataObject) -> None:
-    """Shipped examples with lines dropped, duplicated or garbled."""
+    """Shipped examples with lines dropped, duplicated, garbled or given another value."""
     examples = sorted(example_configs().items())
     _, path = data.draw(st.sampled_from(examples), label="example")
     lines = path.read_text(encoding="utf-8").splitlines()
     for _ in range(data.draw(st.integers(1, 4), label="mutations")):
         i = data.draw(st.integers(0, max(len(lines) - 1, 0)), label="line")
-        how = data.draw(st.sampled_from(["drop", "duplicate", "garble", "truncate"]))
+        how = data.draw(st.sampled_from(["drop", "duplicate", "garble", "truncate", "revalue"]))
         if not lines:
             break
         if how == "drop":
@@ -227,9 +566,8 @@ def test_mutated_examples_only_ever_raise_config_error(data: st.DataObject) -> N
             junk = data.draw(st.text(alphabet="=[]{}\"'.,#-+0123456789aen \\", max_size=6), label="junk")
             cut = data.draw(st.integers(0, len(lines[i])), label="cut")
             lines[i] = lines[i][:cut] + junk + lines[i][cut:]
+        elif how == "revalue" and "=" in lines[i]:
+            lines[i] = lines[i].split("=")[0] + "= " + _toml_value(data.draw(values, label="value"))
         else:
             lines[i] = lines[i][: len(lines[i]) // 2]
-    try:
-        _load("\n".join(lines) + "\n")
-    except ConfigError:
-        pass
+    _load_and_build("\n".join(lines) + "\n")
