@@ -25,17 +25,27 @@ def _fmt(v: Any, digits: int = 3) -> str:
 
 
 def comparison_text(summary: Mapping[str, Any]) -> list[str]:
-    """Sentences comparing every strategy's overheat probability with the first strategy's."""
+    """Sentences comparing every strategy's overheat probability with the first strategy's: by
+    how much (percentage points with Newcombe's interval, relative reduction), and the samples
+    of the shared population that overheat under one strategy only (exact McNemar test)."""
     comp = summary["comparison"]
     ref = comp[0]
+    conf = 100 * summary.get("confidence", 0.95)
     lines = []
     for c in comp[1:]:
         p, p0 = c["overheat_probability"], ref["overheat_probability"]
-        rel = f" ({100 * c['reduction']:.0f} % lower)" if p0 > 0 and p < p0 else ""
+        rel = f", {100 * c['reduction']:.0f} % lower" if p0 > 0 and p < p0 else ""
         word = "lower" if p < p0 else ("higher" if p > p0 else "the same as")
-        lines.append(f"`{c['strategy']}` overheats with probability {p:.3f}, {word} "
-                     f"{'than ' if word != 'the same as' else ''}`{ref['strategy']}` ({p0:.3f}): "
-                     f"a difference of {100 * (p - p0):+.1f} percentage points{rel}.")
+        lo, hi = c["difference_interval"]
+        line = (f"`{c['strategy']}` overheats with probability {p:.3f}, {word} "
+                f"{'than ' if word != 'the same as' else ''}`{ref['strategy']}` ({p0:.3f}): "
+                f"a difference of {100 * (p - p0):+.1f} percentage points "
+                f"({conf:.0f} % CI [{100 * lo:+.1f}, {100 * hi:+.1f}]{rel}).")
+        if c["overheat_only_reference"] >= 0:
+            line += (f" Of the same samples, {c['overheat_only_reference']} overheat only under "
+                     f"`{ref['strategy']}` and {c['overheat_only_this']} only under `{c['strategy']}` "
+                     f"(exact McNemar p = {c['mcnemar_p']:.2g}).")
+        lines.append(line)
     return lines
 
 
@@ -63,20 +73,41 @@ def figures(study: Study, tables: Mapping[str, Any], summary: Mapping[str, Any])
         life = life[np.isfinite(life)]
         if len(life):
             axs[1].step(life, np.arange(1, len(life) + 1) / len(df), where="post", label=s)
+    for st in summary["strategies"].values():
+        w = st["life"]
+        if w["n"] > 1 and np.isfinite(w["shape"]):
+            x = np.geomspace(w["scale"] * 1e-2, w["scale"] * 10, 200)
+            frac = w["n"] / st["samples"]
+            axs[1].plot(x, frac * (1 - np.exp(-((x / w["scale"]) ** w["shape"]))), "k:", lw=1)
     axs[0].set_xlabel("peak wire temperature (C)")
     axs[0].set_ylabel("CDF")
+    axs[1].set_title("dotted: Weibull fit", fontsize=9)
     axs[1].set_xscale("log")
     axs[1].set_xlabel("predicted cycles to failure")
     axs[1].set_ylabel("CDF")
     axs[0].legend()
     figs["cdf_peak_temperature_life"] = fig
     fig, ax = plt.subplots(figsize=(7, 4))
+    for s, df in tables.items():
+        life = df["cycles_to_failure"].to_numpy()
+        life = life[np.isfinite(life) & (life > 0)]
+        if len(life):
+            ax.hist(np.log10(life), bins=40, alpha=0.5, label=s)
+    ax.set_xlabel("log10 predicted cycles to failure")
+    ax.set_ylabel("samples")
+    ax.legend()
+    figs["hist_life"] = fig
+    fig, axs = plt.subplots(1, 2, figsize=(11, 4))
     for s, st in summary["strategies"].items():
         curve = np.asarray(st["stroke"]["per_cycle_mean"]) * 1e3
-        ax.plot(np.arange(1, len(curve) + 1), curve, marker=".", label=s)
-    ax.set_xlabel("cycle")
-    ax.set_ylabel("mean stroke (mm)")
-    ax.legend()
+        axs[0].plot(np.arange(1, len(curve) + 1), curve, marker=".", label=s)
+        res = np.asarray(st["residual_strain_per_cycle_mean"]) * 100
+        axs[1].plot(np.arange(1, len(res) + 1), res, marker=".", label=s)
+    axs[0].set_xlabel("cycle")
+    axs[0].set_ylabel("mean stroke (mm)")
+    axs[1].set_xlabel("cycle")
+    axs[1].set_ylabel("mean residual (plastic) strain (%)")
+    axs[0].legend()
     figs["stroke_degradation"] = fig
     fig, ax = plt.subplots(figsize=(7, 4))
     names = list(summary["strategies"])
@@ -111,12 +142,15 @@ def write_report(study: Study, directory: str | Path, summary: Mapping[str, Any]
              f"Overheating: peak above `A_f + sigma/C_A + {th.overheat_margin} C`; ageing threshold "
              f"{th.ageing_temperature} C. Life: Basquin through ({study.life.stress1 / 1e6:.0f} MPa, "
              f"{study.life.cycles1:.0e}) and ({study.life.stress2 / 1e6:.0f} MPa, {study.life.cycles2:.0e}), "
-             f"exponent {study.life.exponent:.2f}, Miner's rule.", "",
+             f"exponent {study.life.exponent:.2f}, Miner's rule. Controllers read a "
+             f"{study.sensor.bits}-bit ADC with {1e3 * study.sensor.noise:g} mV rms noise "
+             "(`amm.control.SamplingVoltageSensor`).", "",
              "## Strategies compared", "", *comparison_text(summary), "",
              "| strategy | P(overheat) | 95 % CI (Clopper-Pearson) | 95 % CI (Wilson) | peak T p50 / p95 (C) "
-             "| time > A_f+margin (s) | longest on (s) | stroke 1st (mm) | stroke loss | Weibull shape "
-             "| B10 life (cycles) | watchdog breaches (on/T/I) |",
-             "|---|---|---|---|---|---|---|---|---|---|---|---|"]
+             "| time > A_f+margin mean / max (s) | time > ageing mean / max (s) | longest on (s) "
+             "| stroke 1st (mm) | stroke loss (per cycle) | residual strain growth (last cycle) "
+             "| Weibull shape / scale | B10 life (cycles) | watchdog breaches (on/T/R/I) |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for s, st in summary["strategies"].items():
         o = st["overheat"]
         lines.append(
@@ -124,10 +158,13 @@ def write_report(study: Study, directory: str | Path, summary: Mapping[str, Any]
             f"[{o['clopper_pearson'][0]:.3f}, {o['clopper_pearson'][1]:.3f}] | "
             f"[{o['wilson'][0]:.3f}, {o['wilson'][1]:.3f}] | "
             f"{st['peak_temperature']['p50']:.1f} / {st['peak_temperature']['p95']:.1f} | "
-            f"{_fmt(st['time_above_af_mean'])} | {_fmt(st['longest_on_time_max'])} | "
-            f"{1e3 * st['stroke']['first_mean']:.2f} | {_fmt(st['stroke']['loss_mean'])} | "
-            f"{_fmt(st['life']['shape'])} | {_fmt(st['life']['b10'])} | "
-            f"{st['breaches']['on_time']}/{st['breaches']['temperature']}/{st['breaches']['current']} |")
+            f"{_fmt(st['time_above_af_mean'])} / {_fmt(st['time_above_af_max'])} | "
+            f"{_fmt(st['time_above_ageing_mean'])} / {_fmt(st['time_above_ageing_max'])} | "
+            f"{_fmt(st['longest_on_time_max'])} | "
+            f"{1e3 * st['stroke']['first_mean']:.2f} | {_fmt(st['stroke']['loss_mean'])} "
+            f"({_fmt(st['stroke']['loss_per_cycle_mean'])}) | {_fmt(st['residual_strain_growth_mean'])} | "
+            f"{_fmt(st['life']['shape'])} / {_fmt(st['life']['scale'])} | {_fmt(st['life']['b10'])} | "
+            + "/".join(str(v) for v in st["breaches"].values()) + " |")
     lines += ["", "## Sensitivities (Spearman rank correlation)", ""]
     for s, st in summary["strategies"].items():
         sens = st["sensitivity"]
