@@ -51,7 +51,6 @@ def test_partial_sets_never_contract_beyond_the_recoverable_strain(newtons: floa
     assert (free_strain >= -1e-4).all()
 
 
-@pytest.mark.xfail(strict=True, reason="open: each PWM reversal re-anchors the branch (frontier gate off)")
 def test_resolved_pwm_converges_to_the_averaged_drive_without_ratchet() -> None:
     """Every PWM off-phase inside the band reverses the branch; resuming must not re-transform
     ground already covered, so the resolved drive converges to the averaged one."""

@@ -74,7 +74,7 @@ def test_rk4_fourth_order_on_a_smooth_stretch() -> None:
         return float(bank.temperature[0, 0])
 
     reference = final_temperature(2.5e-5)
-    steps = np.array([1.2e-2, 6e-3, 3e-3, 1.5e-3])
+    steps = np.array([2e-2, 1e-2, 5e-3, 2.5e-3])  # errors 8e-9 .. 2e-12, well above round-off
     errors = np.array([abs(final_temperature(dt) - reference) for dt in steps])
     slope = np.polyfit(np.log(steps), np.log(errors), 1)[0]
     assert slope == pytest.approx(4.0, abs=0.3), (steps, errors)

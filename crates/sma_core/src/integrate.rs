@@ -225,33 +225,45 @@ pub fn integrate_system(
         };
         match method {
             Method::Rk4 { dt } => {
-                let n = (((tb - t) / dt) * (1.0 - 1e-12)).ceil().max(1.0);
-                let h = (tb - t) / n;
-                let n = n as u64;
-                for i in 0..n {
-                    let ts = t + i as f64 * h;
-                    let sd = StepDrive {
-                        level: &drive.level,
-                        factor: &factor,
-                        load_rate,
-                    };
+                let sd = StepDrive {
+                    level: &drive.level,
+                    factor: &factor,
+                    load_rate,
+                };
+                let mut splits = 0;
+                while tb - t > tiny(tb) {
+                    // An even partition of what is left of the segment, unless a wire resumes
+                    // transforming (reaches its frontier) inside the step: its rate jumps there,
+                    // so the step ends just past it. Even a tiny remaining gap matters (a first
+                    // stage behind the frontier drops a sixth of the step's transformation);
+                    // a few splits in a row land past it, and more are refused so that a wire
+                    // whose rate estimate keeps missing cannot stall the integration.
+                    let n = (((tb - t) / dt) * (1.0 - 1e-12)).ceil().max(1.0);
                     update_branches(ctx, y, disc, &sd, &mut work.sc);
-                    rk4_step(ctx, ts, h, y, disc, &sd, work);
-                    let t_new = if i + 1 == n {
-                        tb
+                    rhs_core(ctx, t, y, disc, &sd, &mut work.k[0], &mut work.sc);
+                    let h_even = (tb - t) / n;
+                    let to_band = time_to_band_entry(ctx, y, disc, &work.k[0], false);
+                    let split = to_band < h_even && splits < MAX_SPLITS;
+                    splits = if split { splits + 1 } else { 0 };
+                    let (h, t_new) = if split {
+                        (to_band, t + to_band)
+                    } else if n == 1.0 {
+                        (h_even, tb)
                     } else {
-                        t + (i + 1) as f64 * h
+                        (h_even, t + h_even)
                     };
+                    rk4_step(ctx, t, h, y, disc, &sd, work);
                     if !all_finite(&work.ynew) {
                         out.status = Status::NonFinite;
-                        out.time = ts;
+                        out.time = t;
                         return out;
                     }
                     y.copy_from_slice(&work.ynew);
                     project(ctx, t_new, y, disc);
+                    t = t_new;
                     out.steps += 1;
                     if out.steps % cancel_every == 0 && cancel.load(Ordering::Relaxed) {
-                        out.time = t_new;
+                        out.time = t;
                         return out;
                     }
                 }
@@ -300,7 +312,7 @@ pub fn integrate_system(
                         }
                     }
                     // Land just inside a transformation band instead of stepping over it.
-                    let to_band = time_to_band_entry(ctx, y, disc, &work.k[0]);
+                    let to_band = time_to_band_entry(ctx, y, disc, &work.k[0], true);
                     let (h, clipped) = if to_band < h {
                         (to_band, false)
                     } else {
@@ -374,9 +386,21 @@ enum K0 {
     Fresh,
 }
 
-/// Time until the first wire outside its active band enters it, by linear extrapolation of
-/// its band angle, overshooting by 0.1 % so the step ends inside; infinite if none is heading in.
-fn time_to_band_entry(ctx: &SystemCtx, y: &[f64], disc: &[f64], dy: &[f64]) -> f64 {
+/// Most consecutive RK4 steps shortened to land past a frontier.
+const MAX_SPLITS: u32 = 8;
+
+/// Time until the first wire behind the point where its branch transforms reaches it, by linear
+/// extrapolation of its band angle, overshooting by 0.1 % so the step ends just past it; infinite
+/// if none is heading there. That point is the branch's frontier (the furthest angle it has
+/// transformed to) or, for a fresh branch, the band's edge; `band_edges: false` leaves out the
+/// edges, where the rate kinks only in its derivative (sin 0 = 0).
+fn time_to_band_entry(
+    ctx: &SystemCtx,
+    y: &[f64],
+    disc: &[f64],
+    dy: &[f64],
+    band_edges: bool,
+) -> f64 {
     use crate::topology::wd;
     use std::f64::consts::PI;
     let mut best = f64::INFINITY;
@@ -386,7 +410,11 @@ fn time_to_band_entry(ctx: &SystemCtx, y: &[f64], disc: &[f64], dy: &[f64]) -> f
             (y[b + wv::T], y[b + wv::SIG], dy[b + wv::T], dy[b + wv::SIG]);
         // The branch transforms from its frontier on (0 or pi for a fresh branch).
         let front = disc[w * wd::N + wd::FRONT];
-        let (gap, rate) = if disc[w * wd::N + wd::BRANCH] > 0.5 {
+        let cooling = disc[w * wd::N + wd::BRANCH] > 0.5;
+        if !band_edges && (if cooling { front >= PI } else { front <= 0.0 }) {
+            continue;
+        }
+        let (gap, rate) = if cooling {
             let psi = c.a_m * (t - c.m_f) + c.b_m * sig;
             (psi - front.min(PI), -(c.a_m * t_rate + c.b_m * sig_rate))
         } else {
@@ -417,8 +445,7 @@ fn rk4_step(
     let (k2, rest) = rest.split_at_mut(1);
     let (k3, rest) = rest.split_at_mut(1);
     let (k1, k2, k3, k4) = (&mut k1[0], &mut k2[0], &mut k3[0], &mut rest[0]);
-    // `update_branches` has just computed the thermal part at `y`.
-    rhs_core(ctx, t, y, disc, sd, k1, sc);
+    // `k1` is the rate at `y`, computed by the caller (it sizes the step from it).
     for i in 0..n {
         ytmp[i] = y[i] + 0.5 * h * k1[i];
     }

@@ -266,11 +266,9 @@ pub(crate) fn rhs_core(
             (c.a_a, c.b_a, c.a_s, 1.0)
         };
         let ang = a * (t_w - origin) + bb * sig;
-        // Transform only beyond the branch's frontier (sign flips the direction on cooling).
-        // The frontier gate is off (FRONTIER_GATE): with it, resolved PWM drifted from the
-        // averaged drive after the transformation (open issue); without it, every reversal
-        // re-anchors and resolved PWM ratchets slightly ahead (about 1 % of the stroke).
-        let beyond = !FRONTIER_GATE || sign * (ang - disc[dbase + wd::FRONT]) >= 0.0;
+        // Transform only beyond the branch's frontier (sign flips the direction on cooling):
+        // a wire re-heated after a pause does not re-transform ground it already covered.
+        let beyond = sign * (ang - disc[dbase + wd::FRONT]) >= 0.0;
         let active = sign * q > 0.0 && beyond && ang > 0.0 && ang < PI;
         let dxi = if active { coef * sin_band(ang) } else { 0.0 };
         let lt = a * dxi;
@@ -411,7 +409,7 @@ pub fn update_branches(
 /// new (minor-loop) branch anchored at the current state. The branch left is saved.
 fn switch_branch(d: &mut [f64], to_cooling: bool, angle: f64, xi: f64) {
     let left = (d[wd::ANGLE], d[wd::XI_R], d[wd::FRONT]);
-    if FRONTIER_GATE && (d[wd::O_EXIT] - xi).abs() <= 1e-9 {
+    if (d[wd::O_EXIT] - xi).abs() <= 1e-9 {
         d[wd::ANGLE] = d[wd::O_ANGLE];
         d[wd::XI_R] = d[wd::O_XI_R];
         d[wd::FRONT] = d[wd::O_FRONT];
@@ -597,16 +595,6 @@ pub fn project(ctx: &SystemCtx, t: f64, y: &mut [f64], disc: &mut [f64]) -> bool
     modified
 }
 
-/// Keep a wire on its branch curve `xi(phi)` (or `xi(psi)`): the rate form integrates the
-/// derivative of that curve and misses the part of a transformation that a sudden stress change
-/// (a neighbour going slack, a load transfer) or a re-anchoring past the band's end skips. The
-/// missing transformation is applied at once, with its latent heat, its transformation strain
-/// and its energy, so the invariants hold; it only ever moves xi the way the branch goes.
-/// Returns whether the wire changed.
-/// Whether branches transform only beyond their frontier and resume their anchor after a
-/// reversal without transformation. Off until its interaction with resolved PWM is understood.
-const FRONTIER_GATE: bool = false;
-
 /// Smallest miss of the branch curve that [`snap_to_branch`] applies. Infinite for now: applied
 /// at finite thresholds, the snap interacted with the elastic re-equilibration of scattered SDSs
 /// in series (strokes beyond or short of eps_r L0), so only its frontier update is active.
@@ -614,6 +602,12 @@ const FRONTIER_GATE: bool = false;
 /// (a set that alone takes its SDS's load can stop at xi ~ 0.005 instead of 0).
 const SNAP_THRESHOLD: f64 = f64::INFINITY;
 
+/// Keep a wire on its branch curve `xi(phi)` (or `xi(psi)`): the rate form integrates the
+/// derivative of that curve and misses the part of a transformation that a sudden stress change
+/// (a neighbour going slack, a load transfer) or a re-anchoring past the band's end skips. The
+/// missing transformation is applied at once, with its latent heat, its transformation strain
+/// and its energy, so the invariants hold; it only ever moves xi the way the branch goes.
+/// Returns whether the wire changed.
 fn snap_to_branch(c: &WireConsts, y: &mut [f64], disc: &mut [f64]) -> bool {
     let (t, xi, sig) = (y[wv::T], y[wv::XI], y[wv::SIG]);
     let (angle_r, xi_r, front) = (disc[wd::ANGLE], disc[wd::XI_R], disc[wd::FRONT]);

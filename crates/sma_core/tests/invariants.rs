@@ -86,7 +86,7 @@ fn rk4_global_error_is_fourth_order_below_the_band() {
         bank.wire_var(topology::wv::T)[0]
     };
     let reference = run(2.5e-5);
-    let steps = [1.2e-2, 6e-3, 3e-3, 1.5e-3];
+    let steps = [2e-2, 1e-2, 5e-3, 2.5e-3]; // errors 8e-9 .. 2e-12, well above round-off
     let errs: Vec<f64> = steps
         .iter()
         .map(|&dt| (run(dt) - reference).abs())
