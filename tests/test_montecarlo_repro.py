@@ -66,12 +66,16 @@ def test_chunk_rows_are_the_samples(study, reference):
         assert one[col][0] == row[col][0]
 
 
-@pytest.mark.parametrize("workers", [1, 2])
-def test_dask_local_cluster_matches_single_process(study, reference, tmp_path, workers):
+@pytest.mark.parametrize(("workers", "processes"), [(1, False), (2, True)])
+def test_dask_local_cluster_matches_single_process(study, reference, tmp_path, workers, processes):
+    """A LocalCluster on tcp loopback: one in-process worker, two worker processes."""
     pytest.importorskip("distributed")
     d = tmp_path / f"dask{workers}"
-    run_study(study, d, scheduler="local", workers=workers, progress=False, report=False, chunk_size=3)
+    run_study(study, d, scheduler="local", workers=workers, processes=processes, progress=False,
+              report=False, chunk_size=3)
     assert _bytes(d) == _bytes(reference)
+    m = json.loads((d / "manifest.json").read_text())
+    assert sorted(c["start"] for c in m["chunks"].values()) == sorted(2 * [0, 3, 6, 9])
 
 
 def test_kill_and_resume_is_byte_identical(tmp_path):

@@ -19,6 +19,7 @@ from amm.montecarlo import (
     wilson_interval,
 )
 from amm.montecarlo.study import LifeLaw
+from amm.montecarlo.summary import mcnemar_exact, newcombe_difference_interval
 from scipy import stats
 
 
@@ -30,6 +31,10 @@ def test_binomial_intervals_known_values():
     lo, hi = clopper_pearson_interval(0, 30)
     assert lo == 0.0 and hi == pytest.approx(1 - 0.025 ** (1 / 30), rel=1e-9)
     assert clopper_pearson_interval(30, 30)[1] == 1.0
+    # Newcombe (1998), method 10, his example 56/70 - 48/80
+    lo, hi = newcombe_difference_interval(56, 70, 48, 80)
+    assert lo == pytest.approx(0.0524, abs=1e-4) and hi == pytest.approx(0.3339, abs=1e-4)
+    assert mcnemar_exact(1, 9) == pytest.approx(22 / 1024) and mcnemar_exact(0, 0) == 1.0
 
 
 def test_weibull_fit_recovers_parameters():
@@ -146,6 +151,10 @@ def test_self_sensing_overheats_less_than_open_loop(tmp_path):
         "strategies": [{"preset": "paper_pulse", "name": "open_loop"}, {"preset": "self_sensing"}],
     }
     res = run_study(Study.from_dict(d), tmp_path, progress=False)
+    tables = res.tables()
+    for col in [c for c in tables["open_loop"].columns if c.startswith("in_")] + ["sample"]:
+        # the same population under both strategies
+        np.testing.assert_array_equal(tables["open_loop"][col], tables["self_sensing"][col])
     s = res.summary["strategies"]
     p_ol, p_ss = s["open_loop"]["overheat"]["probability"], s["self_sensing"]["overheat"]["probability"]
     assert p_ss < p_ol
@@ -153,12 +162,19 @@ def test_self_sensing_overheats_less_than_open_loop(tmp_path):
     ci_ss = s["self_sensing"]["overheat"]["clopper_pearson"]
     ci_ol = s["open_loop"]["overheat"]["clopper_pearson"]
     assert ci_ss[1] < ci_ol[0]
+    comp = res.summary["comparison"][1]
+    lo, hi = comp["difference_interval"]
+    assert comp["strategy"] == "self_sensing" and lo <= p_ss - p_ol <= hi < 0
+    assert comp["overheat_only_reference"] > 0 and comp["mcnemar_p"] < 0.01
     assert s["self_sensing"]["peak_temperature"]["p95"] < s["open_loop"]["peak_temperature"]["p50"]
     # both strategies reach the full stroke; cutting at B loses none of it
     assert s["self_sensing"]["stroke"]["first_mean"] == pytest.approx(s["open_loop"]["stroke"]["first_mean"],
                                                                      rel=0.05)
     report = (tmp_path / "report" / "report.md").read_text()
     assert "`self_sensing` overheats with probability" in report and "lower than `open_loop`" in report
-    assert f"{100 * (p_ss - p_ol):+.1f} percentage points" in report
-    for png in ("hist_peak_temperature", "cdf_peak_temperature_life", "overheat_comparison"):
+    ci = f"(95 % CI [{100 * lo:+.1f}, {100 * hi:+.1f}]"
+    assert f"{100 * (p_ss - p_ol):+.1f} percentage points {ci}" in report
+    assert f"{comp['overheat_only_reference']} overheat only under `open_loop`" in report
+    for png in ("hist_peak_temperature", "cdf_peak_temperature_life", "overheat_comparison", "hist_life",
+                "stroke_degradation"):
         assert (tmp_path / "report" / f"{png}.png").stat().st_size > 1000

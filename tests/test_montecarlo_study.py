@@ -44,6 +44,13 @@ def test_shipped_examples_parse(name):
         ({"strategies": [{"kind": "pulse", "name": "x", "colour": 1}]}, "strategies.x.colour"),
         ({"thresholds": {"overheat_margin": "hot"}}, "thresholds.overheat_margin"),
         ({"watchdog": {"enforce": 1}}, "watchdog.enforce"),
+        ({"watchdog": {"resistance_rise": "high"}}, "watchdog.resistance_rise"),
+        ({"sensor": {"bits": 0}}, "sensor"),
+        ({"sensor": {"noise": -1e-3}}, "sensor"),
+        ({"sensor": {"seed": 1.5}}, "sensor.seed"),
+        ({"sensor": {"adc": 12}}, "sensor.adc"),
+        ({"strategies": [{"kind": "pd_hold", "name": "h", "eps_c": 1.5}]}, "strategies.h.eps_c"),
+        ({"strategies": [{"kind": "self_sensing", "name": "s", "window": 2}]}, "strategies.s.window"),
     ],
 )
 def test_config_errors_name_the_key(patch, key):
@@ -109,3 +116,23 @@ def test_distribution_kinds():
     assert ln.min() > 0 and abs(np.median(ln) - 100.0) < 0.1
     with pytest.raises(ConfigError, match=r"inputs\.h0"):
         Distribution.from_dict("h0", {"sd": 1.0, "rel_sd": 0.1}, p)
+
+
+def test_amm_montecarlo_command_progress_and_summary(tmp_path, capsys):
+    """`amm montecarlo STUDY.toml`: a progress bar with the rate and the ETA, then the overheat
+    probabilities and the comparison; a second call resumes (nothing left to compute)."""
+    from amm.cli import main
+
+    toml = tmp_path / "s.toml"
+    toml.write_text(small_study_toml(samples=4, cycles=1, chunk_size=2))
+    out_dir = tmp_path / "run"
+    assert main(["montecarlo", str(toml), "--out", str(out_dir), "--no-report"]) == 0
+    out, err = capsys.readouterr()
+    assert "sample/s" in err and "<" in err  # tqdm: elapsed<remaining, rate
+    assert "open_loop: P(overheat) =" in out and "self_sensing: P(overheat) =" in out
+    assert "percentage points" in out
+    assert (out_dir / "results" / "open_loop.parquet").exists() and (out_dir / "summary.json").exists()
+    assert main(["montecarlo", str(toml), "--out", str(out_dir), "--no-report", "--no-progress"]) == 0
+    assert "(0 samples in" in capsys.readouterr().out
+    assert main(["montecarlo", str(tmp_path / "missing.toml")]) == 2
+    assert "not found" in capsys.readouterr().err

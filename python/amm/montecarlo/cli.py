@@ -27,6 +27,8 @@ def _configure(p: argparse.ArgumentParser) -> None:
     p.add_argument("--scheduler", help="Dask scheduler address (tcp://host:8786), or 'local' for a "
                    "LocalCluster on 127.0.0.1; default: run in this process")
     p.add_argument("--workers", type=int, help="workers of the local cluster (with --scheduler local)")
+    p.add_argument("--no-processes", action="store_true",
+                   help="local cluster workers as threads of this process (default: one process each)")
     p.add_argument("--threads", type=int, help="core threads per chunk (default: the core's choice)")
     p.add_argument("--chunk-size", type=int, help="AMMs per chunk (new study directories only)")
     p.add_argument("--samples", type=int, help="override [study] samples")
@@ -72,7 +74,8 @@ def run(args: argparse.Namespace) -> int:
             study = Study.from_dict({**d, "strategies": [dict(s) for s in d["strategies"]]})
         res = run_study(study, args.out, scheduler=args.scheduler, workers=args.workers,
                         threads=args.threads, progress=not args.no_progress, overwrite=args.overwrite,
-                        max_chunks=args.max_chunks, report=not args.no_report, chunk_size=args.chunk_size)
+                        max_chunks=args.max_chunks, report=not args.no_report, chunk_size=args.chunk_size,
+                        processes=not args.no_processes)
     except AmmError as exc:
         print(f"amm montecarlo: error: {exc}", file=sys.stderr)
         return 2

@@ -5,8 +5,9 @@ it finishes (so a killed run loses at most the chunks in flight), then writes th
 per-strategy files, the summary and, unless `report=False`, the report.
 
 Distribution: `scheduler=None` runs in this process (no set-up); `scheduler="local"` starts a
-`distributed.LocalCluster` on 127.0.0.1 with `workers` workers; any other string is the address
-of a running scheduler (`tcp://host:8786`). Workers compute chunks and send the tables back;
+`distributed.LocalCluster` on 127.0.0.1 (tcp loopback) with `workers` workers, each a separate
+process (`processes=False`: threads of this process); any other string is the address of a
+running scheduler (`tcp://host:8786`). Workers compute chunks and send the tables back;
 only this process writes files. Results do not depend on where a chunk ran.
 """
 
@@ -52,13 +53,13 @@ def _local(study: Study, todo: list[tuple[str, int, int]], threads: int | None
 
 
 def _dask(study: Study, todo: list[tuple[str, int, int]], threads: int | None, scheduler: str,
-          workers: int | None) -> Iterator[tuple[tuple[str, int, int], Any]]:
+          workers: int | None, processes: bool) -> Iterator[tuple[tuple[str, int, int], Any]]:
     from distributed import Client, LocalCluster, as_completed
 
     cluster = None
     if scheduler == "local":
         cluster = LocalCluster(n_workers=workers or 2, threads_per_worker=1, host="127.0.0.1",
-                               processes=False, protocol="tcp", dashboard_address=None)
+                               processes=processes, protocol="tcp", dashboard_address=None)
         client = Client(cluster)
     else:
         client = Client(scheduler)
@@ -76,11 +77,12 @@ def _dask(study: Study, todo: list[tuple[str, int, int]], threads: int | None, s
 def run_study(study: Study, out: str | Path | None = None, *, scheduler: str | None = None,
               workers: int | None = None, threads: int | None = None, progress: bool = True,
               overwrite: bool = False, max_chunks: int | None = None, report: bool = True,
-              chunk_size: int | None = None) -> StudyRun:
+              chunk_size: int | None = None, processes: bool = True) -> StudyRun:
     """Run (or resume) `study` into directory `out` (default: the study's `output`, else
     `./<name>-mc`). `threads` is passed to the core per chunk; `max_chunks` stops after that many
     new chunks (for tests and partial runs; the study stays resumable); `chunk_size` overrides the
-    study's for a new directory."""
+    study's for a new directory; `processes` chooses worker processes (default) or threads for
+    `scheduler="local"`."""
     directory = Path(out or study.output or f"{study.name}-mc")
     cs = chunk_size or study.chunk_size
     if cs < 1:
@@ -101,7 +103,7 @@ def run_study(study: Study, out: str | Path | None = None, *, scheduler: str | N
     t0 = time.perf_counter()
     n_samples = 0
     it = (_local(study, todo, threads) if scheduler is None
-          else _dask(study, todo, threads, scheduler, workers))
+          else _dask(study, todo, threads, scheduler, workers, processes))
     try:
         for (s, a, b), table in it:
             store.write_chunk(s, a, b, table)
