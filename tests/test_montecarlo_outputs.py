@@ -197,6 +197,10 @@ def test_pd_hold_holds_a_partial_stroke_cool():
     assert np.all((stroke[:, 1] > 0.2 * full) & (stroke[:, 1] < 0.85 * full))
     assert not hold["overheated"].any()
     assert hold["peak_temperature"].max() <= ss["peak_temperature"].max() + 1.0
+    # the SDS-grouped PD law and the fixed schedule keep samples independent of their chunk
+    part = run_chunk_arrays(study, "hold", 1, 3, threads=1)
+    for col in ("peak_temperature", "stroke_last", "energy_electrical", "breach_on_time"):
+        np.testing.assert_array_equal(part[col], hold[col][1:], err_msg=col)
 
 
 def test_an_amm_control_controller_as_user_strategy():
