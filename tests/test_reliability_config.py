@@ -19,6 +19,7 @@ from amm import ConfigError
 from amm.config import (
     KIND_TABLES,
     KINDS,
+    LOAD_KEYS,
     SPECS,
     TABLES,
     _Bool,
@@ -354,6 +355,11 @@ class _Raw:
         return self.text
 
 
+def _toml_str(s: str) -> str:
+    """A TOML basic string: control characters, quotes and backslashes escaped, the rest as is."""
+    return '"' + "".join(c if c >= " " and c not in '"\\\x7f' else f"\\u{ord(c):04x}" for c in s) + '"'
+
+
 def _toml_value(v: Any) -> str:
     if isinstance(v, _Raw):
         return v.text
@@ -368,7 +374,7 @@ def _toml_value(v: Any) -> str:
             return "inf" if v > 0 else "-inf"
         return repr(v)
     if isinstance(v, str):
-        return json.dumps(v)
+        return _toml_str(v)
     if isinstance(v, list):
         return "[" + ", ".join(_toml_value(x) for x in v) + "]"
     return "{" + ", ".join(f"{json.dumps(k)} = {_toml_value(x)}" for k, x in v.items()) + "}"
@@ -445,10 +451,37 @@ def _bounds(spec: Any) -> st.SearchStrategy[Any]:
     return wrong
 
 
+def _valid(spec: Any) -> st.SearchStrategy[Any]:
+    """Typical values a key allows (so that documents get past it to the deeper checks)."""
+    if isinstance(spec, _Num):
+        if spec.integer:
+            return st.integers(int(max(spec.lo, 1)), int(min(spec.hi, 4)))
+        typical = [0.0, 1e-4, 0.01, 0.3, 0.5, 1.0, 14.0, 20.0, 72.0, 500.0, -10.0, 1e-3]
+        return st.sampled_from([x for x in typical if spec.ok(x)] or [spec.lo + 1.0])
+    if isinstance(spec, _Str):
+        return st.sampled_from(spec.choices or ("t",))
+    if isinstance(spec, _Bool):
+        return st.booleans()
+    if isinstance(spec, _List):
+        points = st.sampled_from([0.0, 1e-3, 2e-3, 4e-3])
+        return st.lists(points, min_size=2, max_size=4, unique=True).map(sorted)
+    return st.nothing()
+
+
+@st.composite
+def _value(draw: st.DrawFn, spec: Any, strict: int) -> Any:
+    """Mostly a typical value (`strict` in 0..10 tenths), else one at or beyond a bound."""
+    if spec is not None and draw(st.integers(0, 9)) < strict:
+        return draw(_valid(spec))
+    return draw(_bounds(spec))
+
+
 @st.composite
 def spec_documents(draw: st.DrawFn) -> str:
-    """Documents of the right shape: a kind, its tables, their keys, values at the bounds."""
+    """Documents of the right shape: a kind, its tables, their keys, values mostly typical and
+    otherwise at the bounds, beyond them or of a wrong type."""
     kind = draw(st.sampled_from(KINDS))
+    strict = draw(st.sampled_from([0, 5, 9, 10]))
     data: dict[str, Any] = {"scenario": {"kind": kind}}
     if draw(st.booleans()):
         data["scenario"]["name"] = draw(st.sampled_from(["t", "../t", "a/b", ".", "ok name", "a\x00b", ""]))
@@ -462,14 +495,20 @@ def spec_documents(draw: st.DrawFn) -> str:
             name = draw(st.sampled_from([*exps, "Watchdog", "hold"]))
             specs = _experiment_specs(exps[name]) if name in exps else {}
             keys = draw(st.lists(st.sampled_from([*specs, "bogus"]), max_size=3, unique=True))
-            data[table] = {"name": name, **{k: draw(_bounds(specs.get(k))) for k in keys}}
+            data[table] = {"name": name, **{k: draw(_value(specs.get(k), strict)) for k in keys}}
             continue
         if table != "drive" and draw(st.booleans()):
             continue
-        specs = SPECS[table]
+        specs = dict(SPECS[table])
+        if table == "load" and strict:  # a kind and (mostly) its own keys
+            load_kind = draw(st.sampled_from(sorted(LOAD_KEYS)))
+            specs = {k: specs[k] for k in LOAD_KEYS[load_kind]} if draw(st.integers(0, 9)) < strict else specs
+            row = {"kind": load_kind, **{k: draw(_value(specs[k], strict)) for k in LOAD_KEYS[load_kind]}}
+            data[table] = row
+            continue
         for _ in range(draw(st.integers(1, 3)) if table == "drive" else 1):
             keys = draw(st.lists(st.sampled_from(list(specs)), max_size=5, unique=True))
-            row = {k: draw(_bounds(specs[k])) for k in keys}
+            row = {k: draw(_value(specs[k], strict)) for k in keys}
             if table == "drive":
                 row.setdefault("duration", draw(st.sampled_from([0.01, 0.3, 1e-6])))
                 drive.append(row)
@@ -529,7 +568,8 @@ def test_the_bound_generator_reaches_accepted_documents() -> None:
     """The generator at the bounds does not only produce rejects (else the property is weak)."""
     accepted = {"amm": 0, "ankle": 0, "experiment": 0}
 
-    @settings(max_examples=300, deadline=None, suppress_health_check=[HealthCheck.too_slow], database=None)
+    @settings(max_examples=300, deadline=None, suppress_health_check=[HealthCheck.too_slow], database=None,
+              derandomize=True)
     @given(text=spec_documents())
     def run(text: str) -> None:
         if _load_and_build(text):

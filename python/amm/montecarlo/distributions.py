@@ -118,7 +118,7 @@ class Distribution:
                 level=str(d.get("level", "sample" if name in SAMPLE_ONLY else "wire")),
                 lot_sd=float(d.get("lot_sd", 0.0)),
             )
-        except (TypeError, ValueError) as exc:
+        except (TypeError, ValueError, OverflowError) as exc:
             if isinstance(exc, ConfigError):
                 raise
             raise ConfigError(f"invalid `{key}`: {exc}") from exc

@@ -396,14 +396,14 @@ def strategy_from_dict(d: Mapping[str, Any], index: int = 0) -> Strategy:
     d = dict(d)
     preset = d.pop("preset", None)
     if preset is not None:
-        if preset not in PRESETS:
+        if not isinstance(preset, str) or preset not in PRESETS:
             raise ConfigError(
                 f"invalid `strategies[{index}].preset`: {preset!r} (allowed: {', '.join(PRESETS)})")
         d = {**PRESETS[preset], **d}
         d.setdefault("name", preset)
     name = str(d.pop("name", f"strategy{index}"))
     kind = d.pop("kind", None)
-    if kind not in KINDS:
+    if not isinstance(kind, str) or kind not in KINDS:
         raise ConfigError(f"invalid `strategies.{name}.kind`: {kind!r} (allowed: {', '.join(KINDS)})")
     cls = KINDS[kind]
     allowed = {f for f in cls.__dataclass_fields__ if not f.startswith("_") and f not in ("name", "kind")}
@@ -411,9 +411,26 @@ def strategy_from_dict(d: Mapping[str, Any], index: int = 0) -> Strategy:
     for k in d:
         if k not in allowed:
             raise ConfigError(f"unknown key `strategies.{name}.{k}` (allowed: {', '.join(sorted(allowed))})")
+    for k, v in d.items():
+        default = cls.__dataclass_fields__[k].default
+        if isinstance(default, bool):
+            ok, what = isinstance(v, bool), "true or false"
+        elif isinstance(default, int):
+            ok, what = isinstance(v, int) and not isinstance(v, bool), "an integer"
+        elif isinstance(default, float):
+            ok, what = isinstance(v, int | float) and not isinstance(v, bool), "a number"
+        elif isinstance(default, str):
+            ok, what = isinstance(v, str), "a string"
+        else:
+            ok, what = True, ""
+        if not ok:
+            shown = repr(v) if len(repr(v)) <= 60 else repr(v)[:40] + "..."
+            raise ConfigError(f"invalid `strategies.{name}.{k}`: {shown} (allowed: {what})")
     try:
         s = cls(name=name, **d)
-    except TypeError as exc:
+        s.validate()
+    except (TypeError, ValueError, OverflowError) as exc:
+        if isinstance(exc, ConfigError):
+            raise
         raise ConfigError(f"invalid `strategies.{name}`: {exc}") from exc
-    s.validate()
     return s

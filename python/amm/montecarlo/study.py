@@ -26,6 +26,7 @@ from __future__ import annotations
 
 import hashlib
 import json
+import math
 import tomllib
 from collections.abc import Mapping
 from dataclasses import dataclass, field
@@ -39,6 +40,13 @@ from ..errors import ConfigError, ParameterError
 from .distributions import Distribution, input_names
 from .strategies import Hardware, Strategy, strategy_from_dict
 
+#: Most SDSs, channels or strands of a study's AMM (the core's limit per level).
+MAX_COUNT = 4096
+#: Most samples, cycles per sample and chunks per strategy of a study.
+MAX_SAMPLES = 10_000_000
+MAX_CYCLES = 1_000_000
+MAX_CHUNKS = 100_000
+
 LOAD_KINDS = ("bias_spring", "constant", "linear_spring", "blocked")
 
 
@@ -48,18 +56,44 @@ def _check_keys(d: Mapping[str, Any], allowed: set[str], prefix: str) -> None:
             raise ConfigError(f"unknown key `{prefix}{k}` (allowed: {', '.join(sorted(allowed))})")
 
 
+def _table(d: Mapping[str, Any], key: str, prefix: str) -> dict[str, Any]:
+    """`d[key]` as a dict (empty when absent), or a ConfigError when it is not a table."""
+    v = d.get(key, {})
+    if not isinstance(v, Mapping):
+        raise ConfigError(f"invalid `{prefix}{key}`: {str(v)[:60]!r} (allowed: a table [{prefix}{key}])")
+    return dict(v)
+
+
+def _shown(v: Any) -> str:
+    """`v` for a message, shortened (a 400-digit integer is not worth printing)."""
+    text = repr(v)
+    return text if len(text) <= 60 else f"{text[:40]}...({len(text)} characters)"
+
+
+def _finite(v: Any) -> bool:
+    """A finite real number (not a bool; an integer too large for a float is not one)."""
+    if isinstance(v, bool) or not isinstance(v, int | float):
+        return False
+    try:
+        return math.isfinite(v)
+    except OverflowError:
+        return False
+
+
 def _num(d: Mapping[str, Any], key: str, default: float, prefix: str, positive: bool = False) -> float:
     v = d.get(key, default)
-    if isinstance(v, bool) or not isinstance(v, int | float) or not np.isfinite(v) or (positive and v <= 0):
+    if not _finite(v) or (positive and v <= 0):
         what = "a finite number > 0" if positive else "a finite number"
-        raise ConfigError(f"invalid `{prefix}{key}`: {v!r} (allowed: {what})")
+        raise ConfigError(f"invalid `{prefix}{key}`: {_shown(v)} (allowed: {what})")
     return float(v)
 
 
-def _int(d: Mapping[str, Any], key: str, default: int, prefix: str, minimum: int = 1) -> int:
+def _int(d: Mapping[str, Any], key: str, default: int, prefix: str, minimum: int = 1,
+         maximum: int | None = None) -> int:
     v = d.get(key, default)
-    if isinstance(v, bool) or not isinstance(v, int) or v < minimum:
-        raise ConfigError(f"invalid `{prefix}{key}`: {v!r} (allowed: an integer >= {minimum})")
+    if isinstance(v, bool) or not isinstance(v, int) or v < minimum or (maximum is not None and v > maximum):
+        allowed = f"an integer in {minimum}..{maximum}" if maximum is not None else f"an integer >= {minimum}"
+        raise ConfigError(f"invalid `{prefix}{key}`: {_shown(v)} (allowed: {allowed})")
     return int(v)
 
 
@@ -125,6 +159,21 @@ class LifeLaw:
     stress2: float = 100e6
     cycles2: float = 1e7
     endurance_limit: float = 0.0
+
+    def __post_init__(self) -> None:
+        for name in ("stress1", "cycles1", "stress2", "cycles2"):
+            v = getattr(self, name)
+            if not (math.isfinite(v) and v > 0):
+                raise ParameterError(f"invalid `life.{name}`: {v!r} (allowed: a finite number > 0)")
+        if self.stress1 == self.stress2 or self.cycles1 == self.cycles2:
+            raise ParameterError(
+                f"invalid `life`: the anchors ({self.stress1:g} Pa, {self.cycles1:g}) and "
+                f"({self.stress2:g} Pa, {self.cycles2:g}) must differ in stress and in cycles"
+            )
+        if not (math.isfinite(self.endurance_limit) and self.endurance_limit >= 0):
+            raise ParameterError(
+                f"invalid `life.endurance_limit`: {self.endurance_limit!r} (allowed: a finite number >= 0)"
+            )
 
     @property
     def exponent(self) -> float:
@@ -328,11 +377,15 @@ class Study:
         """Read a TOML study file."""
         p = Path(path)
         try:
-            data = tomllib.loads(p.read_text())
+            data = tomllib.loads(p.read_text(encoding="utf-8"))
         except FileNotFoundError as exc:
             raise ConfigError(f"study file not found: {p}") from exc
-        except tomllib.TOMLDecodeError as exc:
+        except (tomllib.TOMLDecodeError, ValueError) as exc:  # UnicodeDecodeError is a ValueError
             raise ConfigError(f"invalid TOML in {p}: {exc}") from exc
+        except RecursionError as exc:
+            raise ConfigError(f"invalid TOML in {p}: arrays or tables nested too deeply") from exc
+        except OSError as exc:
+            raise ConfigError(f"cannot read the study file {p}: {exc.strerror or exc}") from exc
         return cls.from_dict(data)
 
     @classmethod
@@ -340,15 +393,15 @@ class Study:
         """Build from the TOML structure (see the example studies)."""
         _check_keys(data, {"study", "amm", "wire", "inputs", "strategies", "thresholds", "life",
                            "watchdog", "sensor", "solver"}, "")
-        st = dict(data.get("study", {}))
+        st = _table(data, "study", "")
         _check_keys(st, {"name", "seed", "samples", "cycles", "chunk_size", "output"}, "study.")
         seed = st.get("seed", 0)
         if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
             raise ConfigError(f"invalid `study.seed`: {seed!r} (allowed: an integer >= 0)")
-        am = dict(data.get("amm", {}))
+        am = _table(data, "amm", "")
         _check_keys(am, {"sds", "channels", "strands", "sampling_resistance", "lead_resistance",
                          "silicone_stiffness", "load"}, "amm.")
-        ld = dict(am.get("load", {}))
+        ld = _table(am, "load", "amm.")
         _check_keys(ld, {"kind", "stiffness", "preload", "force"}, "amm.load.")
         kind = ld.get("kind", "bias_spring")
         if kind not in LOAD_KINDS:
@@ -356,12 +409,13 @@ class Study:
         load = LoadSpec(kind=kind, stiffness=_num(ld, "stiffness", 500.0, "amm.load."),
                         force=_num(ld, "force", _num(ld, "preload", 0.0, "amm.load."), "amm.load."))
         amm_spec = AmmSpec(
-            sds=_int(am, "sds", 4, "amm."), channels=_int(am, "channels", 4, "amm."),
-            strands=_int(am, "strands", 2, "amm."),
+            sds=_int(am, "sds", 4, "amm.", maximum=MAX_COUNT),
+            channels=_int(am, "channels", 4, "amm.", maximum=MAX_COUNT),
+            strands=_int(am, "strands", 2, "amm.", maximum=MAX_COUNT),
             sampling_resistance=_num(am, "sampling_resistance", 1.0, "amm."),
             lead_resistance=_num(am, "lead_resistance", 2.38, "amm."),
             silicone_stiffness=_num(am, "silicone_stiffness", 0.0, "amm."), load=load)
-        wire = dict(data.get("wire", {}))
+        wire = _table(data, "wire", "")
         for k in list(wire):
             if k not in parameter_names():
                 raise ConfigError(f"unknown key `wire.{k}` (allowed: {', '.join(parameter_names())})")
@@ -376,14 +430,20 @@ class Study:
         for name in inputs_d:
             if name not in input_names():
                 raise ConfigError(f"unknown input `inputs.{name}` (allowed: {', '.join(input_names())})")
+            if not isinstance(inputs_d[name], Mapping):
+                raise ConfigError(
+                    f"invalid `inputs.{name}`: {inputs_d[name]!r} (allowed: a table [inputs.{name}])")
         inputs = [Distribution.from_dict(n, d, base) for n, d in inputs_d.items()]
         strat_d = data.get("strategies", [])
         if not isinstance(strat_d, list) or not strat_d:
             raise ConfigError("missing `strategies`: add at least one [[strategies]] table")
+        for i, d in enumerate(strat_d):
+            if not isinstance(d, Mapping):
+                raise ConfigError(f"invalid `strategies[{i}]`: {d!r} (allowed: a [[strategies]] table)")
         strategies = [strategy_from_dict(d, i) for i, d in enumerate(strat_d)]
 
         def sub(key: str, cls_: Any) -> Any:
-            d = dict(data.get(key, {}))
+            d = _table(data, key, "")
             fields = cls_.__dataclass_fields__
             _check_keys(d, set(fields), f"{key}.")
             kw: dict[str, Any] = {}
@@ -398,11 +458,23 @@ class Study:
                     kw[k] = _num(d, k, 0.0, f"{key}.")
             return cls_(**kw)
 
+        name, output = st.get("name", "study"), st.get("output", "")
+        if not isinstance(name, str) or not name or name in (".", "..") or any(
+                c in "/\\" or ord(c) < 32 for c in name):
+            raise ConfigError(f"invalid `study.name`: {name!r} (allowed: a plain file name: it names "
+                              "the output folder)")
+        if not isinstance(output, str) or any(ord(c) < 32 for c in output):
+            raise ConfigError(f"invalid `study.output`: {output!r} (allowed: a folder path)")
+        samples = _int(st, "samples", 100, "study.", maximum=MAX_SAMPLES)
+        chunk_size = _int(st, "chunk_size", 256, "study.", maximum=MAX_SAMPLES)
+        if -(-samples // chunk_size) > MAX_CHUNKS:
+            raise ConfigError(f"invalid `study.chunk_size`: {chunk_size} gives {-(-samples // chunk_size)} "
+                              f"chunks of {samples} samples (allowed: at most {MAX_CHUNKS} chunks)")
         try:
             return cls(
-                name=str(st.get("name", "study")), seed=int(seed),
-                samples=_int(st, "samples", 100, "study."), cycles=_int(st, "cycles", 10, "study."),
-                chunk_size=_int(st, "chunk_size", 256, "study."), output=str(st.get("output", "")),
+                name=name, seed=int(seed),
+                samples=samples, cycles=_int(st, "cycles", 10, "study.", maximum=MAX_CYCLES),
+                chunk_size=chunk_size, output=output,
                 amm=amm_spec, wire=wire, inputs=inputs, strategies=strategies,
                 thresholds=sub("thresholds", Thresholds), life=sub("life", LifeLaw),
                 watchdog=sub("watchdog", WatchdogSpec), sensor=sub("sensor", SensorSpec),
