@@ -611,3 +611,43 @@ def test_mutated_examples_only_ever_raise_config_error(data: st.DataObject) -> N
         else:
             lines[i] = lines[i][: len(lines[i]) // 2]
     _load_and_build("\n".join(lines) + "\n")
+
+
+# ----- a run that goes wrong is never reported as a success --------------------------------------
+
+ABSURD = '[scenario]\nkind = "amm"\n[[drive]]\nduration = 0.05\n{drive}\n[[drive]]\nduration = 0.05\n'
+
+
+def test_a_solver_failure_stops_the_trace_and_the_command_exits_1(tmp_path: Path, capsys: Any) -> None:
+    """1 GV on one wire: the adaptive solver fails at once. Before, the run went on recording the
+    frozen state with a running clock and `amm simulate` exited 0."""
+    from amm.cli import main
+    from amm.config import run_config
+
+    res = run_config(parse_config(ABSURD.format(drive="voltage = 1e9")), tmp_path / "a", plot=False)
+    s = res.summary
+    assert s["status"] != 0 and s["status_name"] != "ok"
+    assert res.columns["time_s"][-1] == pytest.approx(s["fail_time_s"]) == pytest.approx(s["duration_s"])
+    assert any("solver failed" in w for w in s["warnings"])
+    p = tmp_path / "absurd.toml"
+    p.write_text(ABSURD.format(drive="voltage = 1e9"), encoding="utf-8")
+    assert main(["simulate", str(p), "--out", str(tmp_path / "b"), "--no-plot"]) == 1
+    assert "solver failed" in capsys.readouterr().err
+
+
+def test_a_temperature_beyond_the_model_is_reported(tmp_path: Path, capsys: Any) -> None:
+    """50 A through a 150 um wire: the core integrates it to about 1e9 C with status ok; the run
+    must not present that as a plain result."""
+    from amm.cli import main
+    from amm.config import MODEL_TEMPERATURE_LIMIT, run_config
+
+    text = ABSURD.format(drive="current = 50.0")
+    res = run_config(parse_config(text), None, plot=False)
+    assert res.summary["peak_temperature_C"] > MODEL_TEMPERATURE_LIMIT
+    assert res.summary["warnings"], res.summary
+    p = tmp_path / "hot.toml"
+    p.write_text(text, encoding="utf-8")
+    assert main(["simulate", str(p), "--out", str(tmp_path / "o"), "--no-plot"]) in (0, 1)
+    assert "warning" in capsys.readouterr().err
+    ok = run_config(parse_config(ABSURD.format(drive="current = 1.2")), None, plot=False)
+    assert ok.summary["warnings"] == [] and ok.summary["status"] == 0

@@ -47,3 +47,34 @@ def test_bad_arguments_name_themselves(kwargs: dict[str, Any], name: str) -> Non
 def test_malformed_arguments_name_themselves(kwargs: dict[str, Any], name: str) -> None:
     with pytest.raises((TypeError, ValueError), match=name):
         amm.simulate(P, **kwargs)
+
+
+@pytest.mark.parametrize(("kwargs", "name"), [
+    # OverflowError from math.ceil(inf) before
+    ({"duration": 1e300, "record_every": 1e-10}, "record_every"),
+    ({"schedule": [(1e308, {}), (1e308, {})], "record_every": 1e-300}, "record_every"),
+    # a typo in the fifth segment: a TypeError from WireBank.advance after four segments had run
+    ({"schedule": [(0.01, {"current": 0.2})] * 4 + [(0.01, {"curent": 0.2})]}, "curent"),
+    ({"schedule": [(0.01, {"duration": 3.0})]}, "duration"),
+    ({"duration": 0.01, "volt": 3.0}, "volt"),
+    # simulate's own arguments given again: "got multiple values for argument" before
+    ({"duration": 0.01, "bank_options": {"n_systems": 3}}, "n_systems"),
+    ({"duration": 0.01, "bank_options": {"sds_per_chain": 3}}, "sds_per_chain"),
+    ({"duration": 0.01, "bank_options": {"load": None}}, "load"),
+])
+def test_arguments_found_bad_before_anything_runs(kwargs: dict[str, Any], name: str) -> None:
+    with pytest.raises(amm.ParameterError, match=name):
+        amm.simulate(P, **kwargs)
+
+
+def test_a_failed_run_stops_where_it_failed() -> None:
+    """Before, the trace went on past the failure with a running clock and a frozen state."""
+    stiff = P.replace(h0=1e6, diameter=1e-5)
+    trace = amm.simulate(stiff, duration=0.2, current=0.01, dt=1e-3, record_every=1e-2,
+                         bank_options={"initial_temperature": 60.0})
+    assert trace.status != 0
+    assert 0 < trace.fail_time < 0.2
+    assert trace.time[-1] == trace.fail_time
+    assert np.all(np.diff(trace.time) > 0)
+    good = amm.simulate(P, duration=0.02, current=0.2, record_every=1e-2)
+    assert good.status == 0 and np.isnan(good.fail_time) and good.time[-1] == pytest.approx(0.02)

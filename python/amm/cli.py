@@ -138,7 +138,9 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
     print(json.dumps(res.summary, indent=1))
     for name, path in res.files.items():
         print(f"  {name}: {path}")
-    return 0
+    for warning in res.summary.get("warnings", []):
+        print(f"amm simulate: warning: {warning}", file=sys.stderr)
+    return 1 if res.summary.get("status", 0) else 0
 
 
 def main(argv: Sequence[str] | None = None) -> int:

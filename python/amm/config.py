@@ -48,6 +48,9 @@ ABSOLUTE_ZERO_C = -273.15
 MAX_COUNT = 4096
 #: Most wires in the one system a scenario simulates (it is integrated serially).
 MAX_WIRES = 4096
+#: Hottest wire temperature a run is trusted to (the wire model's temperature range), C: a run
+#: above it (an absurd drive) is reported with a warning.
+MODEL_TEMPERATURE_LIMIT = 400.0
 #: Wire parameters that are temperatures, degrees C (they may be negative).
 TEMPERATURE_KEYS = frozenset(
     {"ambient_temperature", "a_s", "a_f", "m_s", "m_f", "resistivity_reference_temperature"}
@@ -771,16 +774,39 @@ def run_config(cfg: Config, out: str | Path | None = None, *, plot: bool = True)
         steps = max(1, int(np.ceil(dur / rec - 1e-9)))
         for _ in range(steps):
             bank.advance(dur / steps, **kw)
+            if int(np.asarray(bank.status)[0]) != 0:  # failed: the state stays where it failed
+                t = float(np.asarray(bank.time)[0])
+                record(volts, mask)
+                break
             t += dur / steps
             record(volts, mask)
+        else:
+            continue
+        break  # the run stops at a solver failure; the summary says why and when
     arr = {k: np.asarray(v) for k, v in cols.items()}
+    status = int(np.asarray(bank.status)[0])
+    peak = float(np.asarray(bank.peak_temperature).max())
     summary: dict[str, Any] = {
         "name": cfg.name,
         "kind": cfg.kind,
         "duration_s": t,
-        "peak_temperature_C": float(np.asarray(bank.peak_temperature).max()),
-        "status": int(np.asarray(bank.status)[0]),
+        "peak_temperature_C": peak,
+        "status": status,
+        "status_name": type(bank).status_names()[status],
     }
+    warnings: list[str] = []
+    if status != 0:
+        summary["fail_time_s"] = float(np.asarray(bank.fail_time)[0])
+        warnings.append(
+            f"the solver failed ({summary['status_name']}) at t = {summary['fail_time_s']:.6g} s of "
+            f"{sum(float(s['duration']) for s in cfg.drive):g} s; the trace stops there"
+        )
+    if not peak <= MODEL_TEMPERATURE_LIMIT:
+        warnings.append(
+            f"peak temperature {peak:.4g} C is beyond the model's range (up to "
+            f"{MODEL_TEMPERATURE_LIMIT:g} C; a real wire is damaged long before): lower or shorten the drive"
+        )
+    summary["warnings"] = warnings
     if geo is not None:
         summary["peak_angle_deg"] = float(arr["angle_deg"].max())
         summary["min_angle_deg"] = float(arr["angle_deg"].min())

@@ -32,6 +32,12 @@ WIRE_FIELDS = (
 MAX_SAMPLES = 2_000_000
 #: Per-chain quantities recorded by `simulate`.
 CHAIN_FIELDS = ("displacement", "force")
+#: Drive keywords a segment may give (those of `WireBank.advance` but `duration`).
+DRIVE_KEYWORDS = ("current", "voltage", "duty", "pwm", "pwm_period", "method", "dt", "rtol", "atol",
+                  "max_steps", "h_min", "h_max", "strict", "threads")
+#: `WireBank` options `bank_options` may give (`simulate` sets the topology and the load itself).
+BANK_OPTIONS = ("silicone_stiffness", "sampling_resistance", "lead_resistance", "overrides", "load_scale",
+                "initial_temperature")
 
 
 @dataclass
@@ -43,6 +49,8 @@ class Trace:
     data: dict[str, NDArray[np.float64]] = field(default_factory=dict)
     #: Final status code of the system (0 ok; see `WireBank.status_names()`).
     status: int = 0
+    #: Time the solver failed at (s; NaN when it did not): the trace stops there.
+    fail_time: float = math.nan
 
     def __getattr__(self, name: str) -> NDArray[np.float64]:
         data = self.__dict__.get("data", {})
@@ -91,7 +99,9 @@ def _check_schedule(
     if schedule is None:
         if duration is None:
             raise ParameterError("invalid `duration`: None (give duration= and drive keywords, or schedule=)")
-        return [(_positive_number("duration", duration, allow_zero=True), drive)]
+        segments = [(_positive_number("duration", duration, allow_zero=True), drive)]
+        _check_drive_keywords(segments, "")
+        return segments
     if duration is not None or drive:
         raise ParameterError("invalid `schedule`: give either schedule= or duration= with drive keywords")
     if isinstance(schedule, str | bytes) or not isinstance(schedule, Sequence):
@@ -102,7 +112,17 @@ def _check_schedule(
             raise ParameterError(f"invalid `schedule[{i}]`: {segment!r} (allowed: a (duration, dict) pair)")
         seconds = _positive_number(f"schedule[{i}] duration", segment[0], allow_zero=True)
         segments.append((seconds, segment[1]))
+    _check_drive_keywords(segments, "schedule")
     return segments
+
+
+def _check_drive_keywords(segments: list[tuple[float, Mapping[str, Any]]], where: str) -> None:
+    """Every segment's keywords are `WireBank.advance`'s: a typo fails before anything runs."""
+    for i, (_, seg_drive) in enumerate(segments):
+        for key in seg_drive:
+            if key not in DRIVE_KEYWORDS:
+                label = f"`{where}[{i}]` drive keyword" if where else "drive keyword"
+                raise ParameterError(f"invalid {label} `{key}` (allowed: {', '.join(DRIVE_KEYWORDS)})")
 
 
 def _record(bank: WireBank, voltage: float | None) -> dict[str, NDArray[np.float64]]:
@@ -140,12 +160,18 @@ def simulate(
     for name, count in (("wires", wires), ("sds", sds), ("strands", strands)):
         if isinstance(count, bool) or not isinstance(count, int | np.integer) or count < 1:
             raise ParameterError(f"invalid `{name}`: {count!r} (allowed: an integer >= 1)")
-    total = sum(max(1, math.ceil(d / record_every - 1e-9)) for d, _ in segments)
+    total = sum(max(1.0, math.ceil(min(d / record_every - 1e-9, 1e300))) for d, _ in segments)
     if total > MAX_SAMPLES:
         raise ParameterError(
-            f"invalid `record_every`: {record_every} s gives {total} samples "
+            f"invalid `record_every`: {record_every} s gives {total:.4g} samples "
             f"(allowed: at most {MAX_SAMPLES}; record less often or split the run)"
         )
+    for key in bank_options or {}:
+        if key not in BANK_OPTIONS:
+            raise ParameterError(
+                f"invalid `bank_options` key `{key}` (allowed: {', '.join(BANK_OPTIONS)}; wires, sds, "
+                "strands and load are simulate's own arguments)"
+            )
     bank = WireBank(
         params,
         1,
@@ -159,13 +185,20 @@ def simulate(
     times = [0.0]
     rows = [_record(bank, first_voltage)]
     t = 0.0
+    failed = False
     for seg_duration, seg_drive in segments:
         n = max(1, math.ceil(seg_duration / record_every - 1e-9))
         h = seg_duration / n
         for _ in range(n):
             bank.advance(h, **seg_drive)
-            t += h
+            failed = int(bank.status[0]) != 0
+            t = float(bank.time[0]) if failed else t + h  # a failed system stays where it failed
             times.append(t)
             rows.append(_record(bank, first_voltage))
+            if failed:
+                break
+        if failed:
+            break
     data = {name: np.array([r[name] for r in rows]) for name in rows[0]}
-    return Trace(time=np.array(times), data=data, status=int(bank.status[0]))
+    return Trace(time=np.array(times), data=data, status=int(bank.status[0]),
+                 fail_time=float(bank.fail_time[0]))
