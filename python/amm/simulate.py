@@ -127,7 +127,8 @@ def _check_drive_keywords(segments: list[tuple[float, Mapping[str, Any]]], where
 
 def _record(bank: WireBank, voltage: float | None) -> dict[str, NDArray[np.float64]]:
     row = {name: np.asarray(getattr(bank, name))[0].copy() for name in WIRE_FIELDS + CHAIN_FIELDS}
-    row["angle"] = np.asarray(bank.angle)
+    if bank.load.kind == "joint":  # only a joint has an angle
+        row["angle"] = np.asarray(bank.angle)
     row["channel_resistance"] = np.asarray(bank.channel_resistance)[0].copy()
     if voltage is not None:
         row["channel_current"] = np.asarray(bank.channel_current(voltage))[0].copy()
