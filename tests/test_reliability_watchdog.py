@@ -145,3 +145,23 @@ def test_with_the_watchdog_off_every_breach_is_recorded(scenario: dict[str, obje
     scanned = {(a, kind) for kind, v in monitored.items() for a in range(N_AMMS)
                if (v[:, a] > limits[kind]).any()}
     assert recorded == scanned
+
+
+def test_the_runaway_breaches_every_limit_so_the_properties_above_are_not_vacuous() -> None:
+    """With the watchdog off, the runaway example passes the temperature, on-time and current
+    limits on every AMM (so "every breach is recorded" compares non-empty sets); with it on, it
+    trips (so "no limit is passed" is the watchdog's doing, not a loop that never heats)."""
+    supply = float(RUNAWAY["supply"])  # type: ignore[arg-type]
+    off = Watchdog(enforce=False, temperature_limit=100.0, max_on_time=0.1, current_limit=1.2,
+                   resistance_rise=None)
+    _, loop, bank = _loop(RUNAWAY, off)
+    result = loop.run(_controller(RUNAWAY, bank, supply), DURATION, record=RECORD, supply_voltage=supply)
+    assert {(b.amm, b.kind) for b in off.breaches()} >= {
+        (a, kind) for a in range(N_AMMS) for kind in ("temperature", "on_time", "current")}
+    assert result.peak_temperature.max() > 150.0
+    on = Watchdog(enforce=True, temperature_limit=110.0, max_on_time=0.15, current_limit=1.6,
+                  resistance_rise=None)
+    _, loop, bank = _loop(RUNAWAY, on)
+    result = loop.run(_controller(RUNAWAY, bank, supply), DURATION, record=RECORD, supply_voltage=supply)
+    assert on.tripped.any(axis=1).all(), on.tripped
+    assert result.peak_temperature.max() < 120.0

@@ -169,9 +169,13 @@ def test_a_heartbeat_thread_keeps_ticking_during_a_long_call() -> None:
 def _drive_in_thread(bank: amm.WireBank, results: dict[str, Any], key: str, **drive: Any) -> threading.Thread:
     def work() -> None:
         try:
+            calls = []
             for _ in range(3):
+                started = time.monotonic()
                 bank.advance(0.1, **drive)
+                calls.append((started, time.monotonic()))
             results[key] = _snapshot(bank)
+            results[f"{key} calls"] = calls
         except BaseException as e:  # reported by the test
             results[key] = e
 
@@ -200,6 +204,10 @@ def test_two_python_threads_integrating_two_banks_give_the_serial_results(thread
         assert not isinstance(results[key], BaseException), results[key]
         for name in READOUTS:
             np.testing.assert_array_equal(results[key][name], serial[key][name], err_msg=f"{key}.{name}")
+    # "At once": some call of the short bank ran from start to end inside a call of the long one,
+    # which a call holding the GIL (or a lock shared by the banks) would make impossible.
+    inside = [(s, e) for s, e in results["b calls"] for s0, e0 in results["a calls"] if s0 < s and e < e0]
+    assert inside, f"the threads did not integrate at once: a {results['a calls']}, b {results['b calls']}"
 
 
 def test_the_same_bank_from_two_threads_is_an_error_not_a_crash() -> None:

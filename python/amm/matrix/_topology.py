@@ -38,6 +38,10 @@ PAPER_M = 4
 DEFAULT_STRANDS_PER_CHANNEL = 2
 
 
+#: Most channels per SDS, SDSs or strands per channel (the core's limit per level).
+MAX_COUNT = 4096
+
+
 def _default_params() -> WireParams:
     return WireParams.table_a1()
 
@@ -64,8 +68,13 @@ class AMM:
     def __post_init__(self) -> None:
         for name in ("n", "m", "strands_per_channel"):
             v = getattr(self, name)
-            if int(v) != v or v < 1:
-                raise ParameterError(f"invalid `{name}`: {v} (allowed: integer >= 1)")
+            if isinstance(v, bool) or not isinstance(v, int | np.integer) or not 1 <= v <= MAX_COUNT:
+                raise ParameterError(f"invalid `{name}`: {v!r} (allowed: an integer in 1..{MAX_COUNT})")
+            object.__setattr__(self, name, int(v))  # numpy integers as plain ints
+        if not (np.isfinite(self.silicone_stiffness) and self.silicone_stiffness >= 0):
+            raise ParameterError(
+                f"invalid `silicone_stiffness`: {self.silicone_stiffness} (allowed: finite and >= 0 N/m)"
+            )
         if not (np.isfinite(self.set_resistance) and self.set_resistance > 0):
             raise ParameterError(f"invalid `set_resistance`: {self.set_resistance} (allowed: > 0 ohm)")
         if self.lead_resistance is not None and not (

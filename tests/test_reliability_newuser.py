@@ -1,0 +1,31 @@
+"""Issue 7, "a set of bad inputs tried as a new user would": regressions of the ones that
+misbehaved (a bare OverflowError/ValueError/TypeError from deep inside, or accepted and failing
+later with a message that does not say which argument)."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import amm
+import numpy as np
+import pytest
+
+
+@pytest.mark.parametrize("value", [float("inf"), float("nan"), None, 2.0, True, 0, -1, 5000, "2"])
+@pytest.mark.parametrize("name", ["n", "m", "strands_per_channel"])
+def test_amm_counts_are_checked_when_the_matrix_is_made(name: str, value: Any) -> None:
+    """Was: inf an OverflowError, nan a ValueError, None a TypeError from int(); 2.0 and True
+    accepted (2.0 failing only at build with "expected an integer, got float"); no upper bound."""
+    with pytest.raises(amm.ParameterError, match=f"`{name}`"):
+        amm.AMM(**{name: value})
+
+
+def test_amm_takes_numpy_integers_as_ints() -> None:
+    matrix = amm.AMM(n=np.int64(2), m=np.int32(3))
+    assert (type(matrix.n), type(matrix.m), matrix.channels) == (int, int, 6)
+    assert matrix.build(2).n_systems == 2
+
+
+def test_amm_silicone_stiffness_is_checked() -> None:
+    with pytest.raises(amm.ParameterError, match="silicone_stiffness"):
+        amm.AMM(silicone_stiffness=float("nan"))
