@@ -29,3 +29,16 @@ def test_amm_takes_numpy_integers_as_ints() -> None:
 def test_amm_silicone_stiffness_is_checked() -> None:
     with pytest.raises(amm.ParameterError, match="silicone_stiffness"):
         amm.AMM(silicone_stiffness=float("nan"))
+
+
+@pytest.mark.parametrize("every", [float("inf"), float("nan"), 2.0, True, 0, "2"])
+@pytest.mark.parametrize("name", ["record_every", "supervisor_every"])
+def test_closed_loop_periods_are_integers(name: str, every: Any) -> None:
+    """Was: inf an OverflowError and nan a ValueError from int()."""
+    from amm.control import ClosedLoop, PDHolder, SamplingVoltageSensor
+
+    matrix = amm.AMM(n=2, m=1)
+    loop = ClosedLoop(matrix, matrix.build(1), SamplingVoltageSensor(noise=0.0, seed=1), None)
+    holder = PDHolder(True, eps_c=0.5, v_min=1.0, v_max=2.0, kp=0.1, kd=0.0)
+    with pytest.raises(amm.ParameterError, match=name):
+        loop.run(holder, 0.01, **{name: every})

@@ -125,10 +125,9 @@ class ClosedLoop:
                 raise ParameterError(f"invalid `record` entry: {name!r} (allowed: {', '.join(RECORDABLE)})")
         if not (np.isfinite(duration) and duration >= 0):
             raise ParameterError(f"invalid `duration`: {duration} (allowed: finite and >= 0 s)")
-        if int(record_every) != record_every or record_every < 1:
-            raise ParameterError(f"invalid `record_every`: {record_every} (allowed: integer >= 1)")
-        if int(supervisor_every) != supervisor_every or supervisor_every < 1:
-            raise ParameterError(f"invalid `supervisor_every`: {supervisor_every} (allowed: integer >= 1)")
+        for name, every in (("record_every", record_every), ("supervisor_every", supervisor_every)):
+            if isinstance(every, bool) or not isinstance(every, int | np.integer) or every < 1:
+                raise ParameterError(f"invalid `{name}`: {every!r} (allowed: an integer >= 1 periods)")
         n_periods = round(duration / period)
         bank, sensor, wd = self.bank, self.sensor, self.watchdog
         assert self.amm_ids is not None
