@@ -42,3 +42,17 @@ def test_closed_loop_periods_are_integers(name: str, every: Any) -> None:
     holder = PDHolder(True, eps_c=0.5, v_min=1.0, v_max=2.0, kp=0.1, kd=0.0)
     with pytest.raises(amm.ParameterError, match=name):
         loop.run(holder, 0.01, **{name: every})
+
+
+@pytest.mark.parametrize("command", [["simulate", "fig02_sds", "--no-plot"],
+                                     ["montecarlo", "quick_pulse_vs_self_sensing"]])
+def test_an_output_folder_that_cannot_be_made_is_a_message_not_a_traceback(
+    tmp_path: Any, capsys: Any, command: list[str]
+) -> None:
+    """Was: FileNotFoundError/NotADirectoryError tracebacks from mkdir."""
+    from amm.cli import main
+
+    (tmp_path / "file").write_text("not a folder", encoding="utf-8")
+    assert main([*command, "--out", str(tmp_path / "file" / "out")]) == 1
+    err = capsys.readouterr().err
+    assert "error:" in err and "Traceback" not in err and str(tmp_path / "file") in err

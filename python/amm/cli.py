@@ -155,6 +155,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     except AmmError as exc:
         print(f"amm {args.command}: error: {exc}", file=sys.stderr)
         return 2
+    except OSError as exc:  # e.g. an output folder that cannot be made or written
+        where = f": {exc.filename}" if exc.filename else ""
+        print(f"amm {args.command}: error: {exc.strerror or exc}{where}", file=sys.stderr)
+        return 1
     except KeyboardInterrupt:
         print("amm: interrupted", file=sys.stderr)
         return 130
