@@ -2,7 +2,8 @@
 
 Define a `Study` (TOML or Python), run it with `run_study` (in process, or on Dask with
 `scheduler=`), read the per-sample tables and the summary. See `study`, `distributions`,
-`strategies`, `runner`, `store`, `summary`, `report`.
+`strategies`, `runner`, `store`, `summary`, `report`. The strategies are `amm.control`'s
+controllers, sensor and watchdog, run over a whole chunk of AMMs at once.
 """
 
 from .distributions import Distribution, sample_inputs, wire_overrides
