@@ -56,3 +56,20 @@ def test_an_output_folder_that_cannot_be_made_is_a_message_not_a_traceback(
     assert main([*command, "--out", str(tmp_path / "file" / "out")]) == 1
     err = capsys.readouterr().err
     assert "error:" in err and "Traceback" not in err and str(tmp_path / "file") in err
+
+
+@pytest.mark.parametrize(("name", "value"), [
+    ("max_on_time", -1.0), ("max_on_time", 0.0), ("current_limit", -1.6), ("current_limit", "1.6"),
+    ("resistance_rise", -0.002), ("temperature_limit", float("nan")), ("temperature_limit", True),
+    ("on_time_tau", 0.0), ("resistance_filter", 0.0), ("resistance_arm_drop", 1.0),
+    ("resistance_arm_drop", float("nan")),
+])
+def test_watchdog_limits_are_checked(name: str, value: Any) -> None:
+    """Was: a negative limit accepted (a watchdog that trips on everything, or on nothing) and a
+    string a TypeError from np.isfinite."""
+    from amm.control import Watchdog
+
+    with pytest.raises(amm.ParameterError, match=name):
+        Watchdog(**{name: value})
+    if name in ("max_on_time", "current_limit", "resistance_rise", "temperature_limit"):
+        Watchdog(**{name: None})  # None switches the check off

@@ -59,12 +59,24 @@ class Watchdog:
     tripped: NDArray[np.bool_] = field(default_factory=lambda: np.zeros((0, 0), dtype=bool), repr=False)
 
     def __post_init__(self) -> None:
-        for name in ("max_on_time", "temperature_limit", "resistance_rise", "current_limit"):
+        def number(v: object) -> bool:
+            return isinstance(v, int | float | np.integer | np.floating) and not isinstance(v, bool)
+
+        limits = {"max_on_time": "> 0 s", "temperature_limit": "finite C", "resistance_rise": "> 0",
+                  "current_limit": "> 0 A"}
+        for name, allowed in limits.items():
             v = getattr(self, name)
-            if v is not None and not np.isfinite(v):
-                raise ParameterError(f"invalid `{name}`: {v} (allowed: finite or None)")
-        if not (np.isfinite(self.on_time_tau) and self.on_time_tau > 0):
-            raise ParameterError(f"invalid `on_time_tau`: {self.on_time_tau} (allowed: > 0 s)")
+            if v is None:
+                continue
+            if not (number(v) and np.isfinite(v) and (name == "temperature_limit" or v > 0)):
+                raise ParameterError(f"invalid `{name}`: {v!r} (allowed: {allowed}, or None for no check)")
+        for name in ("on_time_tau", "resistance_filter"):
+            v = getattr(self, name)
+            if not (number(v) and np.isfinite(v) and v > 0):
+                raise ParameterError(f"invalid `{name}`: {v!r} (allowed: finite and > 0 s)")
+        drop = self.resistance_arm_drop
+        if not (number(drop) and 0 <= drop < 1):
+            raise ParameterError(f"invalid `resistance_arm_drop`: {drop!r} (allowed: 0 <= drop < 1)")
 
     @staticmethod
     def off() -> Watchdog:
