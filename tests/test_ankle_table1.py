@@ -46,3 +46,22 @@ def test_figure_and_dict(t1):
     assert fig.axes[0].get_xlabel() == "time (s)"
     d = t1.to_dict()
     assert len(d["dorsiflexion_deg"]) == 4
+
+
+def test_foot_plate_gravity_is_modelled_and_its_arithmetic_holds(t1):
+    """The plate's weight is carried at rest by the dorsiflexion tendon; what is left of it acts
+    through G (1 - cos theta), which favours the excursion that lifts the plate (report, Table 1)."""
+    g = t1.gravity_asymmetry()
+    diff = np.asarray(g["simulated_difference_deg"])
+    hand = np.asarray(g["second_order_difference_deg"])
+    assert np.all(diff > 0)
+    np.testing.assert_allclose(diff, hand, rtol=0.15, atol=0.05)
+    flat = np.asarray(g["no_gravity_deg"])
+    # without gravity the two directions are the same; with it they straddle that value
+    assert np.all(t1.plantarflexion_deg < flat) and np.all(flat < t1.dorsiflexion_deg)
+    # the extra tendon force costs the dorsiflexion AMM only microns of stroke per SDS
+    assert g["elastic_cost_per_sds_mm"] < 0.05
+    # no gravity, no asymmetry
+    sym = ex.table1(t1.geometry.replace(gravity_torque=0.0), quick=True, gravity_check=False)
+    np.testing.assert_allclose(sym.dorsiflexion_deg, sym.plantarflexion_deg, atol=0.02)
+    np.testing.assert_allclose(sym.dorsiflexion_deg, flat, atol=0.05)

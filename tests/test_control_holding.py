@@ -48,6 +48,17 @@ def test_tracking_error_is_small_and_steady(held) -> None:  # type: ignore[no-un
     assert np.all(held.tracking_std < 0.05)
 
 
+def test_voltage_approaches_the_reference_from_below(held) -> None:  # type: ignore[no-untyped-def]
+    # Fig. 12: no overshoot; the measured voltage rises towards V_d and stays a steady gap under it
+    pd = held.controller
+    v = np.nanmean(np.where(pd.mask, held.hold.voltage, np.nan), axis=2)  # (samples, amms)
+    k = 25  # 0.5 s blocks (records every 10 periods of 2 ms) average out the 2 mV ADC noise
+    blocks = v[: v.shape[0] // k * k].reshape(-1, k, v.shape[1]).mean(axis=1)
+    gap = blocks - pd.v_desired_per_amm()
+    assert np.all(gap < 1e-3), gap.max(axis=0)
+    assert np.all(held.tracking_error > 0.0)  # settled below V_d
+
+
 def test_pd_holder_validates() -> None:
     with pytest.raises(ParameterError, match="eps_c"):
         PDHolder(True, eps_c=1.5, v_min=1.0, v_max=1.2)

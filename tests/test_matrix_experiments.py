@@ -57,5 +57,7 @@ def test_fig12_holding_short() -> None:
     r = ex.fig12_holding(duration=3.0, amm=AMM(drive=DriveElectronics(pwm_period=2e-3)))
     d = r.data
     assert d["peak_temperature"] < d["a_f"] + 15.0
-    assert abs(d["tracking_error"]) < 0.2
-    assert np.nanmean(d["voltage"][-20:]) == pytest.approx(d["v_desired"], abs=0.02)
+    assert 0.0 < d["tracking_error"] < 0.2
+    # Fig. 12: the voltage rises towards V_d and stays a steady gap below it (no overshoot)
+    gap = d["v_desired"] - np.nanmean(d["voltage"][-20:])
+    assert 0.0 < gap < 0.035

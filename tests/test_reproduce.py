@@ -16,13 +16,29 @@ def report_dir(tmp_path_factory):
     return out
 
 
+#: Every figure of the paper that `amm reproduce` draws (Fig. 1, 3, 6, 11 and 14 are photographs
+#: and diagrams of the set-up).
+FIGURES = (
+    "fig02_sds_contraction",
+    "fig04_bearing_capacity",
+    "fig05_series_parallel",
+    "fig07_angle",
+    "fig08_torque",
+    "fig09_self_sensing",
+    "fig10_envelope",
+    "fig12_holding",
+    "fig13_holding",
+    "fig15_temperature",
+)
+
+
 def test_every_figure_written(report_dir):
     names = {p.stem for p in report_dir.glob("*.png")}
-    for fig in ("fig07_angle", "fig08_torque", "fig13_holding", "fig15_temperature"):
-        assert fig in names
-    assert any(n.startswith("fig02_") for n in names)
+    assert set(FIGURES) <= names, sorted(set(FIGURES) - names)
     for p in report_dir.glob("*.png"):
         assert p.stat().st_size > 5000
+    text = (report_dir / "report.md").read_text()
+    assert "## Not run" not in text  # nothing was skipped
 
 
 def test_report_md_has_the_side_by_side_table(report_dir):

@@ -131,10 +131,10 @@ def _sds_stroke(quick: bool) -> dict[str, Any]:
 def _sds_figure(data: dict[str, Any]) -> Any:
     import matplotlib.pyplot as plt
 
-    from .experiments.ankle import _figure, paper_style
+    from .experiments.style import new_figure, paper_style
 
     with plt.rc_context(paper_style()):
-        fig, (ax,) = _figure(1, 4.0, 2.8)
+        fig, (ax,) = new_figure(1, 4.0, 2.8)
         ax.plot(data["time_s"], data["contraction_mm"], color="#1565c0", label="amm (simulated)")
         ax.axhline(paper.SDS_CONTRACTION_MM, color="0.5", ls="--", label="paper: about 4 mm")
         ax.set_xlabel("time (s)")
@@ -324,6 +324,8 @@ def _comparisons(res: dict[str, Any], g: AnkleGeometry) -> list[Comparison]:
                 paper.TABLE1_DORSIFLEXION_DEG[i],
                 float(t1.dorsiflexion_deg[i]),
                 "deg",
+                "result",
+                "ours is the anchor above (32.1 deg by construction)" if m == 4 else "",
             )
         for i, m in enumerate(paper.TABLE1_SDS):
             add(
@@ -358,15 +360,20 @@ def _comparisons(res: dict[str, Any], g: AnkleGeometry) -> list[Comparison]:
     if "holding" in res:
         h = res["holding"].hold
         err = h.hold_error_deg()
-        within = float(h.hold_s) if bool(np.all(err <= 1.0)) else 0.0
+        w = h.window()
+        t_w = h.time[w]
+        out = np.any(np.abs(h.angle[:, w] - h.setpoint_deg[:, None]) > 1.0, axis=0)
+        within = float(h.hold_s) if not out.any() else float(t_w[np.argmax(out)] - t_w[0])
+        quick_note = " (--quick: the holds last 2 s)" if h.hold_s < paper.HOLD_S else ""
         add(
             "ankle.holding.hold_s",
-            "hold time within +-1 deg (all holds)",
+            "time every held angle stays within +-1 deg",
             paper.HOLD_S,
             within,
             "s",
             "result",
-            f"largest error {float(err.max()):.2f} deg; hold window {h.hold_s:g} s",
+            f"{h.setpoint_deg.size} holds, largest error {float(err.max()):.2f} deg in a "
+            f"{h.hold_s:g} s window{quick_note}",
         )
         for i, lo in enumerate(paper.HOLD_LOADS_NM):
             add(
@@ -403,6 +410,9 @@ def _comparisons(res: dict[str, Any], g: AnkleGeometry) -> list[Comparison]:
             paper.MAX_OUTPUT_ANGLE_DEG,
             t2.max_output_angle_deg,
             "deg",
+            "result",
+            f"ours {t2.dorsiflexion_deg:.1f} (the anchor) + {t2.plantarflexion_deg:.1f} (predicted); "
+            f"paper {paper.TABLE1_DORSIFLEXION_DEG[3]:g} + {paper.TABLE1_PLANTARFLEXION_DEG[3]:g}",
         )
         add(
             "table2.max_output_torque_Nm",
@@ -504,20 +514,51 @@ def _table1_text(t1: Any) -> str:
     ours = np.asarray(t1.simulation_deg)
     rel = (ours - sim) / sim * 100
     per_sds = ours / np.asarray(t1.sds)
+    g = t1.gravity_asymmetry()
+    geo = t1.geometry
+    diff = np.asarray(g["simulated_difference_deg"])
+    hand = np.asarray(g["second_order_difference_deg"])
+    paper_diff = np.asarray(paper.TABLE1_DORSIFLEXION_DEG) - np.asarray(paper.TABLE1_PLANTARFLEXION_DEG)
+    flat = g["no_gravity_deg"]
+    flat_txt = (
+        f" Without the plate's gravity both directions give {', '.join(f'{x:.1f}' for x in flat)} deg."
+        if flat is not None
+        else ""
+    )
     return (
-        f"The moment arm `r = {t1.geometry.moment_arm * 1e3:.2f} mm` is solved so that 4 driven SDSs give "
-        "Table 1's simulated 32.1 deg; the rows m = 1-3 are then predictions: "
+        f"The moment arm `r = {geo.moment_arm * 1e3:.2f} mm` is solved so that 4 driven SDSs give "
+        "Table 1's simulated 32.1 deg (dorsiflexion); the rows m = 1-3 and every plantarflexion are "
+        "then predictions: "
         + ", ".join(f"m = {m}: {o:.1f} deg ({r:+.1f} %)" for m, o, r in zip(t1.sds, ours, rel, strict=True))
         + ". Our angle per driven SDS is nearly constant ("
         + ", ".join(f"{x:.2f}" for x in per_sds)
-        + " deg), because each SDS contracts its full ~3.9 mm at these tendon forces; it grows "
-        "slightly with m because the foot plate's gravity torque `g cos(theta)` weakens as the "
-        "plate turns. The paper's simulation column is not proportional to m (21.9 deg for m = 3 "
-        "is 68 % of 32.1 deg, not 75 %), so any moment arm that fits m = 4 over-predicts m = 3 by "
-        "about 9 %. Our plantarflexion comes out smaller than our dorsiflexion, the opposite of the "
-        "paper's measurement: in the core's joint model the foot plate's gravity is pre-balanced "
-        "by the dorsiflexion tendon at theta = 0 and `g cos(theta)` then helps either excursion "
-        "towards dorsiflexion (a request for a gravity-angle offset is in the notes)."
+        + " deg), because each SDS contracts its full ~3.9 mm at these tendon forces. The paper's "
+        "simulation column is not proportional to m (21.9 deg for m = 3 is 68 % of 32.1 deg, not "
+        "75 %), so any moment arm that fits m = 4 over-predicts m = 3 by about 9 %.\n\n"
+        "**Dorsiflexion against plantarflexion (the foot plate's gravity).** The paper measures "
+        "plantarflexion slightly larger for m = 2-4 (dorsi - plantar = "
+        + ", ".join(f"{x:+.1f}" for x in paper_diff)
+        + " deg for m = 1..4) and suggests, hedged ('perhaps'), that dorsiflexion must lift the "
+        f"foot plate. Our plate ({geo.gravity_torque:g} N m at the horizontal) is modelled, and it "
+        "gives the opposite sign: dorsi - plantar = "
+        + ", ".join(f"{x:+.2f}" for x in diff)
+        + " deg."
+        + flat_txt
+        + " The arithmetic: the joint rests at theta = 0, so the plate's weight is already carried "
+        f"there by the dorsiflexion tendon (G / r = {g['extra_tension_dorsi_N']:.2f} N more tension); "
+        "to first order it is balanced both ways. What is left is that its moment `G cos(theta)` "
+        "falls as the plate turns either way, which helps the excursion that lifts it and hinders the "
+        "one it would assist: the static balance of the two tendons (k_t = "
+        f"{geo.tendon_stiffness:g} N/m) gives `theta_d - theta_p = G (1 - cos theta) / (r^2 k_t)` = "
+        + ", ".join(f"{x:.2f}" for x in hand)
+        + " deg, what the simulation shows. The extra tension costs the dorsiflexion AMM only "
+        f"{g['elastic_cost_per_sds_mm'] * 1e3:.0f} um of elastic stroke per SDS "
+        f"({g['extra_force_per_strand_N']:.2f} N per strand). A rigid plate whose centre of mass "
+        "lies forward of the pivot favours dorsiflexion this way at any rest tilt; gravity can make "
+        "dorsiflexion smaller only if the weight is picked up during the motion instead of being "
+        "carried at rest (e.g. a plate resting on a stop at theta = 0), which is not the free joint "
+        "of Table 1. We keep the physical model and report the difference (within the paper's own "
+        "scatter: its sign flips between m = 1 and m = 2); we do not add a mechanism to match it."
     )
 
 
@@ -541,16 +582,31 @@ def _holding_text(h: Any) -> str:
     noisy = ""
     if h.noisy is not None:
         nz = h.noisy
+        a_f = h.geometry.wire.a_f
+        ok = nz.hold_error_deg() <= 1.0
+        bad = [
+            f"{nz.setpoint_deg[i]:+g} deg under {nz.load_Nm[i]:g} N m (largest error "
+            f"{nz.hold_error_deg()[i]:.1f} deg, mean {nz.mean_angle_deg()[i]:+.1f} deg)"
+            for i in np.flatnonzero(~ok)
+        ]
         noisy = (
             f"\n\nThe same holds with {h.noise_V * 1e3:g} mV rms of ADC noise on the sampling voltage: "
             "largest "
             f"errors {', '.join(f'{x:.2f}' for x in nz.hold_error_deg())} deg, mean angles "
             f"{', '.join(f'{x:+.2f}' for x in nz.mean_angle_deg())} deg, peak temperatures "
-            f"{', '.join(f'{x:.1f}' for x in nz.peak_temperature)} C. The thermal observer (a heat balance "
-            "driven by the measured current) keeps every wire below A_f + 13 C although noise can fake "
-            "point A; without it the PD ran wires past 900 C in our trials. Under this noise the "
-            f"holds stay within +-{float(nz.hold_error_deg().max()):.1f} deg "
-            f"({int(np.sum(nz.hold_error_deg() <= 1.0))} of {nz.setpoint_deg.size} within +-1 deg)."
+            f"{', '.join(f'{x:.1f}' for x in nz.peak_temperature)} C "
+            f"({int(np.sum(nz.peak_temperature < a_f + 15))} of {nz.setpoint_deg.size} below "
+            f"A_f + 15 C; {int(np.sum(ok))} of {nz.setpoint_deg.size} within +-1 deg). The thermal "
+            "observer (a heat balance driven by the measured current) caps the duty at A_f + 13 C, "
+            "because noise can fake point A and the PD alone would then overheat."
+            + (
+                " Not held under noise: "
+                + "; ".join(bad)
+                + ". The dithered duty makes the loaded wire need a few kelvin more than without noise "
+                "to reach the same angle, and the guard does not allow it: a known gap, not hidden."
+                if bad
+                else ""
+            )
         )
     return (
         f"Each set-point is reached and held for {hr.hold_s:g} s by the outer loop of Fig. 11: (n, m) "
@@ -736,15 +792,12 @@ def reproduce(
             plt.close(own)
     for fname, fig in sorted(figs.items()):
         path = outp / f"{fname}.png"
-        fig.savefig(path, dpi=150)
+        fig.savefig(path, dpi=150, bbox_inches="tight")
         plt.close(fig)
         rep.figures[fname] = path
     rep.results = res
     rep.comparisons = _comparisons(res, g)
-    rep.notes = {
-        "gravity": "core request: a rest-angle offset for the foot plate's gravity (tau_g = -g cos(theta + "
-        "phi0)) would let dorsiflexion lift the plate as in the paper's set-up.",
-    }
+    rep.notes = {}
     _write_report(rep, argv)
     payload = {
         "meta": {

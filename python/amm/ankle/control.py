@@ -15,8 +15,9 @@ From a desired angle `theta_d` (positive: dorsiflexion, negative: plantarflexion
    angle, not the voltage, is what is held.
 
 Only measured signals are used: the ADC model of `amm.control.SamplingVoltageSensor` and the
-1000-count encoder. A `ThermalObserver` (heat balance driven by the measured current) clips the
-duty before a wire can pass `A_f + 13 C`. The core is advanced one PWM period per call for the whole ensemble.
+1000-count encoder. A `ThermalObserver` (heat balance driven by the measured current) caps the
+duty once a wire's estimate reaches `A_f + 13 C` (the steady duty of that temperature, tapering to
+zero `ceiling_band` above it). The core is advanced one PWM period per call for the whole ensemble.
 """
 
 from __future__ import annotations
@@ -58,7 +59,10 @@ class HoldSettings:
     4.4). `pwm_period`: one duty update per period (1 kHz STM32 timer). `kp`, `kd`, `heat_duty`:
     the PD of `amm.control.PDHolder` (its probe duty is `holding_duty`). `outer_period`,
     `k_angle` (eps_c per degree per second): the encoder loop. `calibration_s`: longest
-    self-sensing heating of the calibration.
+    self-sensing heating of the calibration. `ceiling_above_af`, `ceiling_band`: the thermal
+    guard's limit above `A_f` and the band (K) over which its duty cap falls to zero.
+    `drive_sds_together`: one PD duty per SDS from the mean error of its driven sets
+    (`PDHolder(channels_per_sds=...)`; separately, ADC noise lets one set take the load).
     """
 
     heat_voltage: float = paper.SELF_SENSING_HEATING_V
@@ -76,6 +80,8 @@ class HoldSettings:
     overshoot_deg: float = 0.8
     window_margin: float = 0.5
     ceiling_above_af: float = 13.0
+    ceiling_band: float = 1.5
+    drive_sds_together: bool = True
     filter_window: int = 25
     stroke_margin: float = 0.15
     force_per_strand: float = FORCE_PER_STRAND
@@ -335,7 +341,11 @@ class _Runner:
         s = self.s
         duty = np.clip(np.asarray(controller.duty(self.t, self.meas), dtype=float), 0.0, 1.0)
         if guard is not None:
-            duty = np.where(guard.estimate >= self.limit, np.minimum(duty, self.ceiling), duty)
+            # above the limit the duty is capped at the steady duty of the limit, tapering to 0
+            # over `ceiling_band` K (the steady duty alone lets a loaded wire creep past it)
+            over = guard.estimate - self.limit
+            cap = self.ceiling * np.clip(1.0 - over / s.ceiling_band, 0.0, 1.0)
+            duty = np.where(over >= 0.0, np.minimum(duty, cap), duty)
         if s.watchdog is not None:
             duty = s.watchdog.gate(duty)
         self.bank.advance(
@@ -448,6 +458,7 @@ def hold_angles(
         probe_duty=0.0,
         heat_duty=s.heat_duty,
         detector=TransformationDetector.for_sensor(s.sensor.noise, s.sensor.lsb, window=s.filter_window),
+        channels_per_sds=geometry.channels if s.drive_sds_together else None,
     )
     holder.reset(masks.shape)
     holder.mask = masks.copy()

@@ -201,8 +201,11 @@ ASSUMPTIONS: dict[str, str] = {
     ),
     "foot plate": (
         "50 g printed plate, 100 mm, pivot at one end: J = 1.7e-4 kg m^2, gravity 0.025 N m at the "
-        "horizontal; damping 0.02 N m s/rad. The core's gravity term is -g cos(theta) with the "
-        "dorsiflexion tendon pre-balancing it at theta = 0."
+        "horizontal; damping 0.02 N m s/rad. The joint rests with the plate horizontal (theta = 0): "
+        "the dorsiflexion tendon carries its weight there (the core's gravity term is "
+        "-G cos(theta), pre-balanced at theta = 0), so gravity acts on the two directions only "
+        "through G (1 - cos theta) and through the extra tension of the dorsiflexion AMM (see "
+        "Table 1)."
     ),
     "electrics": (
         "A set (channel) is two 80 mm strands in series: 2 x 4.56 ohm + 2.38 ohm leads = 11.5 ohm "

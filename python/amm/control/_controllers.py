@@ -107,7 +107,8 @@ class PDHolder(Controller):
 
     with `V_f` and its slope from the detector's least-squares filter. The error is normalised
     by the swing, so the gains do not depend on the supply or the ADC gain. Without an integral
-    term the loop settles with a small steady error below `V_d`, as in Fig. 12. `probe_duty` is
+    term the loop settles with a small steady error; with a feed-forward `bias_duty` a little
+    short of the need (as `hold` sets it) that error stays below `V_d`, as in Fig. 12. `probe_duty` is
     the minimum on-time that keeps the ADC sampling (a channel with the switch open has no
     sampling voltage); a scalar, or an array broadcastable to `(n_amms, channels)` (e.g. one
     value per AMM as a column `(n_amms, 1)`), and it may be changed between periods.

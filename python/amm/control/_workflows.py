@@ -15,6 +15,9 @@ from ._selfsensing import TransformationDetector
 from ._sensor import SamplingVoltageSensor
 from ._watchdog import Watchdog
 
+#: Default feed-forward of `hold`: the heat balance this far below `A_s`, C (see `hold`).
+BIAS_BELOW_AS = 5.0
+
 
 @dataclass
 class HoldResult:
@@ -75,6 +78,7 @@ def hold(
     kp: float = 0.05,
     kd: float = 0.02,
     bias: bool = True,
+    bias_temperature: float | None = None,
     approach_duty: float = 0.25,
     record_every: int = 10,
     settle_fraction: float = 0.5,
@@ -87,6 +91,14 @@ def hold(
     The SDS's channels are driven together (`PDHolder(channels_per_sds=n)`). The hold starts at
     `approach_duty` until point A is confirmed: at full power the wire would run ~10 K past the
     start of transformation during the detector's lag and overshoot `V_d` for large `eps_c`.
+
+    `bias` adds the feed-forward `nominal_bias_duty(amm, bias_temperature)`; the default
+    temperature `A_s - BIAS_BELOW_AS` (5 C below the start of the transformation) makes the
+    feed-forward fall a little short of what the hold needs, so the proportional term stays
+    positive: the sampling voltage approaches `V_d` from below without overshoot and settles a
+    steady few mV under it, as the paper's Fig. 12 describes (a feed-forward at `A_s` itself
+    overshoots by ~5 % of the swing, because the load's stress raises the transformation
+    temperatures by `sigma / C_A`).
     """
     amm = amm or AMM()
     eps = np.atleast_1d(np.asarray(eps_c, dtype=float))
@@ -108,7 +120,11 @@ def hold(
         v_max=cal.v_max,
         kp=kp,
         kd=kd,
-        bias_duty=nominal_bias_duty(amm) if bias else 0.0,
+        bias_duty=nominal_bias_duty(
+            amm, amm.params.a_s - BIAS_BELOW_AS if bias_temperature is None else bias_temperature
+        )
+        if bias
+        else 0.0,
         heat_duty=approach_duty,
         detector=TransformationDetector.for_sensor(sensor.noise, sensor.lsb),
         channels_per_sds=amm.n,

@@ -24,6 +24,7 @@ from .. import paper
 from ..ankle.control import HoldResult, HoldSettings, hold_angles
 from ..ankle.geometry import AnkleGeometry
 from ..ankle.joint import Pulse, PulseResult, pulse_response
+from .style import DEG_C, LIMIT, M_COLOURS, OURS, PAPER, new_figure, paper_style
 
 Progress = Callable[[float], None] | None
 
@@ -32,33 +33,8 @@ Progress = Callable[[float], None] | None
 NITI_TENSILE_STRENGTH = 1.9e9
 
 
-def paper_style() -> Any:
-    """Matplotlib rc settings for paper-like figures (serif, inward ticks, frameless legends)."""
-    return {
-        "font.family": "serif",
-        "font.size": 9,
-        "axes.labelsize": 9,
-        "axes.titlesize": 9,
-        "legend.fontsize": 8,
-        "legend.frameon": False,
-        "xtick.direction": "in",
-        "ytick.direction": "in",
-        "xtick.top": True,
-        "ytick.right": True,
-        "lines.linewidth": 1.2,
-        "savefig.dpi": 150,
-    }
-
-
-def _figure(ncols: int = 1, width: float = 3.5, height: float = 2.8) -> tuple[Any, Any]:
-    import matplotlib
-
-    matplotlib.use("Agg", force=False)
-    import matplotlib.pyplot as plt
-
-    with plt.rc_context(paper_style()):
-        fig, axes = plt.subplots(1, ncols, figsize=(width * ncols, height), squeeze=False)
-    return fig, axes[0]
+#: The figure helpers live in `amm.experiments.style` (one look for every figure).
+_figure = new_figure
 
 
 def _rel(ours: float, ref: float) -> float:
@@ -71,36 +47,99 @@ class Table1Result:
     """Peak angles (deg, positive) for m = 1..4 driven SDSs (n = 4 sets each, 14 V, 300 ms).
 
     `dorsiflexion_deg[i]` / `plantarflexion_deg[i]` for `sds[i]`; `trace` holds the time series
-    (rows: m = 1..4 dorsiflexion, then m = 1..4 plantarflexion)."""
+    (rows: m = 1..4 dorsiflexion, then m = 1..4 plantarflexion). `no_gravity_deg`: the same
+    pulses with the foot plate's gravity switched off (then both directions are equal), which
+    isolates what gravity does to the two directions."""
 
     geometry: AnkleGeometry
     sds: list[int]
     dorsiflexion_deg: NDArray[np.float64]
     plantarflexion_deg: NDArray[np.float64]
     trace: PulseResult
+    no_gravity_deg: NDArray[np.float64] | None = None
 
     @property
     def simulation_deg(self) -> NDArray[np.float64]:
         """Our simulated angle in the sense of Table 1's simulation column (dorsiflexion)."""
         return self.dorsiflexion_deg
 
+    def gravity_asymmetry(self) -> dict[str, Any]:
+        """What the foot plate's gravity does to the two directions, simulated and by hand.
+
+        The plate's weight is carried at rest by the dorsiflexion tendon (the joint rests at
+        theta = 0), so to first order it is balanced in both directions; what is left is that
+        its moment `G cos(theta)` falls as the plate turns either way. With tendons of stiffness
+        `k_t` on a moment arm `r` the static balance gives a contraction `X = 2 r theta -+
+        G (1 - cos theta) / (r k_t)` (dorsi -, plantar +), so at the same contraction
+        `theta_d - theta_p = G (1 - cos theta) / (r^2 k_t)`. The dorsiflexion AMM also carries
+        `G / r` more tension, which costs it only the elastic difference of its strands."""
+        g = self.geometry
+        theta = np.radians(0.5 * (self.dorsiflexion_deg + self.plantarflexion_deg))
+        by_hand = np.degrees(
+            g.gravity_torque * (1.0 - np.cos(theta)) / (g.moment_arm**2 * g.tendon_stiffness)
+        )
+        w = g.wire
+        area = np.pi * w.diameter**2 / 4
+        extra_n = g.gravity_torque / g.moment_arm
+        per_strand = extra_n / (4 * g.strands)  # n = 4 sets of `strands` strands
+        elastic_mm = per_strand * w.length * (1 / w.e_m - 1 / w.e_a) / area * 1e3
+        return {
+            "gravity_torque_Nm": g.gravity_torque,
+            "simulated_difference_deg": (self.dorsiflexion_deg - self.plantarflexion_deg).tolist(),
+            "second_order_difference_deg": by_hand.tolist(),
+            "extra_tension_dorsi_N": extra_n,
+            "extra_force_per_strand_N": per_strand,
+            "elastic_cost_per_sds_mm": elastic_mm,
+            "no_gravity_deg": None if self.no_gravity_deg is None else self.no_gravity_deg.tolist(),
+        }
+
     def figure(self) -> Any:
-        """Fig. 7: the ankle angle over a 300 ms pulse and the cooling, m = 1..4, both ways."""
+        """Fig. 7: (a) the ankle angle over a 300 ms pulse and the cooling, m = 1..4, both ways;
+        (b) Table 1: the peak angles against m, ours beside the paper's simulation and
+        measurements."""
         import matplotlib.pyplot as plt
+        from matplotlib.lines import Line2D
 
         with plt.rc_context(paper_style()):
-            fig, (ax,) = _figure(1, 4.6, 3.2)
-            colors = ["#c2185b", "#1565c0", "#2e7d32", "#212121"]
+            fig, (ax, bx) = new_figure(2, 3.6, 3.0, gridspec_kw={"width_ratios": [1.35, 1.0]})
             k = len(self.sds)
             t = self.trace.time
             for i, m in enumerate(self.sds):
-                ax.plot(t, np.degrees(self.trace.angle[i]), color=colors[i % 4], label=f"m = {m}")
-                ax.plot(t, np.degrees(self.trace.angle[k + i]), color=colors[i % 4], ls="--")
+                c = M_COLOURS[i % len(M_COLOURS)]
+                ax.plot(t, np.degrees(self.trace.angle[i]), color=c, label=f"m = {m}")
+                ax.plot(t, np.degrees(self.trace.angle[k + i]), color=c, ls="--")
             ax.axhline(0.0, color="0.6", lw=0.6)
             ax.set_xlabel("time (s)")
-            ax.set_ylabel("angle (deg)  [+ dorsiflexion, - plantarflexion]")
-            ax.set_title("Fig. 7: ankle angle, m driven SDSs (14 V, 300 ms heat)")
-            ax.legend(loc="upper right", ncol=2)
+            ax.set_ylabel("output angle (deg)")
+            ax.set_title("(a) 14 V for 300 ms, then cooling", loc="left")
+            lim = 1.25 * float(max(np.max(self.dorsiflexion_deg), np.max(self.plantarflexion_deg)))
+            ax.set_ylim(-lim, lim)
+            handles = [
+                Line2D([], [], color=M_COLOURS[i % len(M_COLOURS)], label=f"m = {m}")
+                for i, m in enumerate(self.sds)
+            ]
+            handles += [
+                Line2D([], [], color="0.55", label="dorsiflexion (+)"),
+                Line2D([], [], color="0.55", ls="--", label="plantarflexion (-)"),
+            ]
+            ax.legend(handles=handles, loc="upper right", ncol=3, fontsize=7, columnspacing=1.0)
+            ms = np.asarray(self.sds, dtype=float)
+            mk = {"ms": 7, "mfc": "none", "ls": "none", "color": PAPER}
+            bx.plot(ms, paper.TABLE1_SIMULATION_DEG, "s", label="paper: simulation", **mk)
+            bx.plot(ms, paper.TABLE1_DORSIFLEXION_DEG, "^", label="paper: dorsiflexion", **mk)
+            bx.plot(ms, paper.TABLE1_PLANTARFLEXION_DEG, "v", label="paper: plantarflexion", **mk)
+            bx.plot(ms, self.dorsiflexion_deg, "^-", ms=4, color=OURS, label="amm: dorsiflexion")
+            bx.plot(ms, self.plantarflexion_deg, "v--", ms=4, color=OURS, label="amm: plantarflexion")
+            if self.no_gravity_deg is not None:
+                bx.plot(ms, self.no_gravity_deg, ":", color="0.3", label="amm: no foot-plate gravity")
+            bx.set_xticks(ms)
+            bx.set_xlim(0.6, ms[-1] + 0.4)
+            bx.set_ylim(0.0, 1.2 * float(np.max(paper.TABLE1_SIMULATION_DEG)))
+            bx.set_xlabel("driven SDSs m")
+            bx.set_ylabel("peak angle (deg)")
+            bx.set_title("(b) Table 1 (n = 4 sets per SDS)", loc="left")
+            bx.legend(loc="lower right", fontsize=7)
+            fig.suptitle("Fig. 7: angle of the ankle driven by m SDSs", fontsize=9)
             fig.tight_layout()
         return fig
 
@@ -112,6 +151,7 @@ class Table1Result:
             "plantarflexion_deg": self.plantarflexion_deg.tolist(),
             "peak_temperature_C": self.trace.peak_temperature.tolist(),
             "moment_arm_m": self.geometry.moment_arm,
+            "gravity": self.gravity_asymmetry(),
         }
 
 
@@ -122,18 +162,24 @@ def table1(
     n: int = 4,
     cool_s: float = paper.TABLE1_COOL_S,
     quick: bool = False,
+    gravity_check: bool = True,
     progress: Progress = None,
 ) -> Table1Result:
     """Table 1 / Fig. 7: one 14 V, 300 ms pulse on `n` sets of `m` SDSs, then `cool_s` of cooling,
     for every `m` in `sds` and both directions, as one bank. `quick` shortens the cooling to 2 s
-    (the peak angle is reached within about 1 s)."""
+    (the peak angle is reached within about 1 s). `gravity_check` repeats the dorsiflexion
+    pulses without the foot plate's gravity (`Table1Result.no_gravity_deg`)."""
     g = geometry or AnkleGeometry()
     sds = list(sds)
     cases = [Pulse(n, m, d, paper.TABLE1_VOLTAGE_V, paper.TABLE1_HEAT_S) for d in (0, 1) for m in sds]
     res = pulse_response(g, cases, cool_s=2.0 if quick else cool_s, cool_record=0.02, progress=progress)
     peaks = res.peak_angle_deg()
     k = len(sds)
-    return Table1Result(g, sds, peaks[:k], peaks[k:], res)
+    flat = None
+    if gravity_check:
+        flat = pulse_response(g.replace(gravity_torque=0.0), cases[:k], cool_s=1.0, cool_record=0.05)
+        flat_peaks = flat.peak_angle_deg()
+    return Table1Result(g, sds, peaks[:k], peaks[k:], res, None if flat is None else flat_peaks)
 
 
 # ----------------------------------------------------------------------------- Fig. 8
@@ -286,35 +332,48 @@ class HoldingResult:
 
     def figure(self) -> Any:
         """Fig. 13: (a) the same open-loop drive under each load (heavier load, smaller angle);
-        (b) the set-points held with the outer angle loop, one line per load (and direction)."""
+        (b) the set-points held with the outer angle loop, one line per load (and direction);
+        (c) the error of every hold over its hold window, against the +-1 deg band."""
         import matplotlib.pyplot as plt
 
         h = self.hold
+        colors = ["#212121", "#1565c0", "#c2185b", "#2e7d32", "#ef6c00"]
+        load_colour = {lo: colors[i % len(colors)] for i, lo in enumerate(self.same_drive_loads_Nm)}
         with plt.rc_context(paper_style()):
-            fig, (ax0, ax) = _figure(2, 4.2, 3.2)
+            fig, (ax0, ax, ax2) = new_figure(3, 3.3, 3.0)
             if self.same_drive is not None:
                 sd = self.same_drive
                 for i, lo in enumerate(self.same_drive_loads_Nm):
-                    ax0.plot(sd.time, np.degrees(sd.angle[i]), label=f"{lo:g} N m")
+                    ax0.plot(sd.time, np.degrees(sd.angle[i]), color=load_colour[lo], label=f"{lo:g} N m")
             n, m = self.same_drive_nm
             ax0.set_xlabel("time (s)")
             ax0.set_ylabel("output angle (deg)")
-            ax0.set_title(
-                f"(a) same drive, (n, m) = ({n}, {m}), 14 V / {self.same_drive_heat_s * 1e3:.0f} ms"
-            )
-            ax0.legend(loc="lower right")
-            colors = ["#212121", "#1565c0", "#c2185b", "#2e7d32", "#ef6c00"]
+            heat_ms = self.same_drive_heat_s * 1e3
+            ax0.set_title(f"(a) open loop, (n, m) = ({n}, {m}), 14 V / {heat_ms:.0f} ms", loc="left")
+            ax0.legend(loc="lower right", title="load", title_fontsize=8)
+            w = h.window()
             for i in range(h.setpoint_deg.size):
                 way = "dorsi" if h.setpoint_deg[i] > 0 else "plantar"
-                label = f"{way}, {h.load_Nm[i]:g} N m, (n, m) = ({h.n[i]}, {h.m[i]})"
-                ax.plot(h.time, h.angle[i], color=colors[i % len(colors)], label=label)
-                ax.axhline(h.setpoint_deg[i], color=colors[i % len(colors)], ls=":", lw=0.8)
+                c = load_colour.get(float(h.load_Nm[i]), colors[i % len(colors)])
+                if h.setpoint_deg[i] < 0:
+                    c = "#2e7d32"
+                label = f"{way}, {h.load_Nm[i]:g} N m: (n, m) = ({h.n[i]}, {h.m[i]})"
+                ax.plot(h.time, h.angle[i], color=c, label=label)
+                ax.axhline(h.setpoint_deg[i], color="0.6", ls=":", lw=0.8)
+                ax2.plot(h.time[w] - h.time[w][0], h.angle[i, w] - h.setpoint_deg[i], color=c, lw=0.9)
             ax.axvspan(h.time[-1] - h.hold_s, h.time[-1], color="0.93", zorder=0)
             ax.set_xlabel("time (s)")
             ax.set_ylabel("output angle (deg)")
-            ax.set_title(f"(b) held {h.hold_s:g} s with the outer loop (shaded: hold window)")
-            fig.suptitle("Fig. 13: output angle under 0, 0.15 and 0.3 N m", fontsize=9)
+            ax.set_title(f"(b) closed loop (Fig. 11), shaded: {h.hold_s:g} s hold", loc="left")
             ax.legend(loc="center right", fontsize=7)
+            ax2.axhspan(-1.0, 1.0, color="0.93", zorder=0, label="+-1 deg")
+            ax2.axhline(0.0, color="0.6", lw=0.6)
+            ax2.set_ylim(-1.6, 1.6)
+            ax2.set_xlabel("time in the hold (s)")
+            ax2.set_ylabel("angle - set-point (deg)")
+            ax2.set_title("(c) hold error (true angle)", loc="left")
+            ax2.legend(loc="upper right", fontsize=7)
+            fig.suptitle("Fig. 13: output angle of the ankle under 0, 0.15 and 0.3 N m", fontsize=9)
             fig.tight_layout()
         return fig
 
@@ -334,11 +393,11 @@ class HoldingResult:
                     color=colors[i % len(colors)],
                     label=f"{h.setpoint_deg[i]:+g} deg, {h.load_Nm[i]:g} N m",
                 )
-            ax.axhline(a_f, color="red", ls="--", lw=1.0, label="A_f")
-            ax.axhline(a_f + 15, color="red", ls=":", lw=0.8, label="A_f + 15 C")
+            ax.axhline(a_f, color=LIMIT, ls="--", lw=1.0, label=f"$A_f$ = {a_f:g} {DEG_C}")
+            ax.axhline(a_f + 15, color=LIMIT, ls=":", lw=0.8, label=f"$A_f$ + 15 {DEG_C}")
             ax.set_ylim(top=max(a_f + 22.0, float(np.max(h.temperature)) + 5.0))
             ax.set_xlabel("time (s)")
-            ax.set_ylabel("wire temperature (C)")
+            ax.set_ylabel(f"hottest driven wire ({DEG_C})")
             ax.set_title("Fig. 15: temperature during holding (PD, eq. 9)")
             ax.legend(loc="lower right", fontsize=7)
             fig.tight_layout()

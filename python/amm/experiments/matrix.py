@@ -18,6 +18,7 @@ import numpy as np
 from .._core import Load, WireBank, WireParams
 from ..control import ClosedLoop, SamplingVoltageSensor, Watchdog, hold, self_sensing_heating
 from ..matrix import AMM, PAPER_SELF_SENSING_VOLTAGE, Envelope, LoadLaw, compute_envelope
+from .style import DEG_C, LIMIT, OURS, PAPER, new_figure, paper_style
 
 #: Table A1 (Jia et al.): bias spring of the SDS model, N/m; wires in the model; supply current, A.
 TABLE_A1_SPRING = 500.0
@@ -69,16 +70,22 @@ def fig2_sds_contraction(heat_time: float = 0.15, duration: float = 0.4) -> Expe
         "finish_time": float(t[done[0]]) if done.size else float("nan"),
         "paper_contraction": PAPER_SDS_CONTRACTION,
     }
-    fig, ax = plt.subplots(figsize=(6.4, 4.0))
-    ax.plot(t * 1e3, x * 1e3, "b-", label="displacement")
-    ax.set_xlabel("time (ms)")
-    ax.set_ylabel("shrinkage displacement (mm)")
-    ax2 = ax.twinx()
-    ax2.plot(t * 1e3, strain * 100, "r--", label="strain")
-    ax2.set_ylabel("strain (%)")
-    ax.axhline(PAPER_SDS_CONTRACTION * 1e3, color="gray", linestyle=":", label="paper: about 4 mm")
-    ax.set_title("Fig. 2: SDS contraction (8 wires, 500 N/m, 1.2 A)")
-    ax.legend(loc="lower right")
+    length = WireParams.table_a1().length
+    with plt.rc_context(paper_style()):
+        fig, (ax,) = new_figure(1, 4.2, 3.0)
+        ax.axvspan(0.0, heat_time * 1e3, color="0.93", zorder=0, label=f"1.2 A on ({heat_time * 1e3:.0f} ms)")
+        ax.plot(t * 1e3, x * 1e3, color=OURS, label="amm (simulated)")
+        ax.axhline(PAPER_SDS_CONTRACTION * 1e3, color=PAPER, ls="--", label="paper: about 4 mm (5 %)")
+        ax.set_xlabel("time (ms)")
+        ax.set_ylabel("shrinkage displacement (mm)")
+        top = 1.15 * max(float(x.max()), PAPER_SDS_CONTRACTION) * 1e3
+        ax.set_ylim(0.0, top)
+        ax2 = ax.twinx()  # the same curve read as strain: the axes are tied by L0 = 80 mm
+        ax2.set_ylim(0.0, top / (length * 1e3) * 100)
+        ax2.set_ylabel("strain (%)")
+        ax.set_title("Fig. 2: SDS model, 8 wires against 500 N/m (Table A1)", loc="left")
+        ax.legend(loc="lower right")
+        fig.tight_layout()
     return ExperimentResult("fig2", data, fig)
 
 
@@ -103,29 +110,42 @@ def fig4_bearing_capacity(
         "plastic_strain": np.asarray(bank.plastic_strain)[:, 0].copy(),
         "paper_bearing_capacity": PAPER_BEARING_CAPACITY,
     }
-    fig, (a1, a2) = plt.subplots(1, 2, figsize=(10, 4))
-    a1.plot(f, peak * 1e3, "bo-", markersize=3)
-    a1.axvline(PAPER_BEARING_CAPACITY, color="gray", linestyle=":", label="paper: 12 N")
-    a1.set_xlabel("constant load (N)")
-    a1.set_ylabel("shrinkage displacement (mm)")
-    a1.set_title("Fig. 4a: one wire")
-    a1.legend()
-    a2.plot(f, residual * 1e3, "ro-", markersize=3)
-    a2.set_xlabel("constant load (N)")
-    a2.set_ylabel("length after - before (mm)")
-    a2.set_title("Fig. 4b: recoverability")
+    with plt.rc_context(paper_style()):
+        fig, (a1, a2) = new_figure(2, 3.4, 2.8)
+        a1.plot(f, peak * 1e3, "o-", ms=3, color=OURS, label="amm (simulated)")
+        a1.axvline(PAPER_BEARING_CAPACITY, color=PAPER, ls="--", label="paper: 12 N")
+        a1.set_xlabel("constant load (N)")
+        a1.set_ylabel("shrinkage displacement (mm)")
+        a1.set_title(f"(a) one 80 mm wire, 1.2 A for {heat_time * 1e3:.0f} ms", loc="left")
+        a1.legend(loc="lower left")
+        a2.axhline(0.0, color="0.6", lw=0.6)
+        a2.plot(f, residual * 1e3, "o-", ms=3, color=LIMIT, label="amm (simulated)")
+        a2.axvline(PAPER_BEARING_CAPACITY, color=PAPER, ls="--", label="paper: 12 N")
+        a2.set_xlabel("constant load (N)")
+        a2.set_ylabel("length after - before a cycle (mm)")
+        a2.set_title(f"(b) after {cool_time:g} s of cooling", loc="left")
+        a2.legend(loc="upper left")
+        fig.suptitle("Fig. 4: one SMA wire under constant loads (bearing capacity)", fontsize=9)
+        fig.tight_layout()
     return ExperimentResult("fig4", data, fig)
 
 
 def fig5_series_parallel(loads: Any = None, heat_time: float = 0.3) -> ExperimentResult:
     """Fig. 5: stroke under constant loads for 1..3 wires in parallel and 1..4 sections in
     series (one 80 mm strand per set), simulated as full matrices (no series shortcut)."""
-    f = np.linspace(0.5, 45.0, 19) if loads is None else np.asarray(loads, dtype=float)
+    # 2.5 N steps, denser where n = 1, 2, 3 wires pass their bearing capacity (12-15 N each)
+    dense = [12.5, 13.5, 14.5, 26.0, 28.0, 38.0, 41.0, 43.5]
+    grid = np.unique(np.r_[np.linspace(0.5, 45.0, 19), dense])
+    f = grid if loads is None else np.asarray(loads, dtype=float)
     amm = AMM(n=3, m=4, strands_per_channel=1)
     env = compute_envelope(amm, f, heat_time=heat_time, series_shortcut=False, dt=2e-4)
-    fig, ax = plt.subplots(figsize=(6.4, 4.8))
-    env.plot(ax)
-    ax.set_title("Fig. 5: n wires in parallel, m sections in series (simulated)")
+    with plt.rc_context(paper_style()):
+        fig, (ax,) = new_figure(1, 5.0, 3.6)
+        env.plot(ax)
+        ax.set_title("")
+        title = f"Fig. 5: n wires in parallel, m sections in series ({heat_time * 1e3:.0f} ms pulse)"
+        ax.set_title(title, loc="left")
+        fig.tight_layout()
     data = {"load": f, "n": env.n_values, "m": env.m_values, "stroke": env.stroke}
     return ExperimentResult("fig5", data, fig)
 
@@ -170,20 +190,42 @@ def fig9_self_sensing(
         "true_start": start,
         "true_finish": finish,
     }
-    fig, (a1, a2) = plt.subplots(2, 1, figsize=(6.4, 6.4), sharex=True)
-    a1.plot(t * 1e3, data["resistance_ratio"], "b-")
-    a1.set_ylabel("resistance ratio R/R0")
-    a1.set_title(f"Fig. 9: self-sensing heating at {voltage:g} V")
-    a2.plot(t * 1e3, data["voltage"] * 1e3, color="0.6", linewidth=0.8, label="measured (ADC)")
-    a2.plot(t * 1e3, data["true_voltage"] * 1e3, "k-", label="true")
-    a2.plot(data["a_time"] * 1e3, data["v_min"] * 1e3, "gv", markersize=10, label="A (detected)")
-    a2.plot(data["b_time"] * 1e3, data["v_max"] * 1e3, "r^", markersize=10, label="B (detected)")
-    for ax in (a1, a2):
-        ax.axvline(start * 1e3, color="g", linestyle=":")
-        ax.axvline(finish * 1e3, color="r", linestyle=":")
-    a2.set_xlabel("time (ms)")
-    a2.set_ylabel("sampling voltage (mV)")
-    a2.legend(fontsize=8)
+    with plt.rc_context(paper_style()):
+        fig, (a1, a2) = new_figure(1, 4.6, 2.4, nrows=2, sharex=True)
+        ms = t * 1e3
+        a1.plot(ms, data["resistance_ratio"], color=OURS, label="amm (simulated)")
+        a1.set_ylabel("resistance ratio $R/R_0$")
+        title = f"Fig. 9: one set heated at {voltage:g} V for {duration * 1e3:.0f} ms ({load:g} N)"
+        a1.set_title(title, loc="left")
+        a2.plot(
+            ms,
+            data["voltage"] * 1e3,
+            color="0.65",
+            lw=0.7,
+            label=f"measured (12-bit ADC, {noise * 1e3:g} mV)",
+        )
+        a2.plot(ms, data["true_voltage"] * 1e3, color="k", lw=1.0, label="true")
+        a2.plot(
+            data["a_time"] * 1e3,
+            data["v_min"] * 1e3,
+            "v",
+            ms=8,
+            color="#2e7d32",
+            label="A: $V_{min}$ (detected)",
+        )
+        a2.plot(
+            data["b_time"] * 1e3, data["v_max"] * 1e3, "^", ms=8, color=LIMIT, label="B: $V_{max}$ (detected)"
+        )
+        for ax in (a1, a2):
+            ax.axvline(start * 1e3, color="#2e7d32", ls=":", lw=0.9)
+            ax.axvline(finish * 1e3, color=LIMIT, ls=":", lw=0.9)
+        a1.plot([], [], color="#2e7d32", ls=":", label="true start of transformation")
+        a1.plot([], [], color=LIMIT, ls=":", label="true finish")
+        a1.legend(loc="upper right", fontsize=7)
+        a2.set_xlabel("time (ms)")
+        a2.set_ylabel("sampling voltage (mV)")
+        a2.legend(loc="lower right", fontsize=7)
+        fig.tight_layout()
     return ExperimentResult("fig9", data, fig)
 
 
@@ -197,9 +239,15 @@ def fig10_envelope(amm: AMM | None = None, envelope: Envelope | None = None) -> 
         (LoadLaw.nonlinear([0.0, 4e-3, 8e-3], [10.0, 15.0, 60.0]), 6e-3),
     ]
     chosen = [env.select(law, x) for law, x in demands]
-    fig, ax = plt.subplots(figsize=(7.0, 5.0))
-    env.plot(ax, demands)
-    ax.set_title("Fig. 10: AMM envelope and matrix selection (simulated)")
+    with plt.rc_context(paper_style()):
+        fig, (ax,) = new_figure(1, 5.6, 3.9)
+        env.plot(ax, demands)
+        ax.set_title("")
+        ax.set_title(
+            f"Fig. 10: envelope of the {env.amm.n} x {env.amm.m} AMM (simulated) and the chosen (n, m)",
+            loc="left",
+        )
+        fig.tight_layout()
     data = {
         "load": env.loads,
         "n": env.n_values,
@@ -236,15 +284,24 @@ def fig12_holding(
         "peak_temperature": float(r.peak_temperature[0]),
         "a_f": a_f,
     }
-    fig, (a1, a2) = plt.subplots(2, 1, figsize=(6.4, 6.4), sharex=True)
-    a1.plot(t, v * 1e3, "b-", linewidth=0.8, label="sampling voltage (measured, mean of sets)")
-    a1.axhline(vd * 1e3, color="r", linestyle="--", label="reference V_d (eq. 9)")
-    a1.set_ylabel("voltage (mV)")
-    a1.set_title(f"Fig. 12: PD holding, eps_c = {eps_c:g}")
-    a1.legend(fontsize=8)
-    a2.plot(t, temp, color="orange", label="hottest strand")
-    a2.axhline(a_f, color="r", linestyle="--", label="A_f")
-    a2.set_xlabel("time (s)")
-    a2.set_ylabel("temperature (C)")
-    a2.legend(fontsize=8)
+    a_s = amm.params.a_s
+    with plt.rc_context(paper_style()):
+        fig, (a1, a2) = new_figure(1, 4.6, 2.4, nrows=2, sharex=True)
+        a1.plot(t, v * 1e3, color=OURS, lw=0.7, label="sampling voltage (measured, mean of the sets)")
+        a1.axhline(vd * 1e3, color=LIMIT, ls="--", label="reference $V_d$ (eq. 9)")
+        a1.set_ylabel("voltage (mV)")
+        a1.set_title(
+            f"Fig. 12: PD holding of the {amm.n} x {amm.m} AMM, eps_c = {eps_c:g}, "
+            f"{noise * 1e3:g} mV ADC noise",
+            loc="left",
+        )
+        a1.legend(loc="lower right", fontsize=7)
+        a2.plot(t, temp, color="#ef6c00", label="hottest strand")
+        a2.axhline(a_f, color=LIMIT, ls="--", label=f"$A_f$ = {a_f:g} {DEG_C}")
+        a2.axhline(a_s, color=LIMIT, ls=":", label=f"$A_s$ = {a_s:g} {DEG_C}")
+        a2.set_ylim(min(float(np.min(temp)) - 5.0, a_s - 25.0), a_f + 10.0)
+        a2.set_xlabel("time (s)")
+        a2.set_ylabel(f"temperature ({DEG_C})")
+        a2.legend(loc="lower right", fontsize=7)
+        fig.tight_layout()
     return ExperimentResult("fig12", data, fig)

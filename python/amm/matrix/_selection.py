@@ -149,43 +149,69 @@ class Envelope:
         raise _impossible(self, law, displacement)
 
     def plot(self, ax: Any = None, demands: list[tuple[LoadLaw, float]] | None = None) -> Any:
-        """Fig. 10: displacement against load, line style by `n`, colour by `m`; demands as
-        markers (constant laws) or their law curves up to the demanded displacement."""
+        """Fig. 10: displacement against load in the paper's code (line style by `n`: solid,
+        dashed, dotted, dash-dotted; colour by `m`: magenta, blue, green, black), with one
+        legend for each; demands as their law curves up to the demanded displacement (red), a
+        star at the demand and the `(n, m)` the selection chose."""
         import matplotlib
 
-        matplotlib.use("Agg")
+        matplotlib.use("Agg", force=False)
         import matplotlib.pyplot as plt
+        from matplotlib.lines import Line2D
 
         if ax is None:
             fig, ax = plt.subplots(figsize=(6.4, 4.8))
         else:
             fig = ax.figure
-        styles = ["-", "--", ":", "-."]
+        styles: list[Any] = ["-", "--", ":", "-."]
         colours = ["m", "b", "g", "k", "c", "r", "y"]
-        for i, n in enumerate(self.n_values):
-            for j, m in enumerate(self.m_values):
+        for i in range(self.n_values.size):
+            for j in range(self.m_values.size):
                 ax.plot(
                     self.loads,
                     self.stroke[i, j] * 1e3,
                     linestyle=styles[i % len(styles)],
                     color=colours[j % len(colours)],
-                    label=f"n={n}, m={m}",
-                    linewidth=1.2,
+                    linewidth=1.0,
                 )
         for k, (law, x_req) in enumerate(demands or []):
             x = np.linspace(0.0, x_req, 50)
             ax.plot(law.force(x), x * 1e3, color="r", linewidth=2.0)
-            ax.plot(law.force(x_req), x_req * 1e3, "r*", markersize=12)
+            ax.plot(law.force(x_req), x_req * 1e3, "r*", markersize=11)
             try:
                 n, m = self.select(law, x_req)
-                tag = f"({n},{m})"
+                tag = f"({n}, {m})"
             except SelectionError:
                 tag = "none"
-            ax.annotate(f"{chr(65 + k)} {law.kind}: {tag}", (float(law.force(x_req)), x_req * 1e3))
+            ax.annotate(
+                f"{chr(65 + k)}, {law.kind}: {tag}",
+                (float(law.force(x_req)), x_req * 1e3),
+                xytext=(6, 4),
+                textcoords="offset points",
+                fontsize=8,
+                color="r",
+                bbox={"boxstyle": "round,pad=0.15", "fc": "white", "ec": "none", "alpha": 0.85},
+            )
         ax.set_xlabel("load (N)")
-        ax.set_ylabel("displacement (mm)")
+        ax.set_ylabel("output displacement (mm)")
+        ax.set_xlim(0.0, float(self.loads[-1]))
+        ax.set_ylim(0.0, 1.12 * float(np.max(self.stroke)) * 1e3)
         ax.set_title(f"AMM envelope (simulated, {self.heat_time * 1e3:.0f} ms pulse)")
-        ax.legend(fontsize=6, ncol=self.n_values.size)
+        by_n = [
+            Line2D([], [], color="0.3", linestyle=styles[i % len(styles)], label=f"n = {n}")
+            for i, n in enumerate(self.n_values)
+        ]
+        by_m = [
+            Line2D([], [], color=colours[j % len(colours)], label=f"m = {m}")
+            for j, m in enumerate(self.m_values)
+        ]
+        first = ax.legend(
+            handles=by_m, loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=7, title="SDSs m"
+        )
+        ax.add_artist(first)
+        ax.legend(
+            handles=by_n, loc="upper left", bbox_to_anchor=(1.01, 0.55), fontsize=7, title="sets n"
+        )
         return fig
 
 
