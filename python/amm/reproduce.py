@@ -557,8 +557,9 @@ def _table1_text(t1: Any) -> str:
         "lies forward of the pivot favours dorsiflexion this way at any rest tilt; gravity can make "
         "dorsiflexion smaller only if the weight is picked up during the motion instead of being "
         "carried at rest (e.g. a plate resting on a stop at theta = 0), which is not the free joint "
-        "of Table 1. We keep the physical model and report the difference (within the paper's own "
-        "scatter: its sign flips between m = 1 and m = 2); we do not add a mechanism to match it."
+        "of Table 1. We keep the physical model and report the difference (ours below "
+        f"{float(np.max(np.abs(diff))):.1f} deg; the paper's, of similar size, changes sign between m = 1 "
+        "and m = 2); we do not add a mechanism to match it."
     )
 
 
@@ -622,6 +623,112 @@ def _holding_text(h: Any) -> str:
     )
 
 
+def _matrix_text(mx: dict[str, Any], quick: bool = False) -> str:
+    """The AMM experiments (issue "The artificial muscle matrix") beside the paper's statements."""
+    out: list[str] = []
+    f2 = mx.get("fig2_sds_contraction")
+    if f2:
+        out.append(
+            f"- **Fig. 2** (SDS model, 8 wires, 500 N/m, 1.2 A): {f2['contraction'] * 1e3:.2f} mm "
+            f"({f2['contraction'] / 0.08 * 100:.1f} % of 80 mm), starting at {f2['start_time'] * 1e3:.0f} ms "
+            f"and complete at {f2['finish_time'] * 1e3:.0f} ms; paper: about 4 mm, about 5 %."
+        )
+    f4 = mx.get("fig4_bearing_capacity")
+    if f4:
+        load, stroke = np.asarray(f4["load"]), np.asarray(f4["stroke"])
+        keep = load[stroke >= 0.95 * stroke.max()]
+        plastic = np.asarray(f4["plastic_strain"])
+        ok = load[plastic < 5e-4]
+        out.append(
+            f"- **Fig. 4** (one wire): the full stroke holds up to {keep.max():.1f} N and the cycle is "
+            f"recoverable (< 0.05 % unrecoverable strain) up to {ok.max():.1f} N; paper: nearly constant and "
+            "recoverable up to 12 N, unrecoverable above (the core's bearing capacity is set from that 12 N, "
+            "so this checks the model's implementation, not the paper). Below about 1.5 N the cooled wire "
+            "ends shorter than it started: too little load to stretch the martensite back."
+        )
+    f5 = mx.get("fig5_series_parallel")
+    if f5:
+        out.append(
+            "- **Fig. 5** (1-3 wires in parallel, 1-4 sections in series, full matrices): the force "
+            "capacity grows with the wires in parallel and the stroke with the sections in series, the "
+            "force and displacement gradients of the paper."
+        )
+    f9 = mx.get("fig9_self_sensing")
+    if f9:
+        out.append(
+            f"- **Fig. 9** (one set, 12 V, 800 ms, 2 mV ADC noise): the detector finds A at "
+            f"{f9['a_time'] * 1e3:.0f} ms (true start of the transformation {f9['true_start'] * 1e3:.0f} ms) "
+            f"and B at {f9['b_time'] * 1e3:.0f} ms (true finish {f9['true_finish'] * 1e3:.0f} ms), and "
+            f"knows B at {f9['b_detected_at'] * 1e3:.0f} ms, when heating would be cut; V_min = "
+            f"{f9['v_min'] * 1e3:.0f} mV, V_max = {f9['v_max'] * 1e3:.0f} mV. Paper: the sampling voltage's "
+            "minimum and maximum mark the start A and finish B."
+        )
+    f10 = mx.get("fig10_envelope")
+    if f10:
+        sel = [tuple(x) for x in f10["selection"]]
+        names = ["A (constant)", "B (linear)", "C (nonlinear)"]
+        chosen = ", ".join(f"{n}: {s}" for n, s in zip(names, sel, strict=False))
+        paper_ab = "matches" if sel[:2] == [(1, 4), (3, 3)] else "differs from"
+        out.append(
+            f"- **Fig. 10** (simulated envelope of the 4 x 4 AMM): selected {chosen}; this {paper_ab} "
+            "the paper's (1, 4) for its constant load A and (3, 3) for its linear load B (the paper gives "
+            "no numbers for A and B; ours resemble them: 5 N up to 14 mm, and 40 N + 3000 N/m up to 10 mm)."
+        )
+    f12 = mx.get("fig12_holding")
+    if f12:
+        v = np.asarray(f12["voltage"], dtype=float)
+        gap = (f12["v_desired"] - np.nanmean(v[-max(1, v.size // 10) :])) * 1e3
+        t = np.asarray(f12["time"], dtype=float)
+        head = (
+            f"- **Fig. 12** (4 x 4 AMM held by PD at eps_c = 0.5, 2 mV ADC noise, {t[-1]:.0f} s): the "
+            f"sampling voltage rises towards V_d = {f12['v_desired'] * 1e3:.0f} mV"
+        )
+        if quick:
+            body = (
+                f" and is still approaching it after the {t[-1]:.0f} s of --quick ({gap:.0f} mV below); the "
+                "full run holds for 10 s."
+            )
+        else:
+            body = (
+                f" and settles {gap:.0f} mV ({f12['tracking_error'] * 100:.0f} % of the V_max - V_min swing) "
+                f"below it, steady within {f12['tracking_std'] * 100:.1f} % (std); the contraction stays "
+                f"within {f12['contraction_band'] * 1e3:.2f} mm over the last half."
+            )
+        out.append(
+            head
+            + body
+            + f" The hottest strand peaks at {f12['peak_temperature']:.1f} C (A_f = {f12['a_f']:g} C). "
+            "Paper: no overshoot, the voltage below the reference with a steady interval. The PD has no "
+            "integral term, so the gap is its proportional offset; the feed-forward is set a little short "
+            "(5 C below A_s) so that it stays below."
+        )
+    return "\n".join(out)
+
+
+#: What each figure of the report shows (file stem -> caption).
+CAPTIONS = {
+    "fig02_sds_contraction": "Fig. 2: contraction of the SDS model (Table A1) under 1.2 A, strain on the "
+    "right axis.",
+    "fig04_bearing_capacity": "Fig. 4: (a) stroke of one wire against the constant load, (b) its length "
+    "change after a heating and cooling cycle.",
+    "fig05_series_parallel": "Fig. 5: stroke of n wires in parallel and m sections in series against the "
+    "load.",
+    "fig07_angle": "Fig. 7: (a) the ankle angle over a 14 V / 300 ms pulse for m = 1..4 SDSs, both ways; "
+    "(b) Table 1's peak angles, ours beside the paper's simulation and measurements.",
+    "fig08_torque": "Fig. 8: blocked-joint torque against n, (a) explosive 40 V / 50 ms, (b) non-explosive "
+    "14 V / 300 ms, beside the paper's (see the explosive-torque arithmetic).",
+    "fig09_self_sensing": "Fig. 9: resistance ratio and sampling voltage while one set heats at 12 V, with "
+    "the detected points A and B and the true start and finish of the transformation.",
+    "fig10_envelope": "Fig. 10: the simulated force-displacement envelope of the 4 x 4 AMM and the (n, m) "
+    "chosen for a constant, a linear and a nonlinear load.",
+    "fig12_holding": "Fig. 12: PD holding: the measured sampling voltage against V_d (eq. 9) and the "
+    "hottest strand's temperature.",
+    "fig13_holding": "Fig. 13: (a) the same open-loop drive under 0, 0.15 and 0.3 N m, (b) set-points held "
+    "by the outer loop, (c) the hold errors against +-1 deg.",
+    "fig15_temperature": "Fig. 15: the hottest driven wire during the holds, against A_f and A_f + 15 C.",
+}
+
+
 def _write_report(rep: Report, argv: Sequence[str]) -> None:
     lines = [
         "# amm reproduce: the paper's numbers beside ours",
@@ -646,6 +753,13 @@ def _write_report(rep: Report, argv: Sequence[str]) -> None:
             f"{c.kind} | {c.source} | {c.note} |"
         )
     res = rep.results
+    if res.get("matrix"):
+        lines += [
+            "",
+            "## The artificial muscle matrix: Fig. 2, 4, 5, 9, 10, 12",
+            "",
+            _matrix_text(res["matrix"], rep.quick),
+        ]
     if "table1" in res:
         lines += ["", "## Table 1 and Fig. 7: angle against driven SDSs", "", _table1_text(res["table1"])]
     if "torque" in res:
@@ -668,7 +782,8 @@ def _write_report(rep: Report, argv: Sequence[str]) -> None:
     if rep.skipped:
         lines += ["", "## Not run", ""] + [f"- `{k}`: {v}" for k, v in rep.skipped.items()]
     lines += ["", "## Figures", ""]
-    lines += [f"![{name}]({path.name})" for name, path in rep.figures.items()]
+    for name, path in rep.figures.items():
+        lines += [f"![{name}]({path.name})", "", f"*{CAPTIONS.get(name, name)}*", ""]
     lines += ["", "## Wall time per experiment", "", "| experiment | s |", "|---|---|"]
     lines += [f"| {k} | {v:.1f} |" for k, v in rep.timings.items()]
     rep.report_md.write_text("\n".join(lines) + "\n", encoding="utf-8")

@@ -134,11 +134,11 @@ class Table1Result:
                 bx.plot(ms, self.no_gravity_deg, ":", color="0.3", label="amm: no foot-plate gravity")
             bx.set_xticks(ms)
             bx.set_xlim(0.6, ms[-1] + 0.4)
-            bx.set_ylim(0.0, 1.2 * float(np.max(paper.TABLE1_SIMULATION_DEG)))
+            bx.set_ylim(0.0, 1.45 * float(np.max(paper.TABLE1_SIMULATION_DEG)))
             bx.set_xlabel("driven SDSs m")
             bx.set_ylabel("peak angle (deg)")
             bx.set_title("(b) Table 1 (n = 4 sets per SDS)", loc="left")
-            bx.legend(loc="lower right", fontsize=7)
+            bx.legend(loc="upper left", fontsize=6.5, handlelength=1.8, labelspacing=0.3)
             fig.suptitle("Fig. 7: angle of the ankle driven by m SDSs", fontsize=9)
             fig.tight_layout()
         return fig
