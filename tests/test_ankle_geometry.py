@@ -82,3 +82,16 @@ def test_thermal_observer_is_conservative_before_the_transformation():
         if true < g.wire.a_s - 2:
             assert est >= true - 0.5
             assert est - true < 5.0
+
+
+def test_angle_dependent_load_torque_reduces_the_angle():
+    from amm.ankle import Pulse, pulse_response
+
+    g = AnkleGeometry()
+    cases = [Pulse(4, 2, 0)] * 3
+    # a torsion-spring load: load_torque_slope * theta, scaled per case: 0, 0.1 and 0.2 N m/rad
+    r = pulse_response(g, cases, cool_s=0.5, load_torque_slope=1.0, load_scale=np.array([0.0, 0.1, 0.2]))
+    peaks = r.peak_angle_deg()
+    assert peaks[0] > peaks[1] > peaks[2] > 0.3 * peaks[0]
+    with pytest.raises(amm.ParameterError, match="blocked"):
+        pulse_response(g, cases[:1], blocked=True, load_torque=0.1)

@@ -72,3 +72,31 @@ def test_invalid_topology_is_rejected() -> None:
         AMM(n=0)
     with pytest.raises(ParameterError, match="strands_per_channel"):
         AMM(strands_per_channel=1.5)  # type: ignore[arg-type]
+
+
+def test_slack_sets_pick_up_the_load_again_on_cooling() -> None:
+    a = AMM(n=4, m=1)
+    bank = a.build(1, load=amm.Load.constant(4.0))
+    duty = a.selection_mask(1, 1).astype(float)
+    for _ in range(300):
+        bank.advance(1e-3, voltage=14.0, duty=duty)
+    assert not bank.taut.all()
+    bank.advance(8.0, method="adaptive")  # switched off: the heated set cools and re-extends
+    assert bank.taut.all()
+    stress = a.channel_view(bank.stress)[0]
+    assert stress.sum() * a.params.area == pytest.approx(4.0, rel=1e-3)
+    assert stress.min() > 0.0  # every set carries part of the load again
+    assert abs(bank.displacement[0, 0]) < 0.3e-3
+
+
+def test_silicone_adds_stiffness() -> None:
+    strokes = []
+    for k in (0.0, 500.0, 2000.0):
+        a = AMM(n=2, m=1, silicone_stiffness=k)
+        bank = a.build(1, load=amm.Load.constant(2.0))
+        for _ in range(300):
+            bank.advance(1e-3, voltage=14.0, duty=1.0)
+        strokes.append(float(bank.displacement[0, 0]))
+    # the silicone in parallel with the wires resists the contraction: less stroke, stiffer, less
+    assert strokes[0] > strokes[1] > strokes[2] > 0.0
+    assert strokes[0] > 3.5e-3

@@ -70,6 +70,7 @@ def pulse_response(
     cool_s: float = paper.TABLE1_COOL_S,
     blocked: bool = False,
     load_torque: float = 0.0,
+    load_torque_slope: float = 0.0,
     load_scale: ArrayLike | None = None,
     heat_record: float = 2e-3,
     cool_record: float = 2e-2,
@@ -81,7 +82,8 @@ def pulse_response(
     """Run every case of `cases` as one system of one bank and record it.
 
     `blocked`: the joint is held by the torque sensor (`AnkleGeometry.blocked_load`), else it is
-    free against the tendons, the foot plate's gravity and `load_torque` (scaled per case by
+    free against the tendons, the foot plate's gravity and the external torque resisting
+    dorsiflexion `load_torque + load_torque_slope * theta` (N m, N m/rad; both scaled per case by
     `load_scale`). Recorded every `heat_record` s while any case heats, then every `cool_record`
     s for `cool_s` s. The adaptive Dormand-Prince integrator is used (`rtol`, `atol`).
     `progress(fraction)` is called after every record.
@@ -94,7 +96,13 @@ def pulse_response(
         if not (np.isfinite(c.heat_s) and c.heat_s >= 0):
             raise ParameterError(f"invalid `heat_s`: {c.heat_s} (allowed: finite and >= 0 s)")
     s = len(cases)
-    load = geometry.blocked_load() if blocked else geometry.load(load_torque=load_torque)
+    if blocked and (load_torque != 0.0 or load_torque_slope != 0.0):
+        raise ParameterError("invalid load: a blocked joint (torque test) takes no external load torque")
+    load = (
+        geometry.blocked_load()
+        if blocked
+        else geometry.load(load_torque=load_torque, load_torque_slope=load_torque_slope)
+    )
     scale = None if load_scale is None else np.asarray(load_scale, dtype=float)
     if scale is not None and scale.shape != (s,):
         raise ParameterError(f"invalid `load_scale`: shape {scale.shape} (allowed: one value per case, {s})")
