@@ -41,7 +41,9 @@ def _reproduce_parser(sub: argparse._SubParsersAction) -> None:
         formatter_class=argparse.RawDescriptionHelpFormatter,
         epilog="experiments: " + ", ".join(EXPERIMENTS) + " (table2 adds table1, torque and holding)",
     )
-    p.add_argument("--out", "-o", default="amm-report", help="report folder (default: %(default)s)")
+    p.add_argument(
+        "--out", "-o", default="amm-report", metavar="DIR", help="report folder (default: %(default)s)"
+    )
     p.add_argument(
         "--only",
         nargs="+",
@@ -67,7 +69,7 @@ def _simulate_parser(sub: argparse._SubParsersAction) -> None:
         "summary.json and trace.png (experiments: result.json and their figures).",
     )
     p.add_argument("config", nargs="?", help="scenario TOML file, or the name of a shipped example")
-    p.add_argument("--out", "-o", help="output folder (default: ./<scenario name>)")
+    p.add_argument("--out", "-o", metavar="DIR", help="output folder (default: ./<scenario name>)")
     p.add_argument("--no-plot", action="store_true", help="do not write the figure")
     p.add_argument("--list", action="store_true", help="list the shipped example scenarios")
     p.add_argument("--check", action="store_true", help="only validate the file")
