@@ -728,6 +728,13 @@ fn check_method(m: &Method) -> Result<()> {
             if h_max.is_nan() || h_max <= 0.0 {
                 return Err(SmaError::arg("h_max", h_max, "> 0 s"));
             }
+            if h_max < h_min {
+                return Err(SmaError::arg(
+                    "h_max",
+                    h_max,
+                    format!("at least h_min = {h_min} s"),
+                ));
+            }
         }
     }
     Ok(())

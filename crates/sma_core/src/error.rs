@@ -6,7 +6,7 @@ use thiserror::Error;
 #[derive(Debug, Clone, PartialEq, Error)]
 pub enum SmaError {
     /// A wire parameter is outside its allowed range (or two parameters contradict each other).
-    #[error("invalid wire parameter `{field}`{at}: {value} ({allowed})", at = wire_suffix(*.wire))]
+    #[error("invalid wire parameter `{field}`{at}: {shown} ({allowed})", at = wire_suffix(*.wire), shown = readable(&value.to_string()))]
     InvalidParameter {
         /// The parameter's name, as in [`crate::params::FIELDS`].
         field: &'static str,
@@ -64,6 +64,15 @@ fn wire_suffix(wire: Option<usize>) -> String {
     }
 }
 
+/// A number as Rust prints it, unless that is a wall of digits (1e-300 prints 300 of them): then
+/// in scientific notation.
+fn readable(printed: &str) -> String {
+    match printed.parse::<f64>() {
+        Ok(v) if printed.len() > 24 => format!("{v:e}"),
+        _ => printed.to_string(),
+    }
+}
+
 impl SmaError {
     /// Shorthand for an [`SmaError::InvalidArgument`].
     pub fn arg(
@@ -73,7 +82,7 @@ impl SmaError {
     ) -> Self {
         SmaError::InvalidArgument {
             name: name.into(),
-            value: value.to_string(),
+            value: readable(&value.to_string()),
             allowed: allowed.into(),
         }
     }

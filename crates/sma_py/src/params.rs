@@ -40,13 +40,23 @@ fn apply(mut p: CoreParams, fields: Option<&Bound<'_, PyDict>>) -> PyResult<Core
                 )));
             }
             let value: f64 = v.extract().map_err(|_| {
-                pyo3::exceptions::PyTypeError::new_err(format!(
-                    "wire parameter `{name}` must be a number, got {}",
-                    v.get_type()
-                        .name()
-                        .map(|n| n.to_string())
-                        .unwrap_or_default()
-                ))
+                let type_name = v
+                    .get_type()
+                    .name()
+                    .map(|n| n.to_string())
+                    .unwrap_or_default();
+                if v.is_instance_of::<pyo3::types::PyInt>() {
+                    // An int that does not fit a float (10**400): a value error, not a type error.
+                    crate::errors::param_error(
+                        &name,
+                        "an integer too large for a float",
+                        "a finite number",
+                    )
+                } else {
+                    pyo3::exceptions::PyTypeError::new_err(format!(
+                        "wire parameter `{name}` must be a number, got {type_name}"
+                    ))
+                }
             })?;
             if let Some(slot) = p.values.get_mut(idx) {
                 *slot = value;
