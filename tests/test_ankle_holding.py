@@ -80,11 +80,6 @@ def test_holding_under_adc_noise_does_not_overheat(noisy_hold):
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(
-    strict=True,
-    reason="known gap: under 2 mV ADC noise the 0.3 N m hold at 20 deg needs about 95 C (3 K more than "
-    "without noise), so the thermal guard (A_f + 13 C) stops it short of the set-point",
-)
 def test_holding_heaviest_load_under_adc_noise(noisy_hold):
     r = noisy_hold
     heavy = r.load_Nm == 0.3

@@ -83,7 +83,10 @@ class HoldSettings:
     ceiling_band: float = 1.5
     drive_sds_together: bool = True
     filter_window: int = 25
-    stroke_margin: float = 0.15
+    # Full stroke wanted beyond the set-point. 15 % left the 0.3 N m hold at 20 deg on (4, 3), so
+    # close to the end of the band that under 2 mV ADC noise it needed ~95 C and the guard stopped
+    # it at 12 deg; with 35 % it runs on (4, 4) mid-band and holds to 0.2 deg at 91 C.
+    stroke_margin: float = 0.35
     force_per_strand: float = FORCE_PER_STRAND
     sensor: SamplingVoltageSensor = field(default_factory=SamplingVoltageSensor)
     encoder: Encoder = field(default_factory=Encoder)
@@ -187,7 +190,7 @@ def select_nm(
     envelope: AnkleEnvelope,
     *,
     force_per_strand: float = FORCE_PER_STRAND,
-    stroke_margin: float = 0.15,
+    stroke_margin: float = HoldSettings.stroke_margin,
 ) -> tuple[int, int]:
     """The number sequence `(n, m)` for a set-point (Fig. 11): `n` from the force, `m` from the
     angle. Raises `SelectionError` when the force or the angle is beyond the ankle."""
