@@ -73,3 +73,42 @@ def test_watchdog_limits_are_checked(name: str, value: Any) -> None:
         Watchdog(**{name: value})
     if name in ("max_on_time", "current_limit", "resistance_rise", "temperature_limit"):
         Watchdog(**{name: None})  # None switches the check off
+
+
+def test_select_matrix_wants_a_load_law() -> None:
+    """Was: an AttributeError ('float' object has no attribute 'force') after simulating an envelope."""
+    with pytest.raises(amm.ParameterError, match="`law`"):
+        amm.select_matrix(1.0, 1e-3)  # type: ignore[arg-type]
+
+
+def test_an_unknown_ankle_direction_is_named() -> None:
+    """Was: a bare KeyError 'up'."""
+    from amm.ankle import AnkleGeometry
+
+    with pytest.raises(amm.ParameterError, match="direction"):
+        AnkleGeometry().channel_mask(2, 2, "up")
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "name"),
+    [({"kp": float("nan")}, "kp"), ({"kd": float("inf")}, "kd"), ({"v_min": 1.2, "v_max": 1.0}, "v_max"),
+     ({"heat_duty": 1.5}, "heat_duty")],
+)
+def test_pd_holder_refuses_gains_and_calibrations_that_cannot_work(kwargs: dict[str, Any], name: str) -> None:
+    """Was: kp = nan accepted (full duty, no error); an inverted calibration accepted."""
+    from amm.control import PDHolder
+
+    args: dict[str, Any] = {"v_min": 1.0, "v_max": 1.2, **kwargs}
+    with pytest.raises(amm.ParameterError, match=f"`{name}`"):
+        PDHolder(True, **args)
+
+
+def test_a_closed_loop_run_too_long_to_record_is_refused_before_it_starts() -> None:
+    """Was: ClosedLoop.run(c, 1e9) ran (and filled memory) until interrupted."""
+    from amm.control import ClosedLoop, OpenLoop
+
+    matrix = amm.AMM(n=1, m=1)
+    loop = ClosedLoop(matrix, matrix.build(1))
+    with pytest.raises(amm.ParameterError, match="`duration`"):
+        loop.run(OpenLoop(True, 0.1), 1e9)
+    assert loop.run(OpenLoop(True, 0.1), 0.01).time.size > 0  # and the loop still works

@@ -165,7 +165,7 @@ class AnkleGeometry:
     def channel_mask(self, n: int, m: int, direction: int | str = DORSIFLEXION) -> NDArray[np.float64]:
         """0/1 mask over one ankle's channels: the first `n` channels of the first `m` SDSs of
         the AMM that drives `direction` (0 or "dorsiflexion", 1 or "plantarflexion")."""
-        ch = DIRECTIONS[direction] if isinstance(direction, str) else int(direction)
+        ch = DIRECTIONS.get(direction, -1) if isinstance(direction, str) else int(direction)
         if ch not in (0, 1):
             raise ParameterError(
                 f"invalid `direction`: {direction!r} (allowed: dorsiflexion, plantarflexion)"

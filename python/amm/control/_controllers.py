@@ -157,6 +157,19 @@ class PDHolder(Controller):
         self.v_max_cal = np.asarray(v_max, dtype=float)
         self._eps = _check_eps(eps_c)
         self._vd: NDArray[np.float64] | None = None
+        with np.errstate(invalid="ignore"):
+            both = np.isfinite(self.v_min_cal) & np.isfinite(self.v_max_cal)
+            inverted = both & (self.v_max_cal < self.v_min_cal)
+        if np.any(inverted):
+            raise ParameterError(
+                f"invalid `v_max`: {self.v_max_cal.tolist()} below `v_min` {self.v_min_cal.tolist()} "
+                "(allowed: v_max >= v_min, the sampling voltages at points B and A of Fig. 9)"
+            )
+        for name, gain in (("kp", kp), ("kd", kd)):
+            if not np.isfinite(gain):
+                raise ParameterError(f"invalid `{name}`: {gain} (allowed: a finite gain per volt)")
+        if not 0.0 <= heat_duty <= 1.0:
+            raise ParameterError(f"invalid `heat_duty`: {heat_duty} (allowed: [0, 1])")
         self.kp, self.kd = float(kp), float(kd)
         self.bias_duty = np.asarray(bias_duty, dtype=float)
         self.probe_duty = probe_duty  # validated by the setter

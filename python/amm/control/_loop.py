@@ -33,6 +33,7 @@ RECORDABLE = (
     "displacement",
     "force",
 )
+MAX_RECORDED_VALUES = 2e9  # 16 GB of float64
 DEFAULT_RECORD = ("duty", "voltage", "true_voltage", "temperature", "martensite_fraction", "displacement")
 
 
@@ -129,6 +130,13 @@ class ClosedLoop:
             if isinstance(every, bool) or not isinstance(every, int | np.integer) or every < 1:
                 raise ParameterError(f"invalid `{name}`: {every!r} (allowed: an integer >= 1 periods)")
         n_periods = round(duration / period)
+        # Recorded values are kept in memory: refuse a run whose record would not fit, before it starts.
+        recorded = (n_periods // record_every + 1) * max(len(record), 1) * int(np.prod(self.shape))
+        if recorded > MAX_RECORDED_VALUES:
+            raise ParameterError(
+                f"invalid `duration`: {duration} s records {recorded:.3g} values (allowed: at most "
+                f"{MAX_RECORDED_VALUES:.0e}; raise record_every, record fewer signals or split the run)"
+            )
         bank, sensor, wd = self.bank, self.sensor, self.watchdog
         assert self.amm_ids is not None
         ids = self.amm_ids

@@ -347,6 +347,10 @@ def select_matrix(
     accepts is simulated under the actual law (one bank) and the first, in selection order, whose
     simulated stroke reaches `displacement` is returned. Raises `SelectionError` when the demand
     is beyond the matrix (the message says whether the force or the stroke is)."""
+    if not isinstance(law, LoadLaw):
+        raise ParameterError(
+            f"invalid `law`: {law!r} (allowed: a LoadLaw, e.g. LoadLaw.constant(5.0) for 5 N)"
+        )
     _check_displacement(displacement)
     env = envelope if envelope is not None else compute_envelope(amm, heat_time=heat_time)
     accepted = [nm for nm in env.candidates() if env.sufficient(law, displacement, *nm)]
