@@ -32,6 +32,22 @@ def test_panic_in_a_rayon_worker_is_an_amm_error_and_the_interpreter_carries_on(
     assert trace.temperature[-1, 0] > P.ambient_temperature
 
 
+@pytest.mark.parametrize("wires", [8, 20_000])  # below and above the work that runs on a watched worker thread
+def test_a_panic_inside_advance_is_an_amm_error_and_the_bank_carries_on(wires: int) -> None:
+    """The fault is injected in the real `advance` path (its pool, its guard, the worker thread a
+    long call runs on, the join), not in a hook of its own."""
+    bank = amm.WireBank(P, wires)
+    reference = bank.copy()
+    bank._panic_in_next_advance_for_tests()
+    with pytest.raises(amm.AmmError, match=r"internal error.*injected fault"):
+        bank.advance(0.2, current=0.3, dt=1e-4, threads=2)
+    np.testing.assert_array_equal(bank.temperature, reference.temperature)  # untouched by the failed call
+    bank.advance(0.2, current=0.3, dt=1e-4, threads=2)
+    reference.advance(0.2, current=0.3, dt=1e-4, threads=1)
+    np.testing.assert_array_equal(bank.temperature, reference.temperature)
+    assert (bank.status == 0).all()
+
+
 def test_repeated_panics_do_not_poison_anything() -> None:
     for _ in range(5):
         with pytest.raises(amm.AmmError):

@@ -36,6 +36,9 @@ const BYTES_PER_WIRE: u128 =
 pub struct PyWireBank {
     inner: Bank,
     pools: Mutex<HashMap<usize, Arc<rayon::ThreadPool>>>,
+    /// Test hook: the next `advance` panics inside a rayon worker of its own pool, on the same
+    /// thread, guard and join path as a real call (`_panic_in_next_advance_for_tests`).
+    fault_for_tests: bool,
 }
 
 fn panic_message(p: Box<dyn std::any::Any + Send>) -> String {
@@ -379,6 +382,7 @@ impl PyWireBank {
         Ok(PyWireBank {
             inner,
             pools: Mutex::new(HashMap::new()),
+            fault_for_tests: false,
         })
     }
 
@@ -501,6 +505,7 @@ impl PyWireBank {
         let bank = &mut self.inner;
         let cancel = AtomicBool::new(false);
         let watch = work >= WATCHED_WORK;
+        let inject_fault = std::mem::take(&mut self.fault_for_tests);
         let mut run = |cancel: &AtomicBool| -> Result<(), SmaError> {
             let drive = Drive {
                 kind,
@@ -518,6 +523,9 @@ impl PyWireBank {
             };
             // Only a watched (interruptible) call pays for the copy that survives Ctrl-C.
             let mut go = || {
+                if inject_fault {
+                    injected_worker_panic();
+                }
                 if watch {
                     bank.advance_cancellable(duration, &drive, method, cancel)
                 } else {
@@ -554,11 +562,18 @@ impl PyWireBank {
         }
     }
 
+    /// Test hook: the next ``advance`` panics inside a rayon worker before it integrates (the
+    /// bank is left as it was); the panic must arrive as ``amm.errors.AmmError``.
+    fn _panic_in_next_advance_for_tests(&mut self) {
+        self.fault_for_tests = true;
+    }
+
     /// A deep copy (state, parameters, load).
     fn copy(&self) -> Self {
         PyWireBank {
             inner: self.inner.clone(),
             pools: Mutex::new(HashMap::new()),
+            fault_for_tests: false,
         }
     }
 
@@ -824,19 +839,20 @@ pub fn parameter_names() -> Vec<&'static str> {
     FIELDS.iter().map(|f| f.name).collect()
 }
 
+/// The injected fault of the test hooks: a panic inside one rayon worker of the current pool.
+#[allow(clippy::panic)] // the injected fault is the point of this hook (_panic_in_worker_for_tests)
+fn injected_worker_panic() {
+    use rayon::prelude::*;
+    (0..64).into_par_iter().for_each(|i| {
+        if i == 37 {
+            std::panic::panic_any("injected fault in a rayon worker");
+        }
+    })
+}
+
 /// Test hook: panic inside a rayon worker; the panic must arrive as ``amm.errors.AmmError``.
 #[pyfunction]
-#[allow(clippy::panic)] // the injected fault is the point of this hook
 pub fn _panic_in_worker_for_tests(py: Python<'_>) -> PyResult<()> {
-    use rayon::prelude::*;
-    let r = py.detach(|| {
-        catch_unwind(|| {
-            (0..64).into_par_iter().for_each(|i| {
-                if i == 37 {
-                    std::panic::panic_any("injected fault in a rayon worker");
-                }
-            })
-        })
-    });
-    r.map_err(|p| internal_error(py, panic_message(p)))
+    py.detach(|| guarded(injected_worker_panic))
+        .map_err(|m| internal_error(py, m))
 }
