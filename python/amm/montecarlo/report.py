@@ -34,7 +34,7 @@ def comparison_text(summary: Mapping[str, Any]) -> list[str]:
     lines = []
     for c in comp[1:]:
         p, p0 = c["overheat_probability"], ref["overheat_probability"]
-        rel = f", {100 * c['reduction']:.0f} % lower" if p0 > 0 and p < p0 else ""
+        rel = f", {100 * c['reduction']:.3g} % lower" if p0 > 0 and p < p0 else ""
         word = "lower" if p < p0 else ("higher" if p > p0 else "the same as")
         lo, hi = c["difference_interval"]
         line = (f"`{c['strategy']}` overheats with probability {p:.3f}, {word} "
