@@ -230,7 +230,8 @@ class PDHoldStrategy(SelfSensingStrategy):
     `probe_duty` (keeps the ADC sampling) and `approach_duty` until the hold's detector confirms
     point A; the channels of an SDS are driven together. The sensor is read every `hold_period`.
     A channel whose B was not seen is not held (duty 0: no calibration, no set-point). The first
-    cycle is `fast_time + cool_time` longer than `cycle_time` (= `hold_time` + cooling)."""
+    cycle is `fast_time + cool_time` longer than `cycle_time` (= `hold_time` + cooling), and its
+    stroke is the full calibration stroke, so `stroke_loss` compares the held stroke with it."""
 
     eps_c: float = 0.5
     hold_time: float = 2.0
