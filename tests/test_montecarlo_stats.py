@@ -178,3 +178,12 @@ def test_self_sensing_overheats_less_than_open_loop(tmp_path):
     for png in ("hist_peak_temperature", "cdf_peak_temperature_life", "overheat_comparison", "hist_life",
                 "stroke_degradation"):
         assert (tmp_path / "report" / f"{png}.png").stat().st_size > 1000
+
+
+def test_the_report_flags_solver_failures():
+    from amm.montecarlo.report import failure_text
+
+    ok = {"strategies": {"a": {"failed_systems": 0}, "b": {"failed_systems": 0}}}
+    assert failure_text(ok) == []
+    bad = {"strategies": {"a": {"failed_systems": 0}, "b": {"failed_systems": 3}}}
+    assert "3 under `b`" in failure_text(bad)[0] and "`a`" not in failure_text(bad)[0]

@@ -83,7 +83,7 @@ def run(args: argparse.Namespace) -> int:
         print(f"{res.computed_chunks} chunks computed; study incomplete in {res.directory} "
               "(run again to resume)")
         return 0
-    from .report import comparison_text
+    from .report import comparison_text, failure_text
 
     print(f"results in {res.directory} ({res.computed_samples} samples in {res.seconds:.1f} s, "
           f"{res.samples_per_second:.1f} samples/s)")
@@ -92,7 +92,7 @@ def run(args: argparse.Namespace) -> int:
         print(f"  {s}: P(overheat) = {o['probability']:.3f} [{o['clopper_pearson'][0]:.3f}, "
               f"{o['clopper_pearson'][1]:.3f}], peak T p95 {st['peak_temperature']['p95']:.1f} C, "
               f"B10 life {st['life']['b10']:.3g} cycles")
-    for line in comparison_text(res.summary):
+    for line in comparison_text(res.summary) + failure_text(res.summary)[:1]:
         print("  " + line)
     return 0
 

@@ -49,6 +49,17 @@ def comparison_text(summary: Mapping[str, Any]) -> list[str]:
     return lines
 
 
+def failure_text(summary: Mapping[str, Any]) -> list[str]:
+    """A warning when the core failed on some systems (their outputs stop being physical at
+    `fail_time`: the state is frozen, a self-sensing controller then never sees point B)."""
+    bad = {s: st["failed_systems"] for s, st in summary["strategies"].items() if st["failed_systems"]}
+    if not bad:
+        return []
+    what = ", ".join(f"{n} under `{s}`" for s, n in bad.items())
+    return [f"**Solver failures:** {what} (column `status`, `fail_time`); their outputs after "
+            "`fail_time` are not physical.", ""]
+
+
 def figures(study: Study, tables: Mapping[str, Any], summary: Mapping[str, Any]) -> dict[str, Any]:
     """The report's matplotlib figures by file stem."""
     import matplotlib
@@ -145,6 +156,7 @@ def write_report(study: Study, directory: str | Path, summary: Mapping[str, Any]
              f"exponent {study.life.exponent:.2f}, Miner's rule. Controllers read a "
              f"{study.sensor.bits}-bit ADC with {1e3 * study.sensor.noise:g} mV rms noise "
              "(`amm.control.SamplingVoltageSensor`).", "",
+             *failure_text(summary),
              "## Strategies compared", "", *comparison_text(summary), "",
              "| strategy | P(overheat) | 95 % CI (Clopper-Pearson) | 95 % CI (Wilson) | peak T p50 / p95 (C) "
              "| time > A_f+margin mean / max (s) | time > ageing mean / max (s) | longest on (s) "
