@@ -63,8 +63,18 @@ fn main() {
     });
     let (acc, rej) = bank.steps();
     let t = bank.wire_var(0);
+    // Bit-level fingerprint of the whole state, to check that an optimisation changes nothing.
+    let mut hash: u64 = 0xcbf29ce484222325;
+    let mut all = bank.sds_contraction();
+    all.extend(bank.chain_force());
+    for v in 0..8 {
+        all.extend(bank.wire_var(v));
+    }
+    for x in all {
+        hash = (hash ^ x.to_bits()).wrapping_mul(0x100000001b3);
+    }
     println!(
-        "steps {} rejected {} T0 {:.6} x {:.6e}",
+        "hash {hash:016x} steps {} rejected {} T0 {:.6} x {:.6e}",
         acc.iter().sum::<u64>(),
         rej.iter().sum::<u64>(),
         t[0],

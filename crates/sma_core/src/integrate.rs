@@ -177,7 +177,8 @@ fn factors(tm: f64, drive: &SysDrive, out: &mut [f64]) {
 }
 
 fn all_finite(y: &[f64]) -> bool {
-    y.iter().all(|v| v.is_finite())
+    // No early exit: a branch-free pass over a short vector.
+    y.iter().fold(true, |ok, v| ok & v.is_finite())
 }
 
 const CANCEL_EVERY: u64 = 512;
@@ -208,7 +209,15 @@ pub fn integrate_system(
         time: t_start,
     };
     let mut t = t_start;
-    let mut factor = vec![0.0; drive.level.len()];
+    // Power factors on the stack for the usual few channels (no allocation per call).
+    let nc = drive.level.len();
+    let (mut f_stack, mut f_heap) = ([0.0; 16], Vec::new());
+    let factor: &mut [f64] = if nc <= f_stack.len() {
+        &mut f_stack[..nc]
+    } else {
+        f_heap.resize(nc, 0.0);
+        &mut f_heap
+    };
     let mut h_prop = if *last_h > 0.0 {
         *last_h
     } else {
@@ -216,7 +225,7 @@ pub fn integrate_system(
     };
     while t_end - t > tiny(t_end) {
         let tb = next_break(t, t_end, drive, breaks);
-        factors(0.5 * (t + tb), drive, &mut factor);
+        factors(0.5 * (t + tb), drive, factor);
         let load_rate = match ctx.load {
             crate::load::Load::Prescribed { t: ts, x: xs } => {
                 crate::load::interp_hold(ts, xs, 0.5 * (t + tb)).1
@@ -227,7 +236,7 @@ pub fn integrate_system(
             Method::Rk4 { dt } => {
                 let sd = StepDrive {
                     level: &drive.level,
-                    factor: &factor,
+                    factor,
                     load_rate,
                 };
                 let mut splits = 0;
@@ -291,7 +300,7 @@ pub fn integrate_system(
                     }
                     let sd = StepDrive {
                         level: &drive.level,
-                        factor: &factor,
+                        factor,
                         load_rate,
                     };
                     match k0 {
@@ -404,13 +413,18 @@ fn time_to_band_entry(
     use crate::topology::wd;
     use std::f64::consts::PI;
     let mut best = f64::INFINITY;
-    for (w, c) in ctx.consts.iter().enumerate() {
-        let b = w * wv::N;
-        let (t, sig, t_rate, sig_rate) =
-            (y[b + wv::T], y[b + wv::SIG], dy[b + wv::T], dy[b + wv::SIG]);
+    let nw = ctx.consts.len();
+    let wires = ctx
+        .consts
+        .iter()
+        .zip(y[..nw * wv::N].chunks_exact(wv::N))
+        .zip(dy[..nw * wv::N].chunks_exact(wv::N))
+        .zip(disc[..nw * wd::N].chunks_exact(wd::N));
+    for (((c, yw), dyw), dw) in wires {
+        let (t, sig, t_rate, sig_rate) = (yw[wv::T], yw[wv::SIG], dyw[wv::T], dyw[wv::SIG]);
         // The branch transforms from its frontier on (0 or pi for a fresh branch).
-        let front = disc[w * wd::N + wd::FRONT];
-        let cooling = disc[w * wd::N + wd::BRANCH] > 0.5;
+        let front = dw[wd::FRONT];
+        let cooling = dw[wd::BRANCH] > 0.5;
         if !band_edges && (if cooling { front >= PI } else { front <= 0.0 }) {
             continue;
         }
@@ -444,18 +458,25 @@ fn rk4_step(
     let (k1, rest) = k.split_at_mut(1);
     let (k2, rest) = rest.split_at_mut(1);
     let (k3, rest) = rest.split_at_mut(1);
-    let (k1, k2, k3, k4) = (&mut k1[0], &mut k2[0], &mut k3[0], &mut rest[0]);
+    let (k1, k2, k3, k4) = (
+        &mut k1[0][..n],
+        &mut k2[0][..n],
+        &mut k3[0][..n],
+        &mut rest[0][..n],
+    );
+    let (ytmp, ynew) = (&mut ytmp[..n], &mut ynew[..n]);
     // `k1` is the rate at `y`, computed by the caller (it sizes the step from it).
-    for i in 0..n {
-        ytmp[i] = y[i] + 0.5 * h * k1[i];
+    let hh = 0.5 * h;
+    for ((o, &yi), &ki) in ytmp.iter_mut().zip(y).zip(k1.iter()) {
+        *o = yi + hh * ki;
     }
     rhs(ctx, t + 0.5 * h, ytmp, disc, sd, k2, sc);
-    for i in 0..n {
-        ytmp[i] = y[i] + 0.5 * h * k2[i];
+    for ((o, &yi), &ki) in ytmp.iter_mut().zip(y).zip(k2.iter()) {
+        *o = yi + hh * ki;
     }
     rhs(ctx, t + 0.5 * h, ytmp, disc, sd, k3, sc);
-    for i in 0..n {
-        ytmp[i] = y[i] + h * k3[i];
+    for ((o, &yi), &ki) in ytmp.iter_mut().zip(y).zip(k3.iter()) {
+        *o = yi + h * ki;
     }
     rhs(ctx, t + h, ytmp, disc, sd, k4, sc);
     let h6 = h / 6.0;

@@ -68,18 +68,25 @@ pub struct StepDrive<'a> {
     pub load_rate: f64,
 }
 
+/// Per-wire work values of one right-hand-side evaluation (one struct per wire keeps them on
+/// one or two cache lines and needs one bounds check, not one per array).
+#[derive(Debug, Clone, Copy, Default)]
+pub(crate) struct WireScratch {
+    pub(crate) lt: f64,
+    pub(crate) ls: f64,
+    pub(crate) inv_d: f64,
+    pub(crate) e_mod: f64,
+    pub(crate) e_tr: f64,
+    pub(crate) g: f64,
+    pub(crate) q: f64,
+    pub(crate) power: f64,
+    pub(crate) loss: f64,
+}
+
 /// Work arrays sized for one system, reused across steps.
 #[derive(Debug, Clone, Default)]
 pub struct Scratch {
-    pub(crate) lt: Vec<f64>,
-    pub(crate) ls: Vec<f64>,
-    pub(crate) inv_d: Vec<f64>,
-    pub(crate) e_mod: Vec<f64>,
-    pub(crate) e_tr: Vec<f64>,
-    pub(crate) g: Vec<f64>,
-    pub(crate) q: Vec<f64>,
-    pub(crate) power: Vec<f64>,
-    pub(crate) loss: Vec<f64>,
+    pub(crate) w: Vec<WireScratch>,
     pub(crate) inv_k: Vec<f64>,
     pub(crate) b_s: Vec<f64>,
     pub(crate) xdot_s: Vec<f64>,
@@ -91,15 +98,13 @@ impl Scratch {
         let w = topo.wires();
         let s = topo.sds();
         Scratch {
-            lt: vec![0.0; w],
-            ls: vec![0.0; w],
-            inv_d: vec![1.0; w],
-            e_mod: vec![0.0; w],
-            e_tr: vec![0.0; w],
-            g: vec![0.0; w],
-            q: vec![0.0; w],
-            power: vec![0.0; w],
-            loss: vec![0.0; w],
+            w: vec![
+                WireScratch {
+                    inv_d: 1.0,
+                    ..WireScratch::default()
+                };
+                w
+            ],
             inv_k: vec![0.0; s],
             b_s: vec![0.0; s],
             xdot_s: vec![0.0; s],
@@ -197,31 +202,34 @@ pub fn channel_currents(ctx: &SystemCtx, y: &[f64], level: &[f64], out: &mut [f6
 /// Joule power and the thermal rate without latent heat, per wire.
 pub(crate) fn thermal(ctx: &SystemCtx, y: &[f64], drive: &StepDrive, sc: &mut Scratch) {
     let k = ctx.topo.strands_per_channel;
-    for ch in 0..ctx.topo.channels() {
+    let nw = ctx.consts.len();
+    let channels = ctx
+        .consts
+        .chunks_exact(k)
+        .zip(y[..nw * wv::N].chunks_exact(k * wv::N))
+        .zip(sc.w[..nw].chunks_exact_mut(k))
+        .zip(drive.level.iter().zip(drive.factor));
+    for (((cs, ys), ws), (&level, &factor)) in channels {
         let mut r_strands = 0.0;
-        for w in ch * k..(ch + 1) * k {
-            let b = w * wv::N;
-            let r = resistance(&ctx.consts[w], y[b + wv::T], y[b + wv::XI], y[b + wv::EPS]);
-            sc.power[w] = r;
+        for ((c, yw), s) in cs.iter().zip(ys.chunks_exact(wv::N)).zip(ws.iter_mut()) {
+            let r = resistance(c, yw[wv::T], yw[wv::XI], yw[wv::EPS]);
+            s.power = r;
             r_strands += r;
         }
         let i = match ctx.kind {
-            DriveKind::Current => drive.level[ch],
+            DriveKind::Current => level,
             DriveKind::Voltage => {
-                drive.level[ch]
-                    / (r_strands + ctx.circuit.sampling_resistance + ctx.circuit.lead_resistance)
+                level / (r_strands + ctx.circuit.sampling_resistance + ctx.circuit.lead_resistance)
             }
         };
-        let i2f = i * i * drive.factor[ch];
-        for w in ch * k..(ch + 1) * k {
-            sc.power[w] *= i2f;
+        let i2f = i * i * factor;
+        for ((c, yw), s) in cs.iter().zip(ys.chunks_exact(wv::N)).zip(ws.iter_mut()) {
+            s.power *= i2f;
+            let t = yw[wv::T];
+            let h = c.h0 + c.h2 * t * t;
+            s.loss = h * c.surface * (t - c.ambient);
+            s.q = (s.power - s.loss) * c.inv_heat_capacity;
         }
-    }
-    for (w, c) in ctx.consts.iter().enumerate() {
-        let t = y[w * wv::N + wv::T];
-        let h = c.h0 + c.h2 * t * t;
-        sc.loss[w] = h * c.surface * (t - c.ambient);
-        sc.q[w] = (sc.power[w] - sc.loss[w]) * c.inv_heat_capacity;
     }
 }
 
@@ -251,70 +259,87 @@ pub(crate) fn rhs_core(
     sc: &mut Scratch,
 ) {
     let topo = &ctx.topo;
-
-    // Per wire: branch sensitivities and the closed-form coefficients.
-    for (w, c) in ctx.consts.iter().enumerate() {
-        let b = w * wv::N;
-        let (t_w, xi, sig) = (y[b + wv::T], y[b + wv::XI], y[b + wv::SIG]);
-        let dbase = w * wd::N;
-        let cooling = disc[dbase + wd::BRANCH] > 0.5;
-        let coef = disc[dbase + wd::COEF];
-        let q = sc.q[w];
-        let (a, bb, origin, sign) = if cooling {
-            (c.a_m, c.b_m, c.m_f, -1.0)
-        } else {
-            (c.a_a, c.b_a, c.a_s, 1.0)
-        };
-        let ang = a * (t_w - origin) + bb * sig;
-        // Transform only beyond the branch's frontier (sign flips the direction on cooling):
-        // a wire re-heated after a pause does not re-transform ground it already covered.
-        let beyond = sign * (ang - disc[dbase + wd::FRONT]) >= 0.0;
-        let active = sign * q > 0.0 && beyond && ang > 0.0 && ang < PI;
-        let dxi = if active { coef * sin_band(ang) } else { 0.0 };
-        let lt = a * dxi;
-        let ls = bb * dxi;
-        let g = if cooling {
-            0.0
-        } else {
-            (c.fatigue + c.trip * (sig * c.inv_bearing - 1.0).max(0.0)).min(1.0)
-        };
-        let e_mod = c.e_a + xi * c.de;
-        let e_tr = c.eps_r * (1.0 - g);
-        sc.lt[w] = lt;
-        sc.ls[w] = ls;
-        sc.g[w] = g;
-        sc.e_mod[w] = e_mod;
-        sc.e_tr[w] = e_tr;
-        sc.inv_d[w] = 1.0 / (1.0 - lt * c.latent_over_c + ls * e_mod * e_tr);
-    }
-
-    // Per SDS: stiffness K_s and transformation drive B_s of the taut wires.
+    let nw = ctx.consts.len();
     let wps = topo.wires_per_sds();
-    for s in 0..topo.sds() {
+    let (yw_all, y_rest) = y.split_at(nw * wv::N);
+    let (dw_all, d_rest) = disc.split_at(nw * wd::N);
+    let (dyw_all, dy_rest) = dy.split_at_mut(nw * wv::N);
+
+    // Per SDS, per wire: branch sensitivities and the closed-form coefficients; then the SDS's
+    // stiffness K_s and transformation drive B_s of its taut wires.
+    let per_sds = ctx
+        .consts
+        .chunks_exact(wps)
+        .zip(yw_all.chunks_exact(wps * wv::N))
+        .zip(dw_all.chunks_exact(wps * wd::N))
+        .zip(sc.w[..nw].chunks_exact_mut(wps))
+        .zip(sc.inv_k.iter_mut().zip(sc.b_s.iter_mut()));
+    for ((((cs, ys), ds), ws), (inv_k, b_out)) in per_sds {
         let (mut k_s, mut b_s) = (ctx.silicone_stiffness, 0.0);
-        for w in s * wps..(s + 1) * wps {
-            let taut = disc[w * wd::N + wd::TAUT];
-            let c = &ctx.consts[w];
-            let (e, et, inv_d) = (sc.e_mod[w], sc.e_tr[w], sc.inv_d[w]);
-            k_s += taut * c.area_over_length * e * (1.0 - et * e * sc.ls[w] * inv_d);
-            b_s += taut * c.area * et * e * sc.lt[w] * sc.q[w] * inv_d;
+        let wires = cs
+            .iter()
+            .zip(ys.chunks_exact(wv::N))
+            .zip(ds.chunks_exact(wd::N))
+            .zip(ws.iter_mut());
+        for (((c, yw), dw), s) in wires {
+            let (t_w, xi, sig) = (yw[wv::T], yw[wv::XI], yw[wv::SIG]);
+            let cooling = dw[wd::BRANCH] > 0.5;
+            let coef = dw[wd::COEF];
+            let q = s.q;
+            let (a, bb, origin, sign) = if cooling {
+                (c.a_m, c.b_m, c.m_f, -1.0)
+            } else {
+                (c.a_a, c.b_a, c.a_s, 1.0)
+            };
+            let ang = a * (t_w - origin) + bb * sig;
+            // Transform only beyond the branch's frontier (sign flips the direction on cooling):
+            // a wire re-heated after a pause does not re-transform ground it already covered.
+            let beyond = sign * (ang - dw[wd::FRONT]) >= 0.0;
+            let active = sign * q > 0.0 && beyond && ang > 0.0 && ang < PI;
+            let dxi = if active { coef * sin_band(ang) } else { 0.0 };
+            let lt = a * dxi;
+            let ls = bb * dxi;
+            let g = if cooling {
+                0.0
+            } else {
+                (c.fatigue + c.trip * (sig * c.inv_bearing - 1.0).max(0.0)).min(1.0)
+            };
+            let e_mod = c.e_a + xi * c.de;
+            let e_tr = c.eps_r * (1.0 - g);
+            let inv_d = 1.0 / (1.0 - lt * c.latent_over_c + ls * e_mod * e_tr);
+            s.lt = lt;
+            s.ls = ls;
+            s.g = g;
+            s.e_mod = e_mod;
+            s.e_tr = e_tr;
+            s.inv_d = inv_d;
+            let taut = dw[wd::TAUT];
+            k_s += taut * c.area_over_length * e_mod * (1.0 - e_tr * e_mod * ls * inv_d);
+            b_s += taut * c.area * e_tr * e_mod * lt * q * inv_d;
         }
-        sc.inv_k[s] = 1.0 / k_s.max(K_FLOOR);
-        sc.b_s[s] = b_s;
+        *inv_k = 1.0 / k_s.max(K_FLOOR);
+        *b_out = b_s;
     }
 
     // Per chain: the tension rate from the load law, then the SDS contraction rates.
     let m = topo.sds_per_chain;
-    let (so, co, jo) = (topo.sds_offset(), topo.chain_offset(), topo.joint_offset());
-    let omega = y[jo + 1];
+    let n_sds = topo.sds();
+    let (y_sds, y_tail) = y_rest.split_at(n_sds);
+    let (dy_sds, dy_tail) = dy_rest.split_at_mut(n_sds);
+    let omega = y_tail[topo.chains + 1];
     for ch in 0..topo.chains {
         let (mut s_sum, mut c_sum, mut x) = (0.0, 0.0, 0.0);
-        for s in ch * m..(ch + 1) * m {
-            s_sum += sc.inv_k[s];
-            c_sum += sc.b_s[s] * sc.inv_k[s];
-            x += y[so + s];
+        let sds = ch * m..(ch + 1) * m;
+        for ((&ik, &b), &xs) in sc.inv_k[sds.clone()]
+            .iter()
+            .zip(&sc.b_s[sds.clone()])
+            .zip(&y_sds[sds.clone()])
+        {
+            s_sum += ik;
+            c_sum += b * ik;
+            x += xs;
         }
-        let taut = disc[topo.wires() * wd::N + ch] > 0.5;
+        let taut = d_rest[ch] > 0.5;
         let fdot = if !taut {
             0.0
         } else {
@@ -335,59 +360,70 @@ pub(crate) fn rhs_core(
                 }
             }
         };
-        dy[co + ch] = fdot;
-        for s in ch * m..(ch + 1) * m {
-            let xd = -(fdot + sc.b_s[s]) * sc.inv_k[s];
-            sc.xdot_s[s] = xd;
-            dy[so + s] = xd;
+        dy_tail[ch] = fdot;
+        for (((xd_out, dys), &b), &ik) in sc.xdot_s[sds.clone()]
+            .iter_mut()
+            .zip(&mut dy_sds[sds.clone()])
+            .zip(&sc.b_s[sds.clone()])
+            .zip(&sc.inv_k[sds])
+        {
+            let xd = -(fdot + b) * ik;
+            *xd_out = xd;
+            *dys = xd;
         }
     }
 
     // Per wire: the rates.
-    for (w, c) in ctx.consts.iter().enumerate() {
-        let b = w * wv::N;
-        let taut = disc[w * wd::N + wd::TAUT] > 0.5;
-        let (lt, ls, inv_d, e, et, q) = (
-            sc.lt[w],
-            sc.ls[w],
-            sc.inv_d[w],
-            sc.e_mod[w],
-            sc.e_tr[w],
-            sc.q[w],
-        );
-        let (xidot, epsdot, sigdot);
-        if taut {
-            let xd = sc.xdot_s[w / wps];
-            epsdot = -xd * c.inv_length;
-            xidot = (lt * q + ls * e * epsdot) * inv_d;
-            sigdot = e * (epsdot - et * xidot);
-        } else {
-            xidot = lt * q / (1.0 - lt * c.latent_over_c);
-            epsdot = et * xidot;
-            sigdot = 0.0;
+    let per_sds = ctx
+        .consts
+        .chunks_exact(wps)
+        .zip(dyw_all.chunks_exact_mut(wps * wv::N))
+        .zip(dw_all.chunks_exact(wps * wd::N))
+        .zip(sc.w[..nw].chunks_exact(wps))
+        .zip(&sc.xdot_s);
+    for ((((cs, dys), ds), ws), &xd) in per_sds {
+        let wires = cs
+            .iter()
+            .zip(dys.chunks_exact_mut(wv::N))
+            .zip(ds.chunks_exact(wd::N))
+            .zip(ws);
+        for (((c, dyw), dw), s) in wires {
+            let taut = dw[wd::TAUT] > 0.5;
+            let (lt, ls, inv_d, e, et, q) = (s.lt, s.ls, s.inv_d, s.e_mod, s.e_tr, s.q);
+            let (xidot, epsdot, sigdot);
+            if taut {
+                epsdot = -xd * c.inv_length;
+                xidot = (lt * q + ls * e * epsdot) * inv_d;
+                sigdot = e * (epsdot - et * xidot);
+            } else {
+                xidot = lt * q / (1.0 - lt * c.latent_over_c);
+                epsdot = et * xidot;
+                sigdot = 0.0;
+            }
+            dyw[wv::T] = q + c.latent_over_c * xidot;
+            dyw[wv::XI] = xidot;
+            dyw[wv::EPS] = epsdot;
+            dyw[wv::SIG] = sigdot;
+            dyw[wv::E_EL] = s.power;
+            dyw[wv::E_LOSS] = s.loss;
+            dyw[wv::E_LAT] = -c.latent_energy * xidot;
+            dyw[wv::EPS_P] = c.eps_r * s.g * (-xidot).max(0.0);
         }
-        dy[b + wv::T] = q + c.latent_over_c * xidot;
-        dy[b + wv::XI] = xidot;
-        dy[b + wv::EPS] = epsdot;
-        dy[b + wv::SIG] = sigdot;
-        dy[b + wv::E_EL] = sc.power[w];
-        dy[b + wv::E_LOSS] = sc.loss[w];
-        dy[b + wv::E_LAT] = -c.latent_energy * xidot;
-        dy[b + wv::EPS_P] = c.eps_r * sc.g[w] * (-xidot).max(0.0);
     }
 
     // Joint.
+    let dy_joint = &mut dy_tail[topo.chains..];
     if let Load::Joint(j) = ctx.load {
-        let theta = y[jo];
-        let torque = j.moment_arm * (y[co] - y[co + 1])
+        let theta = y_tail[topo.chains];
+        let torque = j.moment_arm * (y_tail[0] - y_tail[1])
             - j.damping * omega
             - j.gravity_torque * theta.cos()
             - ctx.load_scale * (j.load_torque + j.load_torque_slope * theta);
-        dy[jo] = omega;
-        dy[jo + 1] = torque / j.inertia;
+        dy_joint[0] = omega;
+        dy_joint[1] = torque / j.inertia;
     } else {
-        dy[jo] = 0.0;
-        dy[jo + 1] = 0.0;
+        dy_joint[0] = 0.0;
+        dy_joint[1] = 0.0;
     }
 }
 
@@ -432,13 +468,18 @@ pub(crate) fn update_branches_core(
     sc: &Scratch,
 ) -> bool {
     let mut flipped = false;
-    for (w, c) in ctx.consts.iter().enumerate() {
-        let b = w * wv::N;
-        let dbase = w * wd::N;
-        let q = sc.q[w];
-        let cooling = disc[dbase + wd::BRANCH] > 0.5;
-        let (t_w, xi, sig) = (y[b + wv::T], y[b + wv::XI], y[b + wv::SIG]);
+    let nw = ctx.consts.len();
+    let wires = ctx
+        .consts
+        .iter()
+        .zip(y[..nw * wv::N].chunks_exact(wv::N))
+        .zip(disc[..nw * wd::N].chunks_exact_mut(wd::N))
+        .zip(&sc.w[..nw]);
+    for (((c, yw), dw), s) in wires {
+        let q = s.q;
+        let cooling = dw[wd::BRANCH] > 0.5;
         if (cooling && q > 0.0) || (!cooling && q < 0.0) {
+            let (t_w, xi, sig) = (yw[wv::T], yw[wv::XI], yw[wv::SIG]);
             let to_cooling = !cooling;
             let angle = if to_cooling {
                 c.a_m * (t_w - c.m_f) + c.b_m * sig
@@ -446,7 +487,7 @@ pub(crate) fn update_branches_core(
                 c.a_a * (t_w - c.a_s) + c.b_a * sig
             }
             .clamp(0.0, PI);
-            switch_branch(&mut disc[dbase..dbase + wd::N], to_cooling, angle, xi);
+            switch_branch(dw, to_cooling, angle, xi);
             flipped = true;
         }
     }
