@@ -36,9 +36,12 @@ pub struct BankSpec {
     pub initial_temperature: Option<f64>,
 }
 
-/// Systems per block: a block's state fits in a few hundred kilobytes of cache.
+/// Systems per block. A block is the unit of parallel work (each system is integrated over the
+/// whole call on its own, so the block size does not matter for the cache): about 256 wires keep
+/// even a bank of a few hundred systems in enough blocks for every thread, and the per-block
+/// set-up negligible.
 fn systems_per_block(topo: &Topology) -> usize {
-    (4096 / topo.wires()).clamp(1, 4096)
+    (256 / topo.wires()).clamp(1, 4096)
 }
 
 #[derive(Debug, Clone)]

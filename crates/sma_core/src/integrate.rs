@@ -480,8 +480,9 @@ fn rk4_step(
     }
     rhs(ctx, t + h, ytmp, disc, sd, k4, sc);
     let h6 = h / 6.0;
-    for i in 0..n {
-        ynew[i] = y[i] + h6 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
+    let ks = k1.iter().zip(k2.iter()).zip(k3.iter()).zip(k4.iter());
+    for ((o, &yi), (((&a, &b), &c), &d)) in ynew.iter_mut().zip(y).zip(ks) {
+        *o = yi + h6 * (a + 2.0 * b + 2.0 * c + d);
     }
 }
 

@@ -203,6 +203,24 @@ pub fn channel_currents(ctx: &SystemCtx, y: &[f64], level: &[f64], out: &mut [f6
 pub(crate) fn thermal(ctx: &SystemCtx, y: &[f64], drive: &StepDrive, sc: &mut Scratch) {
     let k = ctx.topo.strands_per_channel;
     let nw = ctx.consts.len();
+    if k == 1 && ctx.kind == DriveKind::Current {
+        // One strand per channel, current drive: the same arithmetic in one flat loop.
+        let wires = ctx
+            .consts
+            .iter()
+            .zip(y[..nw * wv::N].chunks_exact(wv::N))
+            .zip(sc.w[..nw].iter_mut())
+            .zip(drive.level.iter().zip(drive.factor));
+        for (((c, yw), s), (&i, &factor)) in wires {
+            let t = yw[wv::T];
+            let r = resistance(c, t, yw[wv::XI], yw[wv::EPS]);
+            s.power = r * (i * i * factor);
+            let h = c.h0 + c.h2 * t * t;
+            s.loss = h * c.surface * (t - c.ambient);
+            s.q = (s.power - s.loss) * c.inv_heat_capacity;
+        }
+        return;
+    }
     let channels = ctx
         .consts
         .chunks_exact(k)
@@ -516,42 +534,41 @@ pub fn project(ctx: &SystemCtx, t: f64, y: &mut [f64], disc: &mut [f64]) -> bool
         let x_s = y[so + s];
         let mut any_taut = false;
         let mut changed = false;
-        for w in s * wps..(s + 1) * wps {
-            let c = &ctx.consts[w];
-            let b = w * wv::N;
-            let xi = y[b + wv::XI];
+        let wires = ctx.consts[s * wps..(s + 1) * wps]
+            .iter()
+            .zip(y[s * wps * wv::N..(s + 1) * wps * wv::N].chunks_exact_mut(wv::N))
+            .zip(disc[s * wps * wd::N..(s + 1) * wps * wd::N].chunks_exact_mut(wd::N));
+        for ((c, yw), dw) in wires {
+            let xi = yw[wv::XI];
             let xi_c = xi.clamp(0.0, 1.0);
             modified |= xi_c != xi;
-            y[b + wv::XI] = xi_c;
-            if snap_to_branch(
-                c,
-                &mut y[b..b + wv::N],
-                &mut disc[w * wd::N..(w + 1) * wd::N],
-            ) {
+            yw[wv::XI] = xi_c;
+            if snap_to_branch(c, yw, dw) {
                 modified = true;
                 changed = true;
             }
-            let peak = w * wd::N + wd::PEAK;
-            disc[peak] = disc[peak].max(y[b + wv::T]);
-            let eps_geo = c.eps_r - x_s / c.length;
-            let taut_i = w * wd::N + wd::TAUT;
-            if disc[taut_i] > 0.5 {
-                if y[b + wv::SIG] < 0.0 {
+            dw[wd::PEAK] = dw[wd::PEAK].max(yw[wv::T]);
+            if dw[wd::TAUT] > 0.5 {
+                if yw[wv::SIG] < 0.0 {
                     // Unloaded, the wire relaxes elastically to its free length.
-                    y[b + wv::EPS] -= y[b + wv::SIG] / (c.e_a + y[b + wv::XI] * c.de);
-                    y[b + wv::SIG] = 0.0;
-                    disc[taut_i] = 0.0;
+                    yw[wv::EPS] -= yw[wv::SIG] / (c.e_a + yw[wv::XI] * c.de);
+                    yw[wv::SIG] = 0.0;
+                    dw[wd::TAUT] = 0.0;
                     changed = true;
                 }
-            } else if y[b + wv::EPS] <= eps_geo {
-                // Caught up with the gap: it takes load from here (the overshoot of one step is
-                // dropped rather than turned into tension, which could over-contract the SDS).
-                y[b + wv::SIG] = 0.0;
-                y[b + wv::EPS] = eps_geo;
-                disc[taut_i] = 1.0;
-                changed = true;
+            } else {
+                let eps_geo = c.eps_r - x_s / c.length;
+                if yw[wv::EPS] <= eps_geo {
+                    // Caught up with the gap: it takes load from here (the overshoot of one step
+                    // is dropped rather than turned into tension, which could over-contract the
+                    // SDS).
+                    yw[wv::SIG] = 0.0;
+                    yw[wv::EPS] = eps_geo;
+                    dw[wd::TAUT] = 1.0;
+                    changed = true;
+                }
             }
-            any_taut |= disc[taut_i] > 0.5;
+            any_taut |= dw[wd::TAUT] > 0.5;
         }
         if !any_taut && ctx.silicone_stiffness <= 0.0 {
             // Nothing holds the SDS together. Under tension it extends until its longest wire is
@@ -659,6 +676,11 @@ fn snap_to_branch(c: &WireConsts, y: &mut [f64], disc: &mut [f64]) -> bool {
             return false;
         }
         disc[wd::FRONT] = psi;
+        if SNAP_THRESHOLD == f64::INFINITY {
+            // No miss is ever applied (see [`SNAP_THRESHOLD`]): the state is finite here, so
+            // the target below is too; only the frontier update above is active.
+            return false;
+        }
         let norm = 1.0 - angle_r.cos();
         if norm > 1e-12 {
             1.0 - (1.0 - xi_r) * (1.0 - psi.cos()) / norm
@@ -674,6 +696,9 @@ fn snap_to_branch(c: &WireConsts, y: &mut [f64], disc: &mut [f64]) -> bool {
             return false;
         }
         disc[wd::FRONT] = phi;
+        if SNAP_THRESHOLD == f64::INFINITY {
+            return false;
+        }
         let norm = 1.0 + angle_r.cos();
         if norm > 1e-12 {
             xi_r * (1.0 + phi.cos()) / norm
