@@ -20,6 +20,7 @@ pub mod bank;
 pub mod error;
 pub mod integrate;
 pub mod load;
+pub mod num;
 pub mod params;
 pub mod system;
 pub mod topology;

@@ -5,6 +5,7 @@
 //! home of every parameter's name, unit, meaning and allowed range.
 
 use crate::error::{Result, SmaError};
+use crate::num::{L4, LANES};
 
 /// How a parameter's value is bounded.
 #[derive(Debug, Clone, Copy)]
@@ -228,68 +229,108 @@ impl Default for WireParams {
 
 /// Quantities derived once per wire from its parameters, used in the hot loop.
 #[derive(Debug, Clone, Copy, Default)]
-pub struct WireConsts {
+pub struct WireConstsOf<R> {
     /// Cross-section A_0, m^2.
-    pub area: f64,
+    pub area: R,
     /// Length L0, m.
-    pub length: f64,
+    pub length: R,
     /// Surface S = pi d L0, m^2.
-    pub surface: f64,
+    pub surface: R,
     /// Heat capacity rho c V, J/K.
-    pub heat_capacity: f64,
+    pub heat_capacity: R,
     /// H / c, K (latent heat over specific heat).
-    pub latent_over_c: f64,
+    pub latent_over_c: R,
     /// rho V H, J (latent heat of the full transformation).
-    pub latent_energy: f64,
+    pub latent_energy: R,
     /// h0, h2, ambient temperature.
-    pub h0: f64,
+    pub h0: R,
     /// h2.
-    pub h2: f64,
+    pub h2: R,
     /// T_0.
-    pub ambient: f64,
+    pub ambient: R,
     /// a_A = pi/(A_f - A_s) and b_A = -a_A/C_A.
-    pub a_a: f64,
+    pub a_a: R,
     /// b_A.
-    pub b_a: f64,
+    pub b_a: R,
     /// a_M = pi/(M_s - M_f) and b_M = -a_M/C_M.
-    pub a_m: f64,
+    pub a_m: R,
     /// b_M.
-    pub b_m: f64,
+    pub b_m: R,
     /// A_s, M_f (band origins).
-    pub a_s: f64,
+    pub a_s: R,
     /// M_f.
-    pub m_f: f64,
+    pub m_f: R,
     /// E_A and E_M - E_A.
-    pub e_a: f64,
+    pub e_a: R,
     /// E_M - E_A.
-    pub de: f64,
+    pub de: R,
     /// eps_r.
-    pub eps_r: f64,
+    pub eps_r: R,
     /// Martensite resistance of the wire at the reference temperature and length L0, ohm.
-    pub r_m: f64,
+    pub r_m: R,
     /// Austenite resistance at the reference temperature and length L0, ohm.
-    pub r_a: f64,
+    pub r_a: R,
     /// alpha_M, alpha_A, reference temperature.
-    pub alpha_m: f64,
+    pub alpha_m: R,
     /// alpha_A.
-    pub alpha_a: f64,
+    pub alpha_a: R,
     /// Reference temperature of the resistivities.
-    pub t_ref: f64,
+    pub t_ref: R,
     /// 1 / sigma_lim.
-    pub inv_bearing: f64,
+    pub inv_bearing: R,
     /// TRIP coefficient.
-    pub trip: f64,
+    pub trip: R,
     /// Functional-fatigue coefficient.
-    pub fatigue: f64,
+    pub fatigue: R,
     /// 1 / (rho c V), 1/(J/K) (the hot loop multiplies instead of dividing).
-    pub inv_heat_capacity: f64,
+    pub inv_heat_capacity: R,
     /// 1 / L0, 1/m.
-    pub inv_length: f64,
+    pub inv_length: R,
     /// A_0 / L0, m.
-    pub area_over_length: f64,
+    pub area_over_length: R,
 }
 
-impl WireConsts {
+/// The constants of one wire as `f64` (one system).
+pub type WireConsts = WireConstsOf<f64>;
+
+impl WireConstsOf<L4> {
+    /// The constants of one wire of each of [`crate::num::LANES`] systems, one per lane.
+    pub fn from_lanes(c: [&WireConsts; LANES]) -> Self {
+        WireConstsOf {
+            area: L4(std::array::from_fn(|l| c[l].area)),
+            length: L4(std::array::from_fn(|l| c[l].length)),
+            surface: L4(std::array::from_fn(|l| c[l].surface)),
+            heat_capacity: L4(std::array::from_fn(|l| c[l].heat_capacity)),
+            latent_over_c: L4(std::array::from_fn(|l| c[l].latent_over_c)),
+            latent_energy: L4(std::array::from_fn(|l| c[l].latent_energy)),
+            h0: L4(std::array::from_fn(|l| c[l].h0)),
+            h2: L4(std::array::from_fn(|l| c[l].h2)),
+            ambient: L4(std::array::from_fn(|l| c[l].ambient)),
+            a_a: L4(std::array::from_fn(|l| c[l].a_a)),
+            b_a: L4(std::array::from_fn(|l| c[l].b_a)),
+            a_m: L4(std::array::from_fn(|l| c[l].a_m)),
+            b_m: L4(std::array::from_fn(|l| c[l].b_m)),
+            a_s: L4(std::array::from_fn(|l| c[l].a_s)),
+            m_f: L4(std::array::from_fn(|l| c[l].m_f)),
+            e_a: L4(std::array::from_fn(|l| c[l].e_a)),
+            de: L4(std::array::from_fn(|l| c[l].de)),
+            eps_r: L4(std::array::from_fn(|l| c[l].eps_r)),
+            r_m: L4(std::array::from_fn(|l| c[l].r_m)),
+            r_a: L4(std::array::from_fn(|l| c[l].r_a)),
+            alpha_m: L4(std::array::from_fn(|l| c[l].alpha_m)),
+            alpha_a: L4(std::array::from_fn(|l| c[l].alpha_a)),
+            t_ref: L4(std::array::from_fn(|l| c[l].t_ref)),
+            inv_bearing: L4(std::array::from_fn(|l| c[l].inv_bearing)),
+            trip: L4(std::array::from_fn(|l| c[l].trip)),
+            fatigue: L4(std::array::from_fn(|l| c[l].fatigue)),
+            inv_heat_capacity: L4(std::array::from_fn(|l| c[l].inv_heat_capacity)),
+            inv_length: L4(std::array::from_fn(|l| c[l].inv_length)),
+            area_over_length: L4(std::array::from_fn(|l| c[l].area_over_length)),
+        }
+    }
+}
+
+impl WireConstsOf<f64> {
     /// Derive the constants of a validated parameter set.
     pub fn new(p: &WireParams) -> Self {
         use std::f64::consts::PI;

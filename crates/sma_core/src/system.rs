@@ -17,7 +17,8 @@
 //! wires against a spring this is the paper's eq. (8).
 
 use crate::load::{interp_hold, Load};
-use crate::params::WireConsts;
+use crate::num::Real;
+use crate::params::{WireConsts, WireConstsOf};
 use crate::topology::{wd, wv, Topology};
 use std::f64::consts::PI;
 
@@ -40,15 +41,18 @@ pub enum DriveKind {
 }
 
 /// Everything fixed about a system while it integrates.
-pub struct SystemCtx<'a> {
+pub type SystemCtx<'a> = SystemCtxOf<'a, f64>;
+
+/// [`SystemCtx`] over a number type (`f64` or lanes of several systems).
+pub struct SystemCtxOf<'a, R> {
     /// Shape.
     pub topo: Topology,
     /// Per-wire constants of this system.
-    pub consts: &'a [WireConsts],
+    pub consts: &'a [WireConstsOf<R>],
     /// Load law of every chain.
     pub load: &'a Load,
     /// Per-system multiplier on the load's force (or the joint's load torque).
-    pub load_scale: f64,
+    pub load_scale: R,
     /// Silicone stiffness in parallel with each SDS, N/m.
     pub silicone_stiffness: f64,
     /// Channel circuit.
@@ -59,11 +63,14 @@ pub struct SystemCtx<'a> {
 
 /// Per-step channel drive: level (A or V) and power factor (0/1 resolved PWM, duty averaged),
 /// and the rate of a prescribed contraction (constant between breakpoints).
-pub struct StepDrive<'a> {
+pub type StepDrive<'a> = StepDriveOf<'a, f64>;
+
+/// [`StepDrive`] over a number type.
+pub struct StepDriveOf<'a, R> {
     /// Level per channel.
-    pub level: &'a [f64],
+    pub level: &'a [R],
     /// Power factor per channel.
-    pub factor: &'a [f64],
+    pub factor: &'a [R],
     /// dX/dt of a prescribed load over the step, m/s.
     pub load_rate: f64,
 }
@@ -71,43 +78,46 @@ pub struct StepDrive<'a> {
 /// Per-wire work values of one right-hand-side evaluation (one struct per wire keeps them on
 /// one or two cache lines and needs one bounds check, not one per array).
 #[derive(Debug, Clone, Copy, Default)]
-pub(crate) struct WireScratch {
-    pub(crate) lt: f64,
-    pub(crate) ls: f64,
-    pub(crate) inv_d: f64,
-    pub(crate) e_mod: f64,
-    pub(crate) e_tr: f64,
-    pub(crate) g: f64,
-    pub(crate) q: f64,
-    pub(crate) power: f64,
-    pub(crate) loss: f64,
+pub(crate) struct WireScratch<R> {
+    pub(crate) lt: R,
+    pub(crate) ls: R,
+    pub(crate) inv_d: R,
+    pub(crate) e_mod: R,
+    pub(crate) e_tr: R,
+    pub(crate) g: R,
+    pub(crate) q: R,
+    pub(crate) power: R,
+    pub(crate) loss: R,
 }
 
 /// Work arrays sized for one system, reused across steps.
+pub type Scratch = ScratchOf<f64>;
+
+/// [`Scratch`] over a number type.
 #[derive(Debug, Clone, Default)]
-pub struct Scratch {
-    pub(crate) w: Vec<WireScratch>,
-    pub(crate) inv_k: Vec<f64>,
-    pub(crate) b_s: Vec<f64>,
-    pub(crate) xdot_s: Vec<f64>,
+pub struct ScratchOf<R> {
+    pub(crate) w: Vec<WireScratch<R>>,
+    pub(crate) inv_k: Vec<R>,
+    pub(crate) b_s: Vec<R>,
+    pub(crate) xdot_s: Vec<R>,
 }
 
-impl Scratch {
+impl<R: Real> ScratchOf<R> {
     /// Work arrays for a topology.
     pub fn new(topo: &Topology) -> Self {
         let w = topo.wires();
         let s = topo.sds();
-        Scratch {
+        ScratchOf {
             w: vec![
                 WireScratch {
-                    inv_d: 1.0,
+                    inv_d: R::splat(1.0),
                     ..WireScratch::default()
                 };
                 w
             ],
-            inv_k: vec![0.0; s],
-            b_s: vec![0.0; s],
-            xdot_s: vec![0.0; s],
+            inv_k: vec![R::splat(0.0); s],
+            b_s: vec![R::splat(0.0); s],
+            xdot_s: vec![R::splat(0.0); s],
         }
     }
 }
@@ -130,25 +140,26 @@ const S21: f64 = 1.0 / 51090942171709440000.0;
 /// `sin(r)` for `r` in [0, pi/2]: the odd Taylor polynomial of degree 21 (truncation below
 /// 2e-18, relative accuracy kept near 0), no branches, no libm call.
 #[inline(always)]
-pub fn sin_quarter(r: f64) -> f64 {
+pub fn sin_quarter<R: Real>(r: R) -> R {
+    let s = R::splat;
     let z = r * r;
-    let mut p = S21;
-    p = p * z + S19;
-    p = p * z + S17;
-    p = p * z + S15;
-    p = p * z + S13;
-    p = p * z + S11;
-    p = p * z + S9;
-    p = p * z + S7;
-    p = p * z + S5;
-    p = p * z + S3;
+    let mut p = s(S21);
+    p = p * z + s(S19);
+    p = p * z + s(S17);
+    p = p * z + s(S15);
+    p = p * z + s(S13);
+    p = p * z + s(S11);
+    p = p * z + s(S9);
+    p = p * z + s(S7);
+    p = p * z + s(S5);
+    p = p * z + s(S3);
     r + r * z * p
 }
 
 /// `sin(x)` for `x` in [0, pi] (folded onto [0, pi/2]), absolute error a few 1e-16.
 #[inline(always)]
-pub fn sin_band(x: f64) -> f64 {
-    sin_quarter(x.min(PI - x))
+pub fn sin_band<R: Real>(x: R) -> R {
+    sin_quarter(x.min(R::splat(PI) - x))
 }
 
 /// The anchor coefficient [`wd::COEF`] of a branch anchored at `angle` in [0, pi] and `xi_r`:
@@ -173,10 +184,11 @@ pub fn anchor_coef(cooling: bool, angle: f64, xi_r: f64) -> f64 {
 /// Electrical resistance of a wire, ohm (MODEL.md 1.4): resistivity mixed by phase, length
 /// squared at constant volume.
 #[inline]
-pub fn resistance(c: &WireConsts, t: f64, xi: f64, eps: f64) -> f64 {
+pub fn resistance<R: Real>(c: &WireConstsOf<R>, t: R, xi: R, eps: R) -> R {
+    let one = R::splat(1.0);
     let dt = t - c.t_ref;
-    let stretch = 1.0 + eps - c.eps_r;
-    (xi * c.r_m * (1.0 + c.alpha_m * dt) + (1.0 - xi) * c.r_a * (1.0 + c.alpha_a * dt))
+    let stretch = one + eps - c.eps_r;
+    (xi * c.r_m * (one + c.alpha_m * dt) + (one - xi) * c.r_a * (one + c.alpha_a * dt))
         * stretch
         * stretch
 }
@@ -200,7 +212,12 @@ pub fn channel_currents(ctx: &SystemCtx, y: &[f64], level: &[f64], out: &mut [f6
 }
 
 /// Joule power and the thermal rate without latent heat, per wire.
-pub(crate) fn thermal(ctx: &SystemCtx, y: &[f64], drive: &StepDrive, sc: &mut Scratch) {
+pub(crate) fn thermal<R: Real>(
+    ctx: &SystemCtxOf<R>,
+    y: &[R],
+    drive: &StepDriveOf<R>,
+    sc: &mut ScratchOf<R>,
+) {
     let k = ctx.topo.strands_per_channel;
     let nw = ctx.consts.len();
     if k == 1 && ctx.kind == DriveKind::Current {
@@ -228,7 +245,7 @@ pub(crate) fn thermal(ctx: &SystemCtx, y: &[f64], drive: &StepDrive, sc: &mut Sc
         .zip(sc.w[..nw].chunks_exact_mut(k))
         .zip(drive.level.iter().zip(drive.factor));
     for (((cs, ys), ws), (&level, &factor)) in channels {
-        let mut r_strands = 0.0;
+        let mut r_strands = R::splat(0.0);
         for ((c, yw), s) in cs.iter().zip(ys.chunks_exact(wv::N)).zip(ws.iter_mut()) {
             let r = resistance(c, yw[wv::T], yw[wv::XI], yw[wv::EPS]);
             s.power = r;
@@ -237,7 +254,10 @@ pub(crate) fn thermal(ctx: &SystemCtx, y: &[f64], drive: &StepDrive, sc: &mut Sc
         let i = match ctx.kind {
             DriveKind::Current => level,
             DriveKind::Voltage => {
-                level / (r_strands + ctx.circuit.sampling_resistance + ctx.circuit.lead_resistance)
+                level
+                    / (r_strands
+                        + R::splat(ctx.circuit.sampling_resistance)
+                        + R::splat(ctx.circuit.lead_resistance))
             }
         };
         let i2f = i * i * factor;
@@ -253,28 +273,28 @@ pub(crate) fn thermal(ctx: &SystemCtx, y: &[f64], drive: &StepDrive, sc: &mut Sc
 
 /// Derivatives of one system's state at time `t` (the system is autonomous between
 /// breakpoints: time enters only through `drive`).
-pub fn rhs(
-    ctx: &SystemCtx,
+pub fn rhs<R: Real>(
+    ctx: &SystemCtxOf<R>,
     t: f64,
-    y: &[f64],
-    disc: &[f64],
-    drive: &StepDrive,
-    dy: &mut [f64],
-    sc: &mut Scratch,
+    y: &[R],
+    disc: &[R],
+    drive: &StepDriveOf<R>,
+    dy: &mut [R],
+    sc: &mut ScratchOf<R>,
 ) {
     thermal(ctx, y, drive, sc);
     rhs_core(ctx, t, y, disc, drive, dy, sc);
 }
 
 /// [`rhs`] with the thermal part (`sc.power`, `sc.loss`, `sc.q`) already computed at `y`.
-pub(crate) fn rhs_core(
-    ctx: &SystemCtx,
+pub(crate) fn rhs_core<R: Real>(
+    ctx: &SystemCtxOf<R>,
     _t: f64,
-    y: &[f64],
-    disc: &[f64],
-    drive: &StepDrive,
-    dy: &mut [f64],
-    sc: &mut Scratch,
+    y: &[R],
+    disc: &[R],
+    drive: &StepDriveOf<R>,
+    dy: &mut [R],
+    sc: &mut ScratchOf<R>,
 ) {
     let topo = &ctx.topo;
     let nw = ctx.consts.len();
@@ -282,6 +302,8 @@ pub(crate) fn rhs_core(
     let (yw_all, y_rest) = y.split_at(nw * wv::N);
     let (dw_all, d_rest) = disc.split_at(nw * wd::N);
     let (dyw_all, dy_rest) = dy.split_at_mut(nw * wv::N);
+    let s = R::splat;
+    let half = s(0.5);
 
     // Per SDS, per wire: branch sensitivities and the closed-form coefficients; then the SDS's
     // stiffness K_s and transformation drive B_s of its taut wires.
@@ -293,49 +315,51 @@ pub(crate) fn rhs_core(
         .zip(sc.w[..nw].chunks_exact_mut(wps))
         .zip(sc.inv_k.iter_mut().zip(sc.b_s.iter_mut()));
     for ((((cs, ys), ds), ws), (inv_k, b_out)) in per_sds {
-        let (mut k_s, mut b_s) = (ctx.silicone_stiffness, 0.0);
+        let (mut k_s, mut b_s) = (s(ctx.silicone_stiffness), s(0.0));
         let wires = cs
             .iter()
             .zip(ys.chunks_exact(wv::N))
             .zip(ds.chunks_exact(wd::N))
             .zip(ws.iter_mut());
-        for (((c, yw), dw), s) in wires {
+        for (((c, yw), dw), sw) in wires {
             let (t_w, xi, sig) = (yw[wv::T], yw[wv::XI], yw[wv::SIG]);
-            let cooling = dw[wd::BRANCH] > 0.5;
+            let cooling = dw[wd::BRANCH].gt(half);
             let coef = dw[wd::COEF];
-            let q = s.q;
-            let (a, bb, origin, sign) = if cooling {
-                (c.a_m, c.b_m, c.m_f, -1.0)
-            } else {
-                (c.a_a, c.b_a, c.a_s, 1.0)
-            };
+            let q = sw.q;
+            let a = R::select(cooling, c.a_m, c.a_a);
+            let bb = R::select(cooling, c.b_m, c.b_a);
+            let origin = R::select(cooling, c.m_f, c.a_s);
+            let sign = R::select(cooling, s(-1.0), s(1.0));
             let ang = a * (t_w - origin) + bb * sig;
             // Transform only beyond the branch's frontier (sign flips the direction on cooling):
             // a wire re-heated after a pause does not re-transform ground it already covered.
-            let beyond = sign * (ang - dw[wd::FRONT]) >= 0.0;
-            let active = sign * q > 0.0 && beyond && ang > 0.0 && ang < PI;
-            let dxi = if active { coef * sin_band(ang) } else { 0.0 };
+            let beyond = (sign * (ang - dw[wd::FRONT])).ge(s(0.0));
+            let active = R::and(
+                R::and((sign * q).gt(s(0.0)), beyond),
+                R::and(ang.gt(s(0.0)), ang.lt(s(PI))),
+            );
+            let dxi = R::choose(active, || coef * sin_band(ang), || s(0.0));
             let lt = a * dxi;
             let ls = bb * dxi;
-            let g = if cooling {
-                0.0
-            } else {
-                (c.fatigue + c.trip * (sig * c.inv_bearing - 1.0).max(0.0)).min(1.0)
-            };
+            let g = R::choose(
+                cooling,
+                || s(0.0),
+                || (c.fatigue + c.trip * (sig * c.inv_bearing - s(1.0)).max(s(0.0))).min(s(1.0)),
+            );
             let e_mod = c.e_a + xi * c.de;
-            let e_tr = c.eps_r * (1.0 - g);
-            let inv_d = 1.0 / (1.0 - lt * c.latent_over_c + ls * e_mod * e_tr);
-            s.lt = lt;
-            s.ls = ls;
-            s.g = g;
-            s.e_mod = e_mod;
-            s.e_tr = e_tr;
-            s.inv_d = inv_d;
+            let e_tr = c.eps_r * (s(1.0) - g);
+            let inv_d = s(1.0) / (s(1.0) - lt * c.latent_over_c + ls * e_mod * e_tr);
+            sw.lt = lt;
+            sw.ls = ls;
+            sw.g = g;
+            sw.e_mod = e_mod;
+            sw.e_tr = e_tr;
+            sw.inv_d = inv_d;
             let taut = dw[wd::TAUT];
-            k_s += taut * c.area_over_length * e_mod * (1.0 - e_tr * e_mod * ls * inv_d);
+            k_s += taut * c.area_over_length * e_mod * (s(1.0) - e_tr * e_mod * ls * inv_d);
             b_s += taut * c.area * e_tr * e_mod * lt * q * inv_d;
         }
-        *inv_k = 1.0 / k_s.max(K_FLOOR);
+        *inv_k = s(1.0) / k_s.max(s(K_FLOOR));
         *b_out = b_s;
     }
 
@@ -346,7 +370,7 @@ pub(crate) fn rhs_core(
     let (dy_sds, dy_tail) = dy_rest.split_at_mut(n_sds);
     let omega = y_tail[topo.chains + 1];
     for ch in 0..topo.chains {
-        let (mut s_sum, mut c_sum, mut x) = (0.0, 0.0, 0.0);
+        let (mut s_sum, mut c_sum, mut x) = (s(0.0), s(0.0), s(0.0));
         let sds = ch * m..(ch + 1) * m;
         for ((&ik, &b), &xs) in sc.inv_k[sds.clone()]
             .iter()
@@ -357,27 +381,29 @@ pub(crate) fn rhs_core(
             c_sum += b * ik;
             x += xs;
         }
-        let taut = d_rest[ch] > 0.5;
-        let fdot = if !taut {
-            0.0
-        } else {
-            match ctx.load {
-                Load::Blocked => -c_sum / s_sum,
-                Load::Prescribed { .. } => -(drive.load_rate + c_sum) / s_sum,
-                Load::Joint(j) => {
-                    let xg_rate = if ch == 0 {
-                        j.moment_arm * omega
-                    } else {
-                        -j.moment_arm * omega
-                    };
-                    -j.tendon_stiffness * (c_sum + xg_rate) / (1.0 + j.tendon_stiffness * s_sum)
-                }
-                law => {
-                    let (_, k) = law.law(x, ctx.load_scale).unwrap_or((0.0, 0.0));
-                    -k * c_sum / (1.0 + k * s_sum)
-                }
+        let taut = d_rest[ch].gt(half);
+        let fdot = match ctx.load {
+            Load::Blocked => -c_sum / s_sum,
+            Load::Prescribed { .. } => -(s(drive.load_rate) + c_sum) / s_sum,
+            Load::Joint(j) => {
+                let xg_rate = if ch == 0 {
+                    s(j.moment_arm) * omega
+                } else {
+                    s(-j.moment_arm) * omega
+                };
+                s(-j.tendon_stiffness) * (c_sum + xg_rate)
+                    / (s(1.0) + s(j.tendon_stiffness) * s_sum)
+            }
+            law => {
+                let k = R::from_fn(|l| {
+                    law.law(x.lane(l), ctx.load_scale.lane(l))
+                        .unwrap_or((0.0, 0.0))
+                        .1
+                });
+                -k * c_sum / (s(1.0) + k * s_sum)
             }
         };
+        let fdot = R::select(taut, fdot, s(0.0));
         dy_tail[ch] = fdot;
         for (((xd_out, dys), &b), &ik) in sc.xdot_s[sds.clone()]
             .iter_mut()
@@ -405,27 +431,30 @@ pub(crate) fn rhs_core(
             .zip(dys.chunks_exact_mut(wv::N))
             .zip(ds.chunks_exact(wd::N))
             .zip(ws);
-        for (((c, dyw), dw), s) in wires {
-            let taut = dw[wd::TAUT] > 0.5;
-            let (lt, ls, inv_d, e, et, q) = (s.lt, s.ls, s.inv_d, s.e_mod, s.e_tr, s.q);
-            let (xidot, epsdot, sigdot);
-            if taut {
-                epsdot = -xd * c.inv_length;
-                xidot = (lt * q + ls * e * epsdot) * inv_d;
-                sigdot = e * (epsdot - et * xidot);
-            } else {
-                xidot = lt * q / (1.0 - lt * c.latent_over_c);
-                epsdot = et * xidot;
-                sigdot = 0.0;
-            }
+        for (((c, dyw), dw), sw) in wires {
+            let taut = dw[wd::TAUT].gt(half);
+            let (lt, ls, inv_d, e, et, q) = (sw.lt, sw.ls, sw.inv_d, sw.e_mod, sw.e_tr, sw.q);
+            // Taut: the wire follows its SDS's contraction. Slack: it transforms freely.
+            let (xidot, epsdot, sigdot) = R::choose3(
+                taut,
+                || {
+                    let epsdot = -xd * c.inv_length;
+                    let xidot = (lt * q + ls * e * epsdot) * inv_d;
+                    (xidot, epsdot, e * (epsdot - et * xidot))
+                },
+                || {
+                    let xidot = lt * q / (s(1.0) - lt * c.latent_over_c);
+                    (xidot, et * xidot, s(0.0))
+                },
+            );
             dyw[wv::T] = q + c.latent_over_c * xidot;
             dyw[wv::XI] = xidot;
             dyw[wv::EPS] = epsdot;
             dyw[wv::SIG] = sigdot;
-            dyw[wv::E_EL] = s.power;
-            dyw[wv::E_LOSS] = s.loss;
+            dyw[wv::E_EL] = sw.power;
+            dyw[wv::E_LOSS] = sw.loss;
             dyw[wv::E_LAT] = -c.latent_energy * xidot;
-            dyw[wv::EPS_P] = c.eps_r * s.g * (-xidot).max(0.0);
+            dyw[wv::EPS_P] = c.eps_r * sw.g * (-xidot).max(s(0.0));
         }
     }
 
@@ -433,15 +462,15 @@ pub(crate) fn rhs_core(
     let dy_joint = &mut dy_tail[topo.chains..];
     if let Load::Joint(j) = ctx.load {
         let theta = y_tail[topo.chains];
-        let torque = j.moment_arm * (y_tail[0] - y_tail[1])
-            - j.damping * omega
-            - j.gravity_torque * theta.cos()
-            - ctx.load_scale * (j.load_torque + j.load_torque_slope * theta);
+        let torque = s(j.moment_arm) * (y_tail[0] - y_tail[1])
+            - s(j.damping) * omega
+            - s(j.gravity_torque) * R::from_fn(|l| theta.lane(l).cos())
+            - ctx.load_scale * (s(j.load_torque) + s(j.load_torque_slope) * theta);
         dy_joint[0] = omega;
-        dy_joint[1] = torque / j.inertia;
+        dy_joint[1] = torque / s(j.inertia);
     } else {
-        dy_joint[0] = 0.0;
-        dy_joint[1] = 0.0;
+        dy_joint[0] = s(0.0);
+        dy_joint[1] = s(0.0);
     }
 }
 
