@@ -3,8 +3,10 @@
 //! system is integrated on its own, in the same order of operations, whichever thread runs it.
 
 use crate::error::{Result, SmaError};
+use crate::integrate::lanes::{self, Lane, LaneSys, LaneWork};
 use crate::integrate::{integrate_system, Method, Outcome, Status, SysDrive, Work};
 use crate::load::Load;
+use crate::num::LANES;
 use crate::params::{WireConsts, WireParams, FIELDS, N_PARAMS};
 use crate::system::{
     channel_currents, joint_pretension, resistance, Circuit, DriveKind, SystemCtx,
@@ -805,10 +807,108 @@ fn advance_block(
         resolved_period: drive.resolved_period,
         t0: 0.0,
     };
-    for s in 0..block.n {
+    let lane_dt = match method {
+        Method::Rk4 { dt } if lanes::eligible(load, drive.resolved_period.is_some()) => Some(dt),
+        _ => None,
+    };
+    let mut lane_work = lane_dt.map(|_| LaneWork::new(&topo));
+    let (ns, nd) = (topo.n_state(), topo.n_disc());
+    let shared = lanes::Shared {
+        topo,
+        load,
+        silicone_stiffness: ks,
+        circuit,
+        kind: drive.kind,
+    };
+    let mut s = 0;
+    while s < block.n {
+        // Four systems at the same time go through the lane kernel together.
+        if let (Some(dt), Some(lw)) = (lane_dt, lane_work.as_mut()) {
+            let group = s..s + LANES;
+            if group.end <= block.n
+                && group
+                    .clone()
+                    .all(|i| block.status[i] == Status::Ok as u8 && block.time[i] == block.time[s])
+            {
+                if cancel.load(std::sync::atomic::Ordering::Relaxed) {
+                    return;
+                }
+                let t0 = block.time[s];
+                let mut lv = vec![0.0; LANES * nc];
+                let mut du = vec![0.0; LANES * nc];
+                for l in 0..LANES {
+                    for c in 0..nc {
+                        lv[l * nc + c] = drive.level.get(first + s + l, c);
+                        du[l * nc + c] = drive.duty.get(first + s + l, c);
+                    }
+                }
+                let ys = &mut block.y.as_mut_slice()[s * ns..(s + LANES) * ns];
+                let ds = &mut block.disc.as_mut_slice()[s * nd..(s + LANES) * nd];
+                let mut ys = ys.chunks_exact_mut(ns);
+                let mut ds = ds.chunks_exact_mut(nd);
+                let mut sys: [LaneSys; LANES] = std::array::from_fn(|l| LaneSys {
+                    consts: &block.consts[(s + l) * w..(s + l + 1) * w],
+                    load_scale: block.load_scale[s + l],
+                    y: ys.next().unwrap(),
+                    disc: ds.next().unwrap(),
+                    level: &lv[l * nc..(l + 1) * nc],
+                    duty: &du[l * nc..(l + 1) * nc],
+                });
+                let res =
+                    lanes::integrate_lanes(&shared, &mut sys, t0, t0 + duration, dt, lw, cancel);
+                drop(sys);
+                for (l, r) in res.into_iter().enumerate() {
+                    let i = s + l;
+                    let out = match r {
+                        Lane::Done(out) => out,
+                        Lane::Left { time, steps } => {
+                            // Alone from where it left the lock-step.
+                            sd.level.copy_from_slice(&lv[l * nc..(l + 1) * nc]);
+                            sd.duty.copy_from_slice(&du[l * nc..(l + 1) * nc]);
+                            sd.t0 = t0;
+                            let ctx = SystemCtx {
+                                topo,
+                                consts: &block.consts[i * w..(i + 1) * w],
+                                load,
+                                load_scale: block.load_scale[i],
+                                silicone_stiffness: ks,
+                                circuit,
+                                kind: drive.kind,
+                            };
+                            let mut y = block.y.column_mut(i);
+                            let mut d = block.disc.column_mut(i);
+                            let mut out = integrate_system(
+                                &ctx,
+                                y.as_mut_slice(),
+                                d.as_mut_slice(),
+                                time,
+                                t0 + duration,
+                                &sd,
+                                method,
+                                &mut block.last_h[i],
+                                &mut work,
+                                cancel,
+                            );
+                            out.steps += steps;
+                            out
+                        }
+                    };
+                    block.time[i] = out.time;
+                    block.status[i] = out.status as u8;
+                    block.steps[i] = out.steps;
+                    block.rejected[i] = out.rejected;
+                    if out.status != Status::Ok {
+                        block.fail_time[i] = out.time;
+                    }
+                }
+                s += LANES;
+                continue;
+            }
+        }
         if block.status[s] != Status::Ok as u8 {
             block.steps[s] = 0;
             block.rejected[s] = 0;
+            s += 1;
             continue;
         }
         if cancel.load(std::sync::atomic::Ordering::Relaxed) {
@@ -851,5 +951,6 @@ fn advance_block(
         if out.status != Status::Ok {
             block.fail_time[s] = out.time;
         }
+        s += 1;
     }
 }

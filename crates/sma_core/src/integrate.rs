@@ -3,9 +3,12 @@
 //! prescribed load, so a discontinuous drive is a step boundary, never a source of error.
 //! Branch choice happens before each step and slack/clamping after it (see [`crate::system`]).
 
+pub mod lanes;
+
+use crate::num::Real;
 use crate::system::{
-    project, rhs, rhs_core, thermal, update_branches, update_branches_core, Scratch, StepDrive,
-    SystemCtx,
+    project, rhs, rhs_core, thermal, update_branches, update_branches_core, Scratch, ScratchOf,
+    StepDrive, StepDriveOf, SystemCtx, SystemCtxOf,
 };
 use crate::topology::wv;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -403,16 +406,17 @@ const MAX_SPLITS: u32 = 8;
 /// if none is heading there. That point is the branch's frontier (the furthest angle it has
 /// transformed to) or, for a fresh branch, the band's edge; `band_edges: false` leaves out the
 /// edges, where the rate kinks only in its derivative (sin 0 = 0).
-fn time_to_band_entry(
-    ctx: &SystemCtx,
-    y: &[f64],
-    disc: &[f64],
-    dy: &[f64],
+pub(crate) fn time_to_band_entry<R: Real>(
+    ctx: &SystemCtxOf<R>,
+    y: &[R],
+    disc: &[R],
+    dy: &[R],
     band_edges: bool,
-) -> f64 {
+) -> R {
     use crate::topology::wd;
     use std::f64::consts::PI;
-    let mut best = f64::INFINITY;
+    let s = R::splat;
+    let mut best = s(f64::INFINITY);
     let nw = ctx.consts.len();
     let wires = ctx
         .consts
@@ -424,20 +428,22 @@ fn time_to_band_entry(
         let (t, sig, t_rate, sig_rate) = (yw[wv::T], yw[wv::SIG], dyw[wv::T], dyw[wv::SIG]);
         // The branch transforms from its frontier on (0 or pi for a fresh branch).
         let front = dw[wd::FRONT];
-        let cooling = dw[wd::BRANCH] > 0.5;
-        if !band_edges && (if cooling { front >= PI } else { front <= 0.0 }) {
-            continue;
-        }
-        let (gap, rate) = if cooling {
-            let psi = c.a_m * (t - c.m_f) + c.b_m * sig;
-            (psi - front.min(PI), -(c.a_m * t_rate + c.b_m * sig_rate))
-        } else {
-            let phi = c.a_a * (t - c.a_s) + c.b_a * sig;
-            (front.max(0.0) - phi, c.a_a * t_rate + c.b_a * sig_rate)
-        };
-        if gap > 1e-9 && rate > 0.0 {
-            best = best.min(gap / rate * 1.001 + 1e-9);
-        }
+        let cooling = dw[wd::BRANCH].gt(s(0.5));
+        let fresh = R::select_mask(cooling, front.ge(s(PI)), s(0.0).ge(front));
+        let skip = R::and(R::mask(!band_edges), fresh);
+        let (gap, rate) = R::choose2(
+            cooling,
+            || {
+                let psi = c.a_m * (t - c.m_f) + c.b_m * sig;
+                (psi - front.min(s(PI)), -(c.a_m * t_rate + c.b_m * sig_rate))
+            },
+            || {
+                let phi = c.a_a * (t - c.a_s) + c.b_a * sig;
+                (front.max(s(0.0)) - phi, c.a_a * t_rate + c.b_a * sig_rate)
+            },
+        );
+        let hit = R::and(R::not(skip), R::and(gap.gt(s(1e-9)), rate.gt(s(0.0))));
+        best = R::choose(hit, || best.min(gap / rate * s(1.001) + s(1e-9)), || best);
     }
     best
 }
@@ -454,19 +460,42 @@ fn rk4_step(
     let Work {
         k, ytmp, ynew, sc, ..
     } = work;
-    let n = y.len();
     let (k1, rest) = k.split_at_mut(1);
     let (k2, rest) = rest.split_at_mut(1);
     let (k3, rest) = rest.split_at_mut(1);
-    let (k1, k2, k3, k4) = (
-        &mut k1[0][..n],
-        &mut k2[0][..n],
-        &mut k3[0][..n],
-        &mut rest[0][..n],
+    rk4_stages(
+        ctx,
+        t,
+        h,
+        y,
+        disc,
+        sd,
+        (&k1[0], &mut k2[0], &mut k3[0], &mut rest[0]),
+        ytmp,
+        ynew,
+        sc,
     );
+}
+
+/// One classical RK4 step from `y` into `ynew`, given the first stage `k[0]` (the caller sizes
+/// the step from it).
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn rk4_stages<R: Real>(
+    ctx: &SystemCtxOf<R>,
+    t: f64,
+    h: f64,
+    y: &[R],
+    disc: &[R],
+    sd: &StepDriveOf<R>,
+    k: (&[R], &mut [R], &mut [R], &mut [R]),
+    ytmp: &mut [R],
+    ynew: &mut [R],
+    sc: &mut ScratchOf<R>,
+) {
+    let n = y.len();
+    let (k1, k2, k3, k4) = (&k.0[..n], &mut k.1[..n], &mut k.2[..n], &mut k.3[..n]);
     let (ytmp, ynew) = (&mut ytmp[..n], &mut ynew[..n]);
-    // `k1` is the rate at `y`, computed by the caller (it sizes the step from it).
-    let hh = 0.5 * h;
+    let hh = R::splat(0.5 * h);
     for ((o, &yi), &ki) in ytmp.iter_mut().zip(y).zip(k1.iter()) {
         *o = yi + hh * ki;
     }
@@ -475,14 +504,16 @@ fn rk4_step(
         *o = yi + hh * ki;
     }
     rhs(ctx, t + 0.5 * h, ytmp, disc, sd, k3, sc);
+    let hf = R::splat(h);
     for ((o, &yi), &ki) in ytmp.iter_mut().zip(y).zip(k3.iter()) {
-        *o = yi + h * ki;
+        *o = yi + hf * ki;
     }
     rhs(ctx, t + h, ytmp, disc, sd, k4, sc);
-    let h6 = h / 6.0;
+    let h6 = R::splat(h / 6.0);
+    let two = R::splat(2.0);
     let ks = k1.iter().zip(k2.iter()).zip(k3.iter()).zip(k4.iter());
     for ((o, &yi), (((&a, &b), &c), &d)) in ynew.iter_mut().zip(y).zip(ks) {
-        *o = yi + h6 * (a + 2.0 * b + 2.0 * c + d);
+        *o = yi + h6 * (a + two * b + two * c + d);
     }
 }
 

@@ -45,6 +45,8 @@ pub trait Real:
     fn mask(b: bool) -> Self::Mask;
     /// Whether any lane is true.
     fn any(m: Self::Mask) -> bool;
+    /// `if m { a } else { b }` per lane, of masks.
+    fn select_mask(m: Self::Mask, a: Self::Mask, b: Self::Mask) -> Self::Mask;
     /// `f64::max` per lane.
     fn max(self, o: Self) -> Self;
     /// `f64::min` per lane.
@@ -56,6 +58,16 @@ pub trait Real:
     #[inline(always)]
     fn choose(m: Self::Mask, a: impl FnOnce() -> Self, b: impl FnOnce() -> Self) -> Self {
         Self::select(m, a(), b())
+    }
+    /// [`Real::choose`] of two values at once.
+    #[inline(always)]
+    fn choose2(
+        m: Self::Mask,
+        a: impl FnOnce() -> (Self, Self),
+        b: impl FnOnce() -> (Self, Self),
+    ) -> (Self, Self) {
+        let (a, b) = (a(), b());
+        (Self::select(m, a.0, b.0), Self::select(m, a.1, b.1))
     }
     /// [`Real::choose`] of three values at once.
     #[inline(always)]
@@ -121,6 +133,14 @@ impl Real for f64 {
         m
     }
     #[inline(always)]
+    fn select_mask(m: bool, a: bool, b: bool) -> bool {
+        if m {
+            a
+        } else {
+            b
+        }
+    }
+    #[inline(always)]
     fn max(self, o: Self) -> Self {
         f64::max(self, o)
     }
@@ -138,6 +158,18 @@ impl Real for f64 {
     }
     #[inline(always)]
     fn choose(m: bool, a: impl FnOnce() -> Self, b: impl FnOnce() -> Self) -> Self {
+        if m {
+            a()
+        } else {
+            b()
+        }
+    }
+    #[inline(always)]
+    fn choose2(
+        m: bool,
+        a: impl FnOnce() -> (Self, Self),
+        b: impl FnOnce() -> (Self, Self),
+    ) -> (Self, Self) {
         if m {
             a()
         } else {
@@ -248,6 +280,10 @@ impl Real for L4 {
     #[inline(always)]
     fn any(m: Self::Mask) -> bool {
         m.iter().any(|&v| v)
+    }
+    #[inline(always)]
+    fn select_mask(m: Self::Mask, a: Self::Mask, b: Self::Mask) -> Self::Mask {
+        std::array::from_fn(|l| if m[l] { a[l] } else { b[l] })
     }
     #[inline(always)]
     fn max(self, o: Self) -> Self {

@@ -523,22 +523,36 @@ pub(crate) fn update_branches_core(
         .zip(disc[..nw * wd::N].chunks_exact_mut(wd::N))
         .zip(&sc.w[..nw]);
     for (((c, yw), dw), s) in wires {
-        let q = s.q;
-        let cooling = dw[wd::BRANCH] > 0.5;
-        if (cooling && q > 0.0) || (!cooling && q < 0.0) {
-            let (t_w, xi, sig) = (yw[wv::T], yw[wv::XI], yw[wv::SIG]);
-            let to_cooling = !cooling;
-            let angle = if to_cooling {
-                c.a_m * (t_w - c.m_f) + c.b_m * sig
-            } else {
-                c.a_a * (t_w - c.a_s) + c.b_a * sig
-            }
-            .clamp(0.0, PI);
-            switch_branch(dw, to_cooling, angle, xi);
-            flipped = true;
-        }
+        flipped |= update_wire_branch(c, yw[wv::T], yw[wv::XI], yw[wv::SIG], s.q, dw);
     }
     flipped
+}
+
+/// The branch choice of one wire (state `t_w, xi, sig`, net heating rate `q`, memory `dw`):
+/// whether it changed branch.
+#[inline(always)]
+pub(crate) fn update_wire_branch(
+    c: &WireConsts,
+    t_w: f64,
+    xi: f64,
+    sig: f64,
+    q: f64,
+    dw: &mut [f64],
+) -> bool {
+    let cooling = dw[wd::BRANCH] > 0.5;
+    if (cooling && q > 0.0) || (!cooling && q < 0.0) {
+        let to_cooling = !cooling;
+        let angle = if to_cooling {
+            c.a_m * (t_w - c.m_f) + c.b_m * sig
+        } else {
+            c.a_a * (t_w - c.a_s) + c.b_a * sig
+        }
+        .clamp(0.0, PI);
+        switch_branch(dw, to_cooling, angle, xi);
+        true
+    } else {
+        false
+    }
 }
 
 /// After a step: keep xi in [0, 1], let wires go slack or take load again, re-tauten an SDS

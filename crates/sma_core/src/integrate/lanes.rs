@@ -1,0 +1,291 @@
+//! Fixed-step RK4 of [`LANES`] systems in lock-step, every state value stored as [`L4`] so that
+//! the right-hand side runs on vector registers. The equations are not repeated here: the stages
+//! are [`rk4_stages`] and [`crate::system::rhs`] over `L4`, the same code as for one system, so a
+//! system gives the same bits in a lane as on its own. What a lane cannot share with its
+//! neighbours leaves the lock-step: a step shortened to land past a wire's frontier, or a
+//! non-finite step; the caller finishes that system alone from where it left ([`Lane::Left`]).
+//! The branch choice before a step and the projection after it run on each lane with the scalar
+//! code of [`crate::system`].
+//!
+//! Used for the common case: no breakpoints (no prescribed load) and cycle-averaged PWM, where
+//! every system's steps are the same even partition of the call.
+
+use super::{rk4_stages, time_to_band_entry, tiny, Outcome, Status, CANCEL_EVERY, CANCEL_WORK};
+use crate::load::Load;
+use crate::num::{Real, L4, LANES};
+use crate::params::{WireConsts, WireConstsOf};
+use crate::system::{
+    project, rhs_core, thermal, update_wire_branch, Circuit, DriveKind, ScratchOf, StepDriveOf,
+    SystemCtx, SystemCtxOf,
+};
+use crate::topology::{wd, wv, Topology};
+use std::sync::atomic::{AtomicBool, Ordering};
+
+/// Whether the lane kernel handles a call: fixed-step RK4 without breakpoints, averaged PWM.
+pub fn eligible(load: &Load, resolved_pwm: bool) -> bool {
+    !resolved_pwm && load.breakpoints().is_empty()
+}
+
+/// One system of a lane group.
+pub struct LaneSys<'a> {
+    /// Its wires' constants.
+    pub consts: &'a [WireConsts],
+    /// Its load multiplier.
+    pub load_scale: f64,
+    /// Its state (updated in place).
+    pub y: &'a mut [f64],
+    /// Its discrete memory (updated in place).
+    pub disc: &'a mut [f64],
+    /// Channel levels.
+    pub level: &'a [f64],
+    /// Channel duties (cycle-averaged power factors).
+    pub duty: &'a [f64],
+}
+
+/// How a lane ended.
+#[derive(Debug, Clone, Copy)]
+pub enum Lane {
+    /// Integrated to the end of the call, or stopped by the cancel flag.
+    Done(Outcome),
+    /// Left the lock-step at `time` after `steps` steps (its state is stored there): the
+    /// caller integrates it alone from `time` on.
+    Left {
+        /// Time reached.
+        time: f64,
+        /// Steps taken so far.
+        steps: u64,
+    },
+}
+
+/// Work arrays of a lane group, reused across groups.
+pub struct LaneWork {
+    k: [Vec<L4>; 4],
+    ytmp: Vec<L4>,
+    ynew: Vec<L4>,
+    y: Vec<L4>,
+    disc: Vec<L4>,
+    consts: Vec<WireConstsOf<L4>>,
+    level: Vec<L4>,
+    factor: Vec<L4>,
+    sc: ScratchOf<L4>,
+    ybuf: Vec<f64>,
+    dbuf: Vec<f64>,
+}
+
+impl LaneWork {
+    /// Sized for a topology.
+    pub fn new(topo: &Topology) -> Self {
+        let (n, nd, nc) = (topo.n_state(), topo.n_disc(), topo.channels());
+        let z = L4::default();
+        LaneWork {
+            k: std::array::from_fn(|_| vec![z; n]),
+            ytmp: vec![z; n],
+            ynew: vec![z; n],
+            y: vec![z; n],
+            disc: vec![z; nd],
+            consts: Vec::with_capacity(topo.wires()),
+            level: vec![z; nc],
+            factor: vec![z; nc],
+            sc: ScratchOf::new(topo),
+            ybuf: vec![0.0; n],
+            dbuf: vec![0.0; nd],
+        }
+    }
+}
+
+/// Everything about the systems' surroundings shared by a lane group.
+pub struct Shared<'a> {
+    /// Shape.
+    pub topo: Topology,
+    /// Load law.
+    pub load: &'a Load,
+    /// Silicone stiffness, N/m.
+    pub silicone_stiffness: f64,
+    /// Channel circuit.
+    pub circuit: Circuit,
+    /// Level interpretation.
+    pub kind: DriveKind,
+}
+
+fn store_lane(l: usize, src: &[L4], dst: &mut [f64]) {
+    for (d, s) in dst.iter_mut().zip(src) {
+        *d = s.0[l];
+    }
+}
+
+fn load_lane(l: usize, src: &[f64], dst: &mut [L4]) {
+    for (d, &s) in dst.iter_mut().zip(src) {
+        d.0[l] = s;
+    }
+}
+
+/// Advance [`LANES`] systems, all at time `t_start`, to `t_end` with RK4 steps of at most `dt`.
+#[allow(clippy::too_many_arguments)]
+pub fn integrate_lanes(
+    sh: &Shared,
+    sys: &mut [LaneSys; LANES],
+    t_start: f64,
+    t_end: f64,
+    dt: f64,
+    work: &mut LaneWork,
+    cancel: &AtomicBool,
+) -> [Lane; LANES] {
+    let topo = sh.topo;
+    let nw = topo.wires();
+    let LaneWork {
+        k,
+        ytmp,
+        ynew,
+        y,
+        disc,
+        consts,
+        level,
+        factor,
+        sc,
+        ybuf,
+        dbuf,
+    } = work;
+    for (l, s) in sys.iter().enumerate() {
+        load_lane(l, s.y, y);
+        load_lane(l, s.disc, disc);
+        load_lane(l, s.level, level);
+        load_lane(l, s.duty, factor);
+    }
+    consts.clear();
+    consts.extend(
+        (0..nw).map(|w| WireConstsOf::from_lanes(std::array::from_fn(|l| &sys[l].consts[w]))),
+    );
+    let ctx = SystemCtxOf {
+        topo,
+        consts,
+        load: sh.load,
+        load_scale: L4::from_fn(|l| sys[l].load_scale),
+        silicone_stiffness: sh.silicone_stiffness,
+        circuit: sh.circuit,
+        kind: sh.kind,
+    };
+    let sd = StepDriveOf {
+        level,
+        factor,
+        load_rate: 0.0,
+    };
+    let cancel_every = (CANCEL_WORK / (y.len() as u64).max(1)).clamp(1, CANCEL_EVERY);
+    let mut result = [Lane::Left {
+        time: t_start,
+        steps: 0,
+    }; LANES];
+    let mut active = [true; LANES];
+    let mut steps = 0u64;
+    let mut t = t_start;
+    // The one segment of the call (no breakpoints), cut as the scalar integrator cuts it.
+    let tb = t_end;
+    let leave = |l: usize,
+                 t: f64,
+                 steps: u64,
+                 y: &[L4],
+                 disc: &[L4],
+                 sys: &mut [LaneSys; LANES],
+                 result: &mut [Lane; LANES]| {
+        store_lane(l, y, sys[l].y);
+        store_lane(l, disc, sys[l].disc);
+        result[l] = Lane::Left { time: t, steps };
+    };
+    let mut cancelled = false;
+    if t_end - t > tiny(t_end) {
+        while tb - t > tiny(tb) {
+            let n = (((tb - t) / dt) * (1.0 - 1e-12)).ceil().max(1.0);
+            // Branch choice at the step's start, per lane (a flip is rare).
+            thermal(&ctx, y, &sd, sc);
+            for w in 0..nw {
+                let b = w * wv::N;
+                let q = sc.w[w].q;
+                for l in (0..LANES).filter(|&l| active[l]) {
+                    let cooling = disc[w * wd::N + wd::BRANCH].0[l] > 0.5;
+                    let ql = q.0[l];
+                    if (cooling && ql > 0.0) || (!cooling && ql < 0.0) {
+                        let mut dw = [0.0; wd::N];
+                        store_lane(l, &disc[w * wd::N..(w + 1) * wd::N], &mut dw);
+                        update_wire_branch(
+                            &sys[l].consts[w],
+                            y[b + wv::T].0[l],
+                            y[b + wv::XI].0[l],
+                            y[b + wv::SIG].0[l],
+                            ql,
+                            &mut dw,
+                        );
+                        load_lane(l, &dw, &mut disc[w * wd::N..(w + 1) * wd::N]);
+                    }
+                }
+            }
+            let [k1, k2, k3, k4] = k;
+            rhs_core(&ctx, t, y, disc, &sd, k1, sc);
+            let h_even = (tb - t) / n;
+            let to_band = time_to_band_entry(&ctx, y, disc, k1, false);
+            for l in 0..LANES {
+                if active[l] && to_band.0[l] < h_even {
+                    // This lane's step ends at a frontier: it goes on alone from here.
+                    active[l] = false;
+                    leave(l, t, steps, y, disc, sys, &mut result);
+                }
+            }
+            if !active.iter().any(|&a| a) {
+                return result;
+            }
+            let (h, t_new) = if n == 1.0 {
+                (h_even, tb)
+            } else {
+                (h_even, t + h_even)
+            };
+            let stages = (&k1[..], &mut k2[..], &mut k3[..], &mut k4[..]);
+            rk4_stages(&ctx, t, h, y, disc, &sd, stages, ytmp, ynew, sc);
+            let mut finite = [true; LANES];
+            for v in ynew.iter() {
+                for l in 0..LANES {
+                    finite[l] &= v.0[l].is_finite();
+                }
+            }
+            for l in 0..LANES {
+                if active[l] && !finite[l] {
+                    // Alone, the lane reports the failure from this step's start.
+                    active[l] = false;
+                    leave(l, t, steps, y, disc, sys, &mut result);
+                }
+            }
+            y.copy_from_slice(ynew);
+            for l in (0..LANES).filter(|&l| active[l]) {
+                store_lane(l, y, ybuf);
+                store_lane(l, disc, dbuf);
+                let one = SystemCtx {
+                    topo,
+                    consts: sys[l].consts,
+                    load: sh.load,
+                    load_scale: sys[l].load_scale,
+                    silicone_stiffness: sh.silicone_stiffness,
+                    circuit: sh.circuit,
+                    kind: sh.kind,
+                };
+                project(&one, t_new, ybuf, dbuf);
+                load_lane(l, ybuf, y);
+                load_lane(l, dbuf, disc);
+            }
+            t = t_new;
+            steps += 1;
+            if steps % cancel_every == 0 && cancel.load(Ordering::Relaxed) {
+                cancelled = true;
+                break;
+            }
+        }
+    }
+    let time = if cancelled { t } else { t_end };
+    for l in (0..LANES).filter(|&l| active[l]) {
+        store_lane(l, y, sys[l].y);
+        store_lane(l, disc, sys[l].disc);
+        result[l] = Lane::Done(Outcome {
+            status: Status::Ok,
+            steps,
+            rejected: 0,
+            time,
+        });
+    }
+    result
+}
