@@ -5,6 +5,7 @@
 //! in a lane as on its own.
 
 use std::ops::{Add, AddAssign, Div, Mul, MulAssign, Neg, Sub};
+use wide::f64x4;
 
 /// A real number, or a vector of them operated on lane by lane.
 pub trait Real:
@@ -193,9 +194,22 @@ impl Real for f64 {
 /// Lanes of [`L4`].
 pub const LANES: usize = 4;
 
-/// Four values, one per system of a lane group.
+/// Four values, one per system of a lane group (a `wide::f64x4`: two SSE2 or one AVX register).
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
-pub struct L4(pub [f64; LANES]);
+pub struct L4(pub f64x4);
+
+impl L4 {
+    /// Lane `l`.
+    #[inline(always)]
+    pub fn get(&self, l: usize) -> f64 {
+        self.0.as_array()[l]
+    }
+    /// Set lane `l`.
+    #[inline(always)]
+    pub fn set(&mut self, l: usize, v: f64) {
+        self.0.as_mut_array()[l] = v;
+    }
+}
 
 macro_rules! lane_op {
     ($tr:ident, $f:ident, $op:tt) => {
@@ -203,8 +217,7 @@ macro_rules! lane_op {
             type Output = L4;
             #[inline(always)]
             fn $f(self, o: L4) -> L4 {
-                let (a, b) = (self.0, o.0);
-                L4([a[0] $op b[0], a[1] $op b[1], a[2] $op b[2], a[3] $op b[3]])
+                L4(self.0 $op o.0)
             }
         }
     };
@@ -218,7 +231,7 @@ impl Neg for L4 {
     type Output = L4;
     #[inline(always)]
     fn neg(self) -> L4 {
-        L4(self.0.map(|v| -v))
+        L4(-self.0)
     }
 }
 impl AddAssign for L4 {
@@ -234,67 +247,91 @@ impl MulAssign for L4 {
     }
 }
 
+/// Truth values of [`L4`] lanes: all-ones or all-zeros bit patterns, as vector compares give.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct M4(pub f64x4);
+
+impl L4 {
+    /// Which lanes are finite.
+    #[inline(always)]
+    pub fn finite(self) -> M4 {
+        M4(self.0.is_finite())
+    }
+}
+
+impl M4 {
+    /// Lane `l`.
+    #[inline(always)]
+    pub fn get(&self, l: usize) -> bool {
+        self.0.as_array()[l].to_bits() != 0
+    }
+}
+
 impl Real for L4 {
-    type Mask = [bool; LANES];
+    type Mask = M4;
     const LANES: usize = LANES;
     #[inline(always)]
     fn splat(v: f64) -> Self {
-        L4([v; LANES])
+        L4(f64x4::splat(v))
     }
     #[inline(always)]
     fn lane(self, l: usize) -> f64 {
-        self.0[l]
+        self.get(l)
     }
     #[inline(always)]
     fn from_fn(f: impl FnMut(usize) -> f64) -> Self {
-        L4(std::array::from_fn(f))
+        L4(f64x4::new(std::array::from_fn(f)))
     }
     #[inline(always)]
-    fn gt(self, o: Self) -> Self::Mask {
-        std::array::from_fn(|l| self.0[l] > o.0[l])
+    fn gt(self, o: Self) -> M4 {
+        M4(self.0.simd_gt(o.0))
     }
     #[inline(always)]
-    fn ge(self, o: Self) -> Self::Mask {
-        std::array::from_fn(|l| self.0[l] >= o.0[l])
+    fn ge(self, o: Self) -> M4 {
+        M4(self.0.simd_ge(o.0))
     }
     #[inline(always)]
-    fn lt(self, o: Self) -> Self::Mask {
-        std::array::from_fn(|l| self.0[l] < o.0[l])
+    fn lt(self, o: Self) -> M4 {
+        M4(self.0.simd_lt(o.0))
     }
     #[inline(always)]
-    fn and(a: Self::Mask, b: Self::Mask) -> Self::Mask {
-        std::array::from_fn(|l| a[l] & b[l])
+    fn and(a: M4, b: M4) -> M4 {
+        M4(a.0 & b.0)
     }
     #[inline(always)]
-    fn or(a: Self::Mask, b: Self::Mask) -> Self::Mask {
-        std::array::from_fn(|l| a[l] | b[l])
+    fn or(a: M4, b: M4) -> M4 {
+        M4(a.0 | b.0)
     }
     #[inline(always)]
-    fn not(a: Self::Mask) -> Self::Mask {
-        a.map(|v| !v)
+    fn not(a: M4) -> M4 {
+        M4(a.0 ^ f64x4::splat(f64::from_bits(!0)))
     }
     #[inline(always)]
-    fn mask(b: bool) -> Self::Mask {
-        [b; LANES]
+    fn mask(b: bool) -> M4 {
+        M4(f64x4::splat(f64::from_bits(if b { !0 } else { 0 })))
     }
     #[inline(always)]
-    fn any(m: Self::Mask) -> bool {
-        m.iter().any(|&v| v)
+    fn any(m: M4) -> bool {
+        m.0.any()
     }
     #[inline(always)]
-    fn select_mask(m: Self::Mask, a: Self::Mask, b: Self::Mask) -> Self::Mask {
-        std::array::from_fn(|l| if m[l] { a[l] } else { b[l] })
+    fn select_mask(m: M4, a: M4, b: M4) -> M4 {
+        M4(m.0.select(a.0, b.0))
     }
     #[inline(always)]
     fn max(self, o: Self) -> Self {
-        L4(std::array::from_fn(|l| f64::max(self.0[l], o.0[l])))
+        L4(f64x4::new(std::array::from_fn(|l| {
+            f64::max(self.0.as_array()[l], o.0.as_array()[l])
+        })))
     }
     #[inline(always)]
     fn min(self, o: Self) -> Self {
-        L4(std::array::from_fn(|l| f64::min(self.0[l], o.0[l])))
+        L4(f64x4::new(std::array::from_fn(|l| {
+            f64::min(self.0.as_array()[l], o.0.as_array()[l])
+        })))
     }
     #[inline(always)]
-    fn select(m: Self::Mask, a: Self, b: Self) -> Self {
-        L4(std::array::from_fn(|l| if m[l] { a.0[l] } else { b.0[l] }))
+    fn select(m: M4, a: Self, b: Self) -> Self {
+        L4(m.0.select(a.0, b.0))
     }
 }

@@ -5,7 +5,7 @@
 //! home of every parameter's name, unit, meaning and allowed range.
 
 use crate::error::{Result, SmaError};
-use crate::num::{L4, LANES};
+use crate::num::{Real, L4, LANES};
 
 /// How a parameter's value is bounded.
 #[derive(Debug, Clone, Copy)]
@@ -297,35 +297,35 @@ impl WireConstsOf<L4> {
     /// The constants of one wire of each of [`crate::num::LANES`] systems, one per lane.
     pub fn from_lanes(c: [&WireConsts; LANES]) -> Self {
         WireConstsOf {
-            area: L4(std::array::from_fn(|l| c[l].area)),
-            length: L4(std::array::from_fn(|l| c[l].length)),
-            surface: L4(std::array::from_fn(|l| c[l].surface)),
-            heat_capacity: L4(std::array::from_fn(|l| c[l].heat_capacity)),
-            latent_over_c: L4(std::array::from_fn(|l| c[l].latent_over_c)),
-            latent_energy: L4(std::array::from_fn(|l| c[l].latent_energy)),
-            h0: L4(std::array::from_fn(|l| c[l].h0)),
-            h2: L4(std::array::from_fn(|l| c[l].h2)),
-            ambient: L4(std::array::from_fn(|l| c[l].ambient)),
-            a_a: L4(std::array::from_fn(|l| c[l].a_a)),
-            b_a: L4(std::array::from_fn(|l| c[l].b_a)),
-            a_m: L4(std::array::from_fn(|l| c[l].a_m)),
-            b_m: L4(std::array::from_fn(|l| c[l].b_m)),
-            a_s: L4(std::array::from_fn(|l| c[l].a_s)),
-            m_f: L4(std::array::from_fn(|l| c[l].m_f)),
-            e_a: L4(std::array::from_fn(|l| c[l].e_a)),
-            de: L4(std::array::from_fn(|l| c[l].de)),
-            eps_r: L4(std::array::from_fn(|l| c[l].eps_r)),
-            r_m: L4(std::array::from_fn(|l| c[l].r_m)),
-            r_a: L4(std::array::from_fn(|l| c[l].r_a)),
-            alpha_m: L4(std::array::from_fn(|l| c[l].alpha_m)),
-            alpha_a: L4(std::array::from_fn(|l| c[l].alpha_a)),
-            t_ref: L4(std::array::from_fn(|l| c[l].t_ref)),
-            inv_bearing: L4(std::array::from_fn(|l| c[l].inv_bearing)),
-            trip: L4(std::array::from_fn(|l| c[l].trip)),
-            fatigue: L4(std::array::from_fn(|l| c[l].fatigue)),
-            inv_heat_capacity: L4(std::array::from_fn(|l| c[l].inv_heat_capacity)),
-            inv_length: L4(std::array::from_fn(|l| c[l].inv_length)),
-            area_over_length: L4(std::array::from_fn(|l| c[l].area_over_length)),
+            area: L4::from_fn(|l| c[l].area),
+            length: L4::from_fn(|l| c[l].length),
+            surface: L4::from_fn(|l| c[l].surface),
+            heat_capacity: L4::from_fn(|l| c[l].heat_capacity),
+            latent_over_c: L4::from_fn(|l| c[l].latent_over_c),
+            latent_energy: L4::from_fn(|l| c[l].latent_energy),
+            h0: L4::from_fn(|l| c[l].h0),
+            h2: L4::from_fn(|l| c[l].h2),
+            ambient: L4::from_fn(|l| c[l].ambient),
+            a_a: L4::from_fn(|l| c[l].a_a),
+            b_a: L4::from_fn(|l| c[l].b_a),
+            a_m: L4::from_fn(|l| c[l].a_m),
+            b_m: L4::from_fn(|l| c[l].b_m),
+            a_s: L4::from_fn(|l| c[l].a_s),
+            m_f: L4::from_fn(|l| c[l].m_f),
+            e_a: L4::from_fn(|l| c[l].e_a),
+            de: L4::from_fn(|l| c[l].de),
+            eps_r: L4::from_fn(|l| c[l].eps_r),
+            r_m: L4::from_fn(|l| c[l].r_m),
+            r_a: L4::from_fn(|l| c[l].r_a),
+            alpha_m: L4::from_fn(|l| c[l].alpha_m),
+            alpha_a: L4::from_fn(|l| c[l].alpha_a),
+            t_ref: L4::from_fn(|l| c[l].t_ref),
+            inv_bearing: L4::from_fn(|l| c[l].inv_bearing),
+            trip: L4::from_fn(|l| c[l].trip),
+            fatigue: L4::from_fn(|l| c[l].fatigue),
+            inv_heat_capacity: L4::from_fn(|l| c[l].inv_heat_capacity),
+            inv_length: L4::from_fn(|l| c[l].inv_length),
+            area_over_length: L4::from_fn(|l| c[l].area_over_length),
         }
     }
 }

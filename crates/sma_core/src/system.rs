@@ -876,3 +876,84 @@ pub fn joint_pretension(j: &crate::load::Joint, load_scale: f64, ch: usize) -> f
         _ => j.tendon_preload + (-net).max(0.0),
     }
 }
+
+/// [`project`] over lanes of systems for the common step end where nothing discrete happens
+/// (no chain or wire going slack or taking load, no SDS without a taut wire): then it only
+/// clamps xi, advances the active branch's frontier and the peak temperature, as [`project`]
+/// does. Returns the lanes where something else happens, which it leaves untouched for
+/// [`project`] on each. Not for joints or prescribed loads. The state must be finite.
+pub(crate) fn project_quiet<R: Real>(ctx: &SystemCtxOf<R>, y: &mut [R], disc: &mut [R]) -> R::Mask {
+    let s = R::splat;
+    let topo = &ctx.topo;
+    let nw = ctx.consts.len();
+    let wps = topo.wires_per_sds();
+    let (yw_all, y_rest) = y.split_at_mut(nw * wv::N);
+    let (dw_all, d_rest) = disc.split_at_mut(nw * wd::N);
+    let mut event = R::mask(false);
+    // Chains: slack, or under a negative tension.
+    let m = topo.sds_per_chain;
+    let (y_sds, y_tail) = y_rest.split_at(topo.sds());
+    for ch in 0..topo.chains {
+        event = R::or(event, y_tail[ch].lt(s(0.0)));
+        event = R::or(event, R::not(d_rest[ch].gt(s(0.5))));
+        let mut x = s(0.0);
+        for &xs in &y_sds[ch * m..(ch + 1) * m] {
+            x += xs;
+        }
+        match ctx.load {
+            Load::Blocked => {}
+            law => {
+                let f = R::from_fn(|l| {
+                    law.law(x.lane(l), ctx.load_scale.lane(l))
+                        .map_or(f64::NAN, |(f, _)| f)
+                });
+                event = R::or(event, R::not(f.ge(s(0.0))));
+            }
+        }
+    }
+    // Wires going slack or taking load; SDSs without a taut wire.
+    let per_sds = ctx
+        .consts
+        .chunks_exact(wps)
+        .zip(yw_all.chunks_exact(wps * wv::N))
+        .zip(dw_all.chunks_exact(wps * wd::N))
+        .zip(y_sds);
+    for (((cs, ys), ds), &x_s) in per_sds {
+        let mut any_taut = R::mask(false);
+        for ((c, yw), dw) in cs.iter().zip(ys.chunks_exact(wv::N)).zip(ds.chunks_exact(wd::N)) {
+            let taut = dw[wd::TAUT].gt(s(0.5));
+            event = R::or(event, R::and(taut, yw[wv::SIG].lt(s(0.0))));
+            let eps_geo = c.eps_r - x_s / c.length;
+            event = R::or(event, R::and(R::not(taut), eps_geo.ge(yw[wv::EPS])));
+            any_taut = R::or(any_taut, taut);
+        }
+        if ctx.silicone_stiffness <= 0.0 {
+            event = R::or(event, R::not(any_taut));
+        }
+    }
+    // The rest of the lanes: what `project` does to a wire when nothing else happens.
+    let quiet = R::not(event);
+    let clamp = |v: R, hi: f64| R::select(v.lt(s(0.0)), s(0.0), R::select(v.gt(s(hi)), s(hi), v));
+    let wires = ctx
+        .consts
+        .iter()
+        .zip(yw_all.chunks_exact_mut(wv::N))
+        .zip(dw_all.chunks_exact_mut(wd::N));
+    for ((c, yw), dw) in wires {
+        let xi = yw[wv::XI];
+        yw[wv::XI] = R::select(quiet, clamp(xi, 1.0), xi);
+        let (t, sig) = (yw[wv::T], yw[wv::SIG]);
+        let cooling = dw[wd::BRANCH].gt(s(0.5));
+        let front = dw[wd::FRONT];
+        let psi = clamp(c.a_m * (t - c.m_f) + c.b_m * sig, PI);
+        let phi = clamp(c.a_a * (t - c.a_s) + c.b_a * sig, PI);
+        let advanced = R::select(
+            cooling,
+            R::select(psi.lt(front), psi, front),
+            R::select(phi.gt(front), phi, front),
+        );
+        dw[wd::FRONT] = R::select(quiet, advanced, front);
+        dw[wd::PEAK] = R::select(quiet, dw[wd::PEAK].max(t), dw[wd::PEAK]);
+    }
+    event
+}

@@ -7,15 +7,15 @@
 //! The branch choice before a step and the projection after it run on each lane with the scalar
 //! code of [`crate::system`].
 //!
-//! Used for the common case: no breakpoints (no prescribed load) and cycle-averaged PWM, where
-//! every system's steps are the same even partition of the call.
+//! Used for the common case: no breakpoints (no prescribed load), no joint, cycle-averaged PWM,
+//! where every system's steps are the same even partition of the call.
 
 use super::{rk4_stages, time_to_band_entry, tiny, Outcome, Status, CANCEL_EVERY, CANCEL_WORK};
 use crate::load::Load;
 use crate::num::{Real, L4, LANES};
 use crate::params::{WireConsts, WireConstsOf};
 use crate::system::{
-    project, rhs_core, thermal, update_wire_branch, Circuit, DriveKind, ScratchOf, StepDriveOf,
+    project, project_quiet, rhs_core, thermal, update_wire_branch, Circuit, DriveKind, ScratchOf, StepDriveOf,
     SystemCtx, SystemCtxOf,
 };
 use crate::topology::{wd, wv, Topology};
@@ -23,7 +23,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 
 /// Whether the lane kernel handles a call: fixed-step RK4 without breakpoints, averaged PWM.
 pub fn eligible(load: &Load, resolved_pwm: bool) -> bool {
-    !resolved_pwm && load.breakpoints().is_empty()
+    !resolved_pwm && !matches!(load, Load::Prescribed { .. } | Load::Joint(_))
 }
 
 /// One system of a lane group.
@@ -109,13 +109,13 @@ pub struct Shared<'a> {
 
 fn store_lane(l: usize, src: &[L4], dst: &mut [f64]) {
     for (d, s) in dst.iter_mut().zip(src) {
-        *d = s.0[l];
+        *d = s.get(l);
     }
 }
 
 fn load_lane(l: usize, src: &[f64], dst: &mut [L4]) {
     for (d, &s) in dst.iter_mut().zip(src) {
-        d.0[l] = s;
+        d.set(l, s);
     }
 }
 
@@ -199,17 +199,26 @@ pub fn integrate_lanes(
             for w in 0..nw {
                 let b = w * wv::N;
                 let q = sc.w[w].q;
+                let cooling = disc[w * wd::N + wd::BRANCH].gt(L4::splat(0.5));
+                let zero = L4::splat(0.0);
+                let flips = L4::or(
+                    L4::and(cooling, q.gt(zero)),
+                    L4::and(L4::not(cooling), q.lt(zero)),
+                );
+                if !L4::any(flips) {
+                    continue;
+                }
                 for l in (0..LANES).filter(|&l| active[l]) {
-                    let cooling = disc[w * wd::N + wd::BRANCH].0[l] > 0.5;
-                    let ql = q.0[l];
+                    let cooling = disc[w * wd::N + wd::BRANCH].get(l) > 0.5;
+                    let ql = q.get(l);
                     if (cooling && ql > 0.0) || (!cooling && ql < 0.0) {
                         let mut dw = [0.0; wd::N];
                         store_lane(l, &disc[w * wd::N..(w + 1) * wd::N], &mut dw);
                         update_wire_branch(
                             &sys[l].consts[w],
-                            y[b + wv::T].0[l],
-                            y[b + wv::XI].0[l],
-                            y[b + wv::SIG].0[l],
+                            y[b + wv::T].get(l),
+                            y[b + wv::XI].get(l),
+                            y[b + wv::SIG].get(l),
                             ql,
                             &mut dw,
                         );
@@ -222,7 +231,7 @@ pub fn integrate_lanes(
             let h_even = (tb - t) / n;
             let to_band = time_to_band_entry(&ctx, y, disc, k1, false);
             for l in 0..LANES {
-                if active[l] && to_band.0[l] < h_even {
+                if active[l] && to_band.get(l) < h_even {
                     // This lane's step ends at a frontier: it goes on alone from here.
                     active[l] = false;
                     leave(l, t, steps, y, disc, sys, &mut result);
@@ -238,21 +247,19 @@ pub fn integrate_lanes(
             };
             let stages = (&k1[..], &mut k2[..], &mut k3[..], &mut k4[..]);
             rk4_stages(&ctx, t, h, y, disc, &sd, stages, ytmp, ynew, sc);
-            let mut finite = [true; LANES];
-            for v in ynew.iter() {
-                for l in 0..LANES {
-                    finite[l] &= v.0[l].is_finite();
-                }
-            }
+            let finite = ynew
+                .iter()
+                .fold(L4::mask(true), |ok, v| L4::and(ok, v.finite()));
             for l in 0..LANES {
-                if active[l] && !finite[l] {
+                if active[l] && !finite.get(l) {
                     // Alone, the lane reports the failure from this step's start.
                     active[l] = false;
                     leave(l, t, steps, y, disc, sys, &mut result);
                 }
             }
             y.copy_from_slice(ynew);
-            for l in (0..LANES).filter(|&l| active[l]) {
+            let event = project_quiet(&ctx, y, disc);
+            for l in (0..LANES).filter(|&l| active[l] && event.get(l)) {
                 store_lane(l, y, ybuf);
                 store_lane(l, disc, dbuf);
                 let one = SystemCtx {
