@@ -920,7 +920,11 @@ pub(crate) fn project_quiet<R: Real>(ctx: &SystemCtxOf<R>, y: &mut [R], disc: &m
         .zip(y_sds);
     for (((cs, ys), ds), &x_s) in per_sds {
         let mut any_taut = R::mask(false);
-        for ((c, yw), dw) in cs.iter().zip(ys.chunks_exact(wv::N)).zip(ds.chunks_exact(wd::N)) {
+        for ((c, yw), dw) in cs
+            .iter()
+            .zip(ys.chunks_exact(wv::N))
+            .zip(ds.chunks_exact(wd::N))
+        {
             let taut = dw[wd::TAUT].gt(s(0.5));
             event = R::or(event, R::and(taut, yw[wv::SIG].lt(s(0.0))));
             let eps_geo = c.eps_r - x_s / c.length;

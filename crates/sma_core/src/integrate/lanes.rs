@@ -15,8 +15,8 @@ use crate::load::Load;
 use crate::num::{Real, L4, LANES};
 use crate::params::{WireConsts, WireConstsOf};
 use crate::system::{
-    project, project_quiet, rhs_core, thermal, update_wire_branch, Circuit, DriveKind, ScratchOf, StepDriveOf,
-    SystemCtx, SystemCtxOf,
+    project, project_quiet, rhs_core, thermal, update_wire_branch, Circuit, DriveKind, ScratchOf,
+    StepDriveOf, SystemCtx, SystemCtxOf,
 };
 use crate::topology::{wd, wv, Topology};
 use std::sync::atomic::{AtomicBool, Ordering};
