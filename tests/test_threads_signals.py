@@ -147,7 +147,8 @@ def test_a_heartbeat_thread_keeps_ticking_during_a_long_call() -> None:
             ticks.append(time.monotonic())
             time.sleep(0.005)
 
-    bank = amm.WireBank(P, 100)
+    # Large enough that the call lasts well over 0.3 s with the vectorised RK4 kernel.
+    bank = amm.WireBank(P, 2000)
     beat = threading.Thread(target=heartbeat)
     beat.start()
     try:
