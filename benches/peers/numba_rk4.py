@@ -3,7 +3,10 @@
 What a capable user would write: one compiled kernel, the time loop inside the group
 loop (each group's state stays in cache, no synchronisation between steps), branch-free
 rate evaluation (band and branch activity as selects), per-group scratch allocated once
-before the time loop, nothing allocated in a step, ``fastmath`` off.
+before the time loop, nothing allocated in a step, ``fastmath`` off. ``error_model="numpy"``
+(IEEE division, no Python ZeroDivisionError check per division: about 1.2x) and the re-anchoring
+of a branch only for the wires that flip (a rare, well-predicted branch instead of a ``cos`` per
+wire and step) are what a user tuning the kernel does first; the results are unchanged.
 """
 
 from __future__ import annotations
@@ -36,7 +39,7 @@ _Q, _LT, _LS, _E, _ID = 18, 19, 20, 21, 22  # stage temporaries
 _NROW = 23
 
 
-@njit(fastmath=False, cache=True)
+@njit(fastmath=False, error_model="numpy", cache=True)
 def _q(p, i2, T, xi, eps):
     rho_e = xi * p[_RM] * (1.0 + p[_ALM] * (T - p[_TREF])) + (1.0 - xi) * p[_RA] * (
         1.0 + p[_ALA] * (T - p[_TREF])
@@ -47,32 +50,32 @@ def _q(p, i2, T, xi, eps):
     return (i2 * R - loss) / p[_RCV]
 
 
-@njit(fastmath=False, cache=True)
+@njit(fastmath=False, error_model="numpy", cache=True)
 def _check_branches(p, i2, T, xi, eps, sig, w):
-    """Branch-free: switch to the branch of sign(q), re-anchoring the wires that flip."""
+    """Switch to the branch of sign(q), re-anchoring the wires that flip (rare: a branch)."""
     for j in range(T.shape[0]):
         q = _q(p, i2, T[j], xi[j], eps[j])
-        flip = w[_SGN, j] * q < 0.0
-        sgn = -w[_SGN, j] if flip else w[_SGN, j]
-        heat = sgn > 0.0
-        a = p[_AA] if heat else p[_AM]
-        b = p[_BA] if heat else p[_BM]
-        tb = p[_AS] if heat else p[_MF]
-        ang = min(max(a * (T[j] - tb) + b * sig[j], 0.0), _PI)
-        cr = math.cos(ang)
-        den = 1.0 + cr if heat else 1.0 - cr
-        wt = xi[j] if heat else 1.0 - xi[j]
-        ok = den > DEN_TINY
-        coef = -wt / (den if ok else 1.0) if ok else 0.0
-        w[_SGN, j] = sgn
-        w[_BR_A, j] = a if flip else w[_BR_A, j]
-        w[_BR_B, j] = b if flip else w[_BR_B, j]
-        w[_BR_TB, j] = tb if flip else w[_BR_TB, j]
-        w[_CT, j] = coef * a if flip else w[_CT, j]
-        w[_CS, j] = coef * b if flip else w[_CS, j]
+        if w[_SGN, j] * q < 0.0:
+            sgn = -w[_SGN, j]
+            heat = sgn > 0.0
+            a = p[_AA] if heat else p[_AM]
+            b = p[_BA] if heat else p[_BM]
+            tb = p[_AS] if heat else p[_MF]
+            ang = min(max(a * (T[j] - tb) + b * sig[j], 0.0), _PI)
+            cr = math.cos(ang)
+            den = 1.0 + cr if heat else 1.0 - cr
+            wt = xi[j] if heat else 1.0 - xi[j]
+            ok = den > DEN_TINY
+            coef = -wt / (den if ok else 1.0) if ok else 0.0
+            w[_SGN, j] = sgn
+            w[_BR_A, j] = a
+            w[_BR_B, j] = b
+            w[_BR_TB, j] = tb
+            w[_CT, j] = coef * a
+            w[_CS, j] = coef * b
 
 
-@njit(fastmath=False, cache=True)
+@njit(fastmath=False, error_model="numpy", cache=True)
 def _rates(p, i2, w):
     """Rates at the stage state (rows _Y*) into rows _F*; returns xdot."""
     nw = w.shape[1]
@@ -110,7 +113,7 @@ def _rates(p, i2, w):
     return xdot
 
 
-@njit(fastmath=False, cache=True)
+@njit(fastmath=False, error_model="numpy", cache=True)
 def _stage(T, xi, eps, sig, w, h, weight):
     """Accumulate weight * rates, and set the next stage state y + h * rates."""
     for j in range(T.shape[0]):
@@ -124,7 +127,7 @@ def _stage(T, xi, eps, sig, w, h, weight):
         w[_YSIG, j] = sig[j] + h * w[_FSIG, j]
 
 
-@njit(parallel=True, fastmath=False, cache=True)
+@njit(parallel=True, fastmath=False, error_model="numpy", cache=True)
 def _integrate(P, T, xi, eps, sig, x, n_steps, n_on, dt):
     n_groups, nw = T.shape
     for g in prange(n_groups):
