@@ -334,4 +334,48 @@ impl Real for L4 {
     fn select(m: M4, a: Self, b: Self) -> Self {
         L4(m.0.select(a.0, b.0))
     }
+    // When every lane agrees (the usual case: all heating, all taut, none transforming), only
+    // the side they take is computed.
+    #[inline(always)]
+    fn choose(m: M4, a: impl FnOnce() -> Self, b: impl FnOnce() -> Self) -> Self {
+        match m.0.to_bitmask() {
+            0 => b(),
+            0b1111 => a(),
+            _ => Self::select(m, a(), b()),
+        }
+    }
+    #[inline(always)]
+    fn choose2(
+        m: M4,
+        a: impl FnOnce() -> (Self, Self),
+        b: impl FnOnce() -> (Self, Self),
+    ) -> (Self, Self) {
+        match m.0.to_bitmask() {
+            0 => b(),
+            0b1111 => a(),
+            _ => {
+                let (a, b) = (a(), b());
+                (Self::select(m, a.0, b.0), Self::select(m, a.1, b.1))
+            }
+        }
+    }
+    #[inline(always)]
+    fn choose3(
+        m: M4,
+        a: impl FnOnce() -> (Self, Self, Self),
+        b: impl FnOnce() -> (Self, Self, Self),
+    ) -> (Self, Self, Self) {
+        match m.0.to_bitmask() {
+            0 => b(),
+            0b1111 => a(),
+            _ => {
+                let (a, b) = (a(), b());
+                (
+                    Self::select(m, a.0, b.0),
+                    Self::select(m, a.1, b.1),
+                    Self::select(m, a.2, b.2),
+                )
+            }
+        }
+    }
 }
