@@ -856,7 +856,6 @@ fn advance_block(
                 });
                 let res =
                     lanes::integrate_lanes(&shared, &mut sys, t0, t0 + duration, dt, lw, cancel);
-                drop(sys);
                 for (l, r) in res.into_iter().enumerate() {
                     let i = s + l;
                     let out = match r {

@@ -10,6 +10,8 @@
 //! Used for the common case: no breakpoints (no prescribed load), no joint, cycle-averaged PWM,
 //! where every system's steps are the same even partition of the call.
 
+#![allow(clippy::needless_range_loop)] // lane loops index several per-lane arrays at once
+
 use super::{rk4_stages, time_to_band_entry, tiny, Outcome, Status, CANCEL_EVERY, CANCEL_WORK};
 use crate::load::Load;
 use crate::num::{Real, L4, LANES};
