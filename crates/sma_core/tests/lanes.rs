@@ -36,7 +36,16 @@ fn state(bank: &Bank, s: usize) -> Vec<u64> {
 
 /// Systems 0..4 run in lanes, system 4 alone; system 4 repeats system `twin`'s drive and load.
 fn check(load: Load, channels: usize, levels: [f64; 4], duties: [f64; 4], twin: usize) {
-    let mut sp = spec(5, channels, load);
+    check_with(
+        spec(5, channels, load),
+        DriveKind::Current,
+        levels,
+        duties,
+        twin,
+    );
+}
+
+fn check_with(mut sp: BankSpec, kind: DriveKind, levels: [f64; 4], duties: [f64; 4], twin: usize) {
     sp.load_scale = vec![1.0, 0.7, 1.3, 0.9, [1.0, 0.7, 1.3, 0.9][twin]];
     let mut bank = Bank::new(sp).unwrap();
     let lv: Vec<f64> = levels.iter().chain(&[levels[twin]]).copied().collect();
@@ -44,7 +53,7 @@ fn check(load: Load, channels: usize, levels: [f64; 4], duties: [f64; 4], twin: 
     for (amps, dur) in [(1.0, 0.25), (0.0, 0.3), (1.0, 0.2), (0.3, 0.2)] {
         let lv: Vec<f64> = lv.iter().map(|l| l * amps).collect();
         let drive = Drive {
-            kind: DriveKind::Current,
+            kind,
             level: Broadcast {
                 data: &lv,
                 rows: 5,
