@@ -17,7 +17,8 @@
 //! wires against a spring this is the paper's eq. (8).
 
 use crate::load::{interp_hold, Load};
-use crate::params::WireConsts;
+use crate::num::Real;
+use crate::params::{WireConsts, WireConstsOf};
 use crate::topology::{wd, wv, Topology};
 use std::f64::consts::PI;
 
@@ -40,15 +41,18 @@ pub enum DriveKind {
 }
 
 /// Everything fixed about a system while it integrates.
-pub struct SystemCtx<'a> {
+pub type SystemCtx<'a> = SystemCtxOf<'a, f64>;
+
+/// [`SystemCtx`] over a number type (`f64` or lanes of several systems).
+pub struct SystemCtxOf<'a, R> {
     /// Shape.
     pub topo: Topology,
     /// Per-wire constants of this system.
-    pub consts: &'a [WireConsts],
+    pub consts: &'a [WireConstsOf<R>],
     /// Load law of every chain.
     pub load: &'a Load,
     /// Per-system multiplier on the load's force (or the joint's load torque).
-    pub load_scale: f64,
+    pub load_scale: R,
     /// Silicone stiffness in parallel with each SDS, N/m.
     pub silicone_stiffness: f64,
     /// Channel circuit.
@@ -59,50 +63,61 @@ pub struct SystemCtx<'a> {
 
 /// Per-step channel drive: level (A or V) and power factor (0/1 resolved PWM, duty averaged),
 /// and the rate of a prescribed contraction (constant between breakpoints).
-pub struct StepDrive<'a> {
+pub type StepDrive<'a> = StepDriveOf<'a, f64>;
+
+/// [`StepDrive`] over a number type.
+pub struct StepDriveOf<'a, R> {
     /// Level per channel.
-    pub level: &'a [f64],
+    pub level: &'a [R],
     /// Power factor per channel.
-    pub factor: &'a [f64],
+    pub factor: &'a [R],
     /// dX/dt of a prescribed load over the step, m/s.
     pub load_rate: f64,
 }
 
-/// Work arrays sized for one system, reused across steps.
-#[derive(Debug, Clone, Default)]
-pub struct Scratch {
-    pub(crate) lt: Vec<f64>,
-    pub(crate) ls: Vec<f64>,
-    pub(crate) inv_d: Vec<f64>,
-    pub(crate) e_mod: Vec<f64>,
-    pub(crate) e_tr: Vec<f64>,
-    pub(crate) g: Vec<f64>,
-    pub(crate) q: Vec<f64>,
-    pub(crate) power: Vec<f64>,
-    pub(crate) loss: Vec<f64>,
-    pub(crate) inv_k: Vec<f64>,
-    pub(crate) b_s: Vec<f64>,
-    pub(crate) xdot_s: Vec<f64>,
+/// Per-wire work values of one right-hand-side evaluation (one struct per wire keeps them on
+/// one or two cache lines and needs one bounds check, not one per array).
+#[derive(Debug, Clone, Copy, Default)]
+pub(crate) struct WireScratch<R> {
+    pub(crate) lt: R,
+    pub(crate) ls: R,
+    pub(crate) inv_d: R,
+    pub(crate) e_mod: R,
+    pub(crate) e_tr: R,
+    pub(crate) g: R,
+    pub(crate) q: R,
+    pub(crate) power: R,
+    pub(crate) loss: R,
 }
 
-impl Scratch {
+/// Work arrays sized for one system, reused across steps.
+pub type Scratch = ScratchOf<f64>;
+
+/// [`Scratch`] over a number type.
+#[derive(Debug, Clone, Default)]
+pub struct ScratchOf<R> {
+    pub(crate) w: Vec<WireScratch<R>>,
+    pub(crate) inv_k: Vec<R>,
+    pub(crate) b_s: Vec<R>,
+    pub(crate) xdot_s: Vec<R>,
+}
+
+impl<R: Real> ScratchOf<R> {
     /// Work arrays for a topology.
     pub fn new(topo: &Topology) -> Self {
         let w = topo.wires();
         let s = topo.sds();
-        Scratch {
-            lt: vec![0.0; w],
-            ls: vec![0.0; w],
-            inv_d: vec![1.0; w],
-            e_mod: vec![0.0; w],
-            e_tr: vec![0.0; w],
-            g: vec![0.0; w],
-            q: vec![0.0; w],
-            power: vec![0.0; w],
-            loss: vec![0.0; w],
-            inv_k: vec![0.0; s],
-            b_s: vec![0.0; s],
-            xdot_s: vec![0.0; s],
+        ScratchOf {
+            w: vec![
+                WireScratch {
+                    inv_d: R::splat(1.0),
+                    ..WireScratch::default()
+                };
+                w
+            ],
+            inv_k: vec![R::splat(0.0); s],
+            b_s: vec![R::splat(0.0); s],
+            xdot_s: vec![R::splat(0.0); s],
         }
     }
 }
@@ -125,25 +140,26 @@ const S21: f64 = 1.0 / 51090942171709440000.0;
 /// `sin(r)` for `r` in [0, pi/2]: the odd Taylor polynomial of degree 21 (truncation below
 /// 2e-18, relative accuracy kept near 0), no branches, no libm call.
 #[inline(always)]
-pub fn sin_quarter(r: f64) -> f64 {
+pub fn sin_quarter<R: Real>(r: R) -> R {
+    let s = R::splat;
     let z = r * r;
-    let mut p = S21;
-    p = p * z + S19;
-    p = p * z + S17;
-    p = p * z + S15;
-    p = p * z + S13;
-    p = p * z + S11;
-    p = p * z + S9;
-    p = p * z + S7;
-    p = p * z + S5;
-    p = p * z + S3;
+    let mut p = s(S21);
+    p = p * z + s(S19);
+    p = p * z + s(S17);
+    p = p * z + s(S15);
+    p = p * z + s(S13);
+    p = p * z + s(S11);
+    p = p * z + s(S9);
+    p = p * z + s(S7);
+    p = p * z + s(S5);
+    p = p * z + s(S3);
     r + r * z * p
 }
 
 /// `sin(x)` for `x` in [0, pi] (folded onto [0, pi/2]), absolute error a few 1e-16.
 #[inline(always)]
-pub fn sin_band(x: f64) -> f64 {
-    sin_quarter(x.min(PI - x))
+pub fn sin_band<R: Real>(x: R) -> R {
+    sin_quarter(x.min(R::splat(PI) - x))
 }
 
 /// The anchor coefficient [`wd::COEF`] of a branch anchored at `angle` in [0, pi] and `xi_r`:
@@ -168,10 +184,11 @@ pub fn anchor_coef(cooling: bool, angle: f64, xi_r: f64) -> f64 {
 /// Electrical resistance of a wire, ohm (MODEL.md 1.4): resistivity mixed by phase, length
 /// squared at constant volume.
 #[inline]
-pub fn resistance(c: &WireConsts, t: f64, xi: f64, eps: f64) -> f64 {
+pub fn resistance<R: Real>(c: &WireConstsOf<R>, t: R, xi: R, eps: R) -> R {
+    let one = R::splat(1.0);
     let dt = t - c.t_ref;
-    let stretch = 1.0 + eps - c.eps_r;
-    (xi * c.r_m * (1.0 + c.alpha_m * dt) + (1.0 - xi) * c.r_a * (1.0 + c.alpha_a * dt))
+    let stretch = one + eps - c.eps_r;
+    (xi * c.r_m * (one + c.alpha_m * dt) + (one - xi) * c.r_a * (one + c.alpha_a * dt))
         * stretch
         * stretch
 }
@@ -195,199 +212,265 @@ pub fn channel_currents(ctx: &SystemCtx, y: &[f64], level: &[f64], out: &mut [f6
 }
 
 /// Joule power and the thermal rate without latent heat, per wire.
-pub(crate) fn thermal(ctx: &SystemCtx, y: &[f64], drive: &StepDrive, sc: &mut Scratch) {
+pub(crate) fn thermal<R: Real>(
+    ctx: &SystemCtxOf<R>,
+    y: &[R],
+    drive: &StepDriveOf<R>,
+    sc: &mut ScratchOf<R>,
+) {
     let k = ctx.topo.strands_per_channel;
-    for ch in 0..ctx.topo.channels() {
-        let mut r_strands = 0.0;
-        for w in ch * k..(ch + 1) * k {
-            let b = w * wv::N;
-            let r = resistance(&ctx.consts[w], y[b + wv::T], y[b + wv::XI], y[b + wv::EPS]);
-            sc.power[w] = r;
+    let nw = ctx.consts.len();
+    if k == 1 && ctx.kind == DriveKind::Current {
+        // One strand per channel, current drive: the same arithmetic in one flat loop.
+        let wires = ctx
+            .consts
+            .iter()
+            .zip(y[..nw * wv::N].chunks_exact(wv::N))
+            .zip(sc.w[..nw].iter_mut())
+            .zip(drive.level.iter().zip(drive.factor));
+        for (((c, yw), s), (&i, &factor)) in wires {
+            let t = yw[wv::T];
+            let r = resistance(c, t, yw[wv::XI], yw[wv::EPS]);
+            s.power = r * (i * i * factor);
+            let h = c.h0 + c.h2 * t * t;
+            s.loss = h * c.surface * (t - c.ambient);
+            s.q = (s.power - s.loss) * c.inv_heat_capacity;
+        }
+        return;
+    }
+    let channels = ctx
+        .consts
+        .chunks_exact(k)
+        .zip(y[..nw * wv::N].chunks_exact(k * wv::N))
+        .zip(sc.w[..nw].chunks_exact_mut(k))
+        .zip(drive.level.iter().zip(drive.factor));
+    for (((cs, ys), ws), (&level, &factor)) in channels {
+        let mut r_strands = R::splat(0.0);
+        for ((c, yw), s) in cs.iter().zip(ys.chunks_exact(wv::N)).zip(ws.iter_mut()) {
+            let r = resistance(c, yw[wv::T], yw[wv::XI], yw[wv::EPS]);
+            s.power = r;
             r_strands += r;
         }
         let i = match ctx.kind {
-            DriveKind::Current => drive.level[ch],
+            DriveKind::Current => level,
             DriveKind::Voltage => {
-                drive.level[ch]
-                    / (r_strands + ctx.circuit.sampling_resistance + ctx.circuit.lead_resistance)
+                level
+                    / (r_strands
+                        + R::splat(ctx.circuit.sampling_resistance)
+                        + R::splat(ctx.circuit.lead_resistance))
             }
         };
-        let i2f = i * i * drive.factor[ch];
-        for w in ch * k..(ch + 1) * k {
-            sc.power[w] *= i2f;
+        let i2f = i * i * factor;
+        for ((c, yw), s) in cs.iter().zip(ys.chunks_exact(wv::N)).zip(ws.iter_mut()) {
+            s.power *= i2f;
+            let t = yw[wv::T];
+            let h = c.h0 + c.h2 * t * t;
+            s.loss = h * c.surface * (t - c.ambient);
+            s.q = (s.power - s.loss) * c.inv_heat_capacity;
         }
-    }
-    for (w, c) in ctx.consts.iter().enumerate() {
-        let t = y[w * wv::N + wv::T];
-        let h = c.h0 + c.h2 * t * t;
-        sc.loss[w] = h * c.surface * (t - c.ambient);
-        sc.q[w] = (sc.power[w] - sc.loss[w]) * c.inv_heat_capacity;
     }
 }
 
 /// Derivatives of one system's state at time `t` (the system is autonomous between
 /// breakpoints: time enters only through `drive`).
-pub fn rhs(
-    ctx: &SystemCtx,
+pub fn rhs<R: Real>(
+    ctx: &SystemCtxOf<R>,
     t: f64,
-    y: &[f64],
-    disc: &[f64],
-    drive: &StepDrive,
-    dy: &mut [f64],
-    sc: &mut Scratch,
+    y: &[R],
+    disc: &[R],
+    drive: &StepDriveOf<R>,
+    dy: &mut [R],
+    sc: &mut ScratchOf<R>,
 ) {
     thermal(ctx, y, drive, sc);
     rhs_core(ctx, t, y, disc, drive, dy, sc);
 }
 
 /// [`rhs`] with the thermal part (`sc.power`, `sc.loss`, `sc.q`) already computed at `y`.
-pub(crate) fn rhs_core(
-    ctx: &SystemCtx,
+pub(crate) fn rhs_core<R: Real>(
+    ctx: &SystemCtxOf<R>,
     _t: f64,
-    y: &[f64],
-    disc: &[f64],
-    drive: &StepDrive,
-    dy: &mut [f64],
-    sc: &mut Scratch,
+    y: &[R],
+    disc: &[R],
+    drive: &StepDriveOf<R>,
+    dy: &mut [R],
+    sc: &mut ScratchOf<R>,
 ) {
     let topo = &ctx.topo;
-
-    // Per wire: branch sensitivities and the closed-form coefficients.
-    for (w, c) in ctx.consts.iter().enumerate() {
-        let b = w * wv::N;
-        let (t_w, xi, sig) = (y[b + wv::T], y[b + wv::XI], y[b + wv::SIG]);
-        let dbase = w * wd::N;
-        let cooling = disc[dbase + wd::BRANCH] > 0.5;
-        let coef = disc[dbase + wd::COEF];
-        let q = sc.q[w];
-        let (a, bb, origin, sign) = if cooling {
-            (c.a_m, c.b_m, c.m_f, -1.0)
-        } else {
-            (c.a_a, c.b_a, c.a_s, 1.0)
-        };
-        let ang = a * (t_w - origin) + bb * sig;
-        // Transform only beyond the branch's frontier (sign flips the direction on cooling):
-        // a wire re-heated after a pause does not re-transform ground it already covered.
-        let beyond = sign * (ang - disc[dbase + wd::FRONT]) >= 0.0;
-        let active = sign * q > 0.0 && beyond && ang > 0.0 && ang < PI;
-        let dxi = if active { coef * sin_band(ang) } else { 0.0 };
-        let lt = a * dxi;
-        let ls = bb * dxi;
-        let g = if cooling {
-            0.0
-        } else {
-            (c.fatigue + c.trip * (sig * c.inv_bearing - 1.0).max(0.0)).min(1.0)
-        };
-        let e_mod = c.e_a + xi * c.de;
-        let e_tr = c.eps_r * (1.0 - g);
-        sc.lt[w] = lt;
-        sc.ls[w] = ls;
-        sc.g[w] = g;
-        sc.e_mod[w] = e_mod;
-        sc.e_tr[w] = e_tr;
-        sc.inv_d[w] = 1.0 / (1.0 - lt * c.latent_over_c + ls * e_mod * e_tr);
-    }
-
-    // Per SDS: stiffness K_s and transformation drive B_s of the taut wires.
+    let nw = ctx.consts.len();
     let wps = topo.wires_per_sds();
-    for s in 0..topo.sds() {
-        let (mut k_s, mut b_s) = (ctx.silicone_stiffness, 0.0);
-        for w in s * wps..(s + 1) * wps {
-            let taut = disc[w * wd::N + wd::TAUT];
-            let c = &ctx.consts[w];
-            let (e, et, inv_d) = (sc.e_mod[w], sc.e_tr[w], sc.inv_d[w]);
-            k_s += taut * c.area_over_length * e * (1.0 - et * e * sc.ls[w] * inv_d);
-            b_s += taut * c.area * et * e * sc.lt[w] * sc.q[w] * inv_d;
+    let (yw_all, y_rest) = y.split_at(nw * wv::N);
+    let (dw_all, d_rest) = disc.split_at(nw * wd::N);
+    let (dyw_all, dy_rest) = dy.split_at_mut(nw * wv::N);
+    let s = R::splat;
+    let half = s(0.5);
+
+    // Per SDS, per wire: branch sensitivities and the closed-form coefficients; then the SDS's
+    // stiffness K_s and transformation drive B_s of its taut wires.
+    let per_sds = ctx
+        .consts
+        .chunks_exact(wps)
+        .zip(yw_all.chunks_exact(wps * wv::N))
+        .zip(dw_all.chunks_exact(wps * wd::N))
+        .zip(sc.w[..nw].chunks_exact_mut(wps))
+        .zip(sc.inv_k.iter_mut().zip(sc.b_s.iter_mut()));
+    for ((((cs, ys), ds), ws), (inv_k, b_out)) in per_sds {
+        let (mut k_s, mut b_s) = (s(ctx.silicone_stiffness), s(0.0));
+        let wires = cs
+            .iter()
+            .zip(ys.chunks_exact(wv::N))
+            .zip(ds.chunks_exact(wd::N))
+            .zip(ws.iter_mut());
+        for (((c, yw), dw), sw) in wires {
+            let (t_w, xi, sig) = (yw[wv::T], yw[wv::XI], yw[wv::SIG]);
+            let cooling = dw[wd::BRANCH].gt(half);
+            let coef = dw[wd::COEF];
+            let q = sw.q;
+            let a = R::select(cooling, c.a_m, c.a_a);
+            let bb = R::select(cooling, c.b_m, c.b_a);
+            let origin = R::select(cooling, c.m_f, c.a_s);
+            let sign = R::select(cooling, s(-1.0), s(1.0));
+            let ang = a * (t_w - origin) + bb * sig;
+            // Transform only beyond the branch's frontier (sign flips the direction on cooling):
+            // a wire re-heated after a pause does not re-transform ground it already covered.
+            let beyond = (sign * (ang - dw[wd::FRONT])).ge(s(0.0));
+            let active = R::and(
+                R::and((sign * q).gt(s(0.0)), beyond),
+                R::and(ang.gt(s(0.0)), ang.lt(s(PI))),
+            );
+            let dxi = R::choose(active, || coef * sin_band(ang), || s(0.0));
+            let lt = a * dxi;
+            let ls = bb * dxi;
+            let g = R::choose(
+                cooling,
+                || s(0.0),
+                || (c.fatigue + c.trip * (sig * c.inv_bearing - s(1.0)).max(s(0.0))).min(s(1.0)),
+            );
+            let e_mod = c.e_a + xi * c.de;
+            let e_tr = c.eps_r * (s(1.0) - g);
+            let inv_d = s(1.0) / (s(1.0) - lt * c.latent_over_c + ls * e_mod * e_tr);
+            sw.lt = lt;
+            sw.ls = ls;
+            sw.g = g;
+            sw.e_mod = e_mod;
+            sw.e_tr = e_tr;
+            sw.inv_d = inv_d;
+            let taut = dw[wd::TAUT];
+            k_s += taut * c.area_over_length * e_mod * (s(1.0) - e_tr * e_mod * ls * inv_d);
+            b_s += taut * c.area * e_tr * e_mod * lt * q * inv_d;
         }
-        sc.inv_k[s] = 1.0 / k_s.max(K_FLOOR);
-        sc.b_s[s] = b_s;
+        *inv_k = s(1.0) / k_s.max(s(K_FLOOR));
+        *b_out = b_s;
     }
 
     // Per chain: the tension rate from the load law, then the SDS contraction rates.
     let m = topo.sds_per_chain;
-    let (so, co, jo) = (topo.sds_offset(), topo.chain_offset(), topo.joint_offset());
-    let omega = y[jo + 1];
+    let n_sds = topo.sds();
+    let (y_sds, y_tail) = y_rest.split_at(n_sds);
+    let (dy_sds, dy_tail) = dy_rest.split_at_mut(n_sds);
+    let omega = y_tail[topo.chains + 1];
     for ch in 0..topo.chains {
-        let (mut s_sum, mut c_sum, mut x) = (0.0, 0.0, 0.0);
-        for s in ch * m..(ch + 1) * m {
-            s_sum += sc.inv_k[s];
-            c_sum += sc.b_s[s] * sc.inv_k[s];
-            x += y[so + s];
+        let (mut s_sum, mut c_sum, mut x) = (s(0.0), s(0.0), s(0.0));
+        let sds = ch * m..(ch + 1) * m;
+        for ((&ik, &b), &xs) in sc.inv_k[sds.clone()]
+            .iter()
+            .zip(&sc.b_s[sds.clone()])
+            .zip(&y_sds[sds.clone()])
+        {
+            s_sum += ik;
+            c_sum += b * ik;
+            x += xs;
         }
-        let taut = disc[topo.wires() * wd::N + ch] > 0.5;
-        let fdot = if !taut {
-            0.0
-        } else {
-            match ctx.load {
-                Load::Blocked => -c_sum / s_sum,
-                Load::Prescribed { .. } => -(drive.load_rate + c_sum) / s_sum,
-                Load::Joint(j) => {
-                    let xg_rate = if ch == 0 {
-                        j.moment_arm * omega
-                    } else {
-                        -j.moment_arm * omega
-                    };
-                    -j.tendon_stiffness * (c_sum + xg_rate) / (1.0 + j.tendon_stiffness * s_sum)
-                }
-                law => {
-                    let (_, k) = law.law(x, ctx.load_scale).unwrap_or((0.0, 0.0));
-                    -k * c_sum / (1.0 + k * s_sum)
-                }
+        let taut = d_rest[ch].gt(half);
+        let fdot = match ctx.load {
+            Load::Blocked => -c_sum / s_sum,
+            Load::Prescribed { .. } => -(s(drive.load_rate) + c_sum) / s_sum,
+            Load::Joint(j) => {
+                let xg_rate = if ch == 0 {
+                    s(j.moment_arm) * omega
+                } else {
+                    s(-j.moment_arm) * omega
+                };
+                s(-j.tendon_stiffness) * (c_sum + xg_rate)
+                    / (s(1.0) + s(j.tendon_stiffness) * s_sum)
+            }
+            law => {
+                let k = R::from_fn(|l| {
+                    law.law(x.lane(l), ctx.load_scale.lane(l))
+                        .unwrap_or((0.0, 0.0))
+                        .1
+                });
+                -k * c_sum / (s(1.0) + k * s_sum)
             }
         };
-        dy[co + ch] = fdot;
-        for s in ch * m..(ch + 1) * m {
-            let xd = -(fdot + sc.b_s[s]) * sc.inv_k[s];
-            sc.xdot_s[s] = xd;
-            dy[so + s] = xd;
+        let fdot = R::select(taut, fdot, s(0.0));
+        dy_tail[ch] = fdot;
+        for (((xd_out, dys), &b), &ik) in sc.xdot_s[sds.clone()]
+            .iter_mut()
+            .zip(&mut dy_sds[sds.clone()])
+            .zip(&sc.b_s[sds.clone()])
+            .zip(&sc.inv_k[sds])
+        {
+            let xd = -(fdot + b) * ik;
+            *xd_out = xd;
+            *dys = xd;
         }
     }
 
     // Per wire: the rates.
-    for (w, c) in ctx.consts.iter().enumerate() {
-        let b = w * wv::N;
-        let taut = disc[w * wd::N + wd::TAUT] > 0.5;
-        let (lt, ls, inv_d, e, et, q) = (
-            sc.lt[w],
-            sc.ls[w],
-            sc.inv_d[w],
-            sc.e_mod[w],
-            sc.e_tr[w],
-            sc.q[w],
-        );
-        let (xidot, epsdot, sigdot);
-        if taut {
-            let xd = sc.xdot_s[w / wps];
-            epsdot = -xd * c.inv_length;
-            xidot = (lt * q + ls * e * epsdot) * inv_d;
-            sigdot = e * (epsdot - et * xidot);
-        } else {
-            xidot = lt * q / (1.0 - lt * c.latent_over_c);
-            epsdot = et * xidot;
-            sigdot = 0.0;
+    let per_sds = ctx
+        .consts
+        .chunks_exact(wps)
+        .zip(dyw_all.chunks_exact_mut(wps * wv::N))
+        .zip(dw_all.chunks_exact(wps * wd::N))
+        .zip(sc.w[..nw].chunks_exact(wps))
+        .zip(&sc.xdot_s);
+    for ((((cs, dys), ds), ws), &xd) in per_sds {
+        let wires = cs
+            .iter()
+            .zip(dys.chunks_exact_mut(wv::N))
+            .zip(ds.chunks_exact(wd::N))
+            .zip(ws);
+        for (((c, dyw), dw), sw) in wires {
+            let taut = dw[wd::TAUT].gt(half);
+            let (lt, ls, inv_d, e, et, q) = (sw.lt, sw.ls, sw.inv_d, sw.e_mod, sw.e_tr, sw.q);
+            // Taut: the wire follows its SDS's contraction. Slack: it transforms freely.
+            let (xidot, epsdot, sigdot) = R::choose3(
+                taut,
+                || {
+                    let epsdot = -xd * c.inv_length;
+                    let xidot = (lt * q + ls * e * epsdot) * inv_d;
+                    (xidot, epsdot, e * (epsdot - et * xidot))
+                },
+                || {
+                    let xidot = lt * q / (s(1.0) - lt * c.latent_over_c);
+                    (xidot, et * xidot, s(0.0))
+                },
+            );
+            dyw[wv::T] = q + c.latent_over_c * xidot;
+            dyw[wv::XI] = xidot;
+            dyw[wv::EPS] = epsdot;
+            dyw[wv::SIG] = sigdot;
+            dyw[wv::E_EL] = sw.power;
+            dyw[wv::E_LOSS] = sw.loss;
+            dyw[wv::E_LAT] = -c.latent_energy * xidot;
+            dyw[wv::EPS_P] = c.eps_r * sw.g * (-xidot).max(s(0.0));
         }
-        dy[b + wv::T] = q + c.latent_over_c * xidot;
-        dy[b + wv::XI] = xidot;
-        dy[b + wv::EPS] = epsdot;
-        dy[b + wv::SIG] = sigdot;
-        dy[b + wv::E_EL] = sc.power[w];
-        dy[b + wv::E_LOSS] = sc.loss[w];
-        dy[b + wv::E_LAT] = -c.latent_energy * xidot;
-        dy[b + wv::EPS_P] = c.eps_r * sc.g[w] * (-xidot).max(0.0);
     }
 
     // Joint.
+    let dy_joint = &mut dy_tail[topo.chains..];
     if let Load::Joint(j) = ctx.load {
-        let theta = y[jo];
-        let torque = j.moment_arm * (y[co] - y[co + 1])
-            - j.damping * omega
-            - j.gravity_torque * theta.cos()
-            - ctx.load_scale * (j.load_torque + j.load_torque_slope * theta);
-        dy[jo] = omega;
-        dy[jo + 1] = torque / j.inertia;
+        let theta = y_tail[topo.chains];
+        let torque = s(j.moment_arm) * (y_tail[0] - y_tail[1])
+            - s(j.damping) * omega
+            - s(j.gravity_torque) * R::from_fn(|l| theta.lane(l).cos())
+            - ctx.load_scale * (s(j.load_torque) + s(j.load_torque_slope) * theta);
+        dy_joint[0] = omega;
+        dy_joint[1] = torque / s(j.inertia);
     } else {
-        dy[jo] = 0.0;
-        dy[jo + 1] = 0.0;
+        dy_joint[0] = s(0.0);
+        dy_joint[1] = s(0.0);
     }
 }
 
@@ -432,25 +515,44 @@ pub(crate) fn update_branches_core(
     sc: &Scratch,
 ) -> bool {
     let mut flipped = false;
-    for (w, c) in ctx.consts.iter().enumerate() {
-        let b = w * wv::N;
-        let dbase = w * wd::N;
-        let q = sc.q[w];
-        let cooling = disc[dbase + wd::BRANCH] > 0.5;
-        let (t_w, xi, sig) = (y[b + wv::T], y[b + wv::XI], y[b + wv::SIG]);
-        if (cooling && q > 0.0) || (!cooling && q < 0.0) {
-            let to_cooling = !cooling;
-            let angle = if to_cooling {
-                c.a_m * (t_w - c.m_f) + c.b_m * sig
-            } else {
-                c.a_a * (t_w - c.a_s) + c.b_a * sig
-            }
-            .clamp(0.0, PI);
-            switch_branch(&mut disc[dbase..dbase + wd::N], to_cooling, angle, xi);
-            flipped = true;
-        }
+    let nw = ctx.consts.len();
+    let wires = ctx
+        .consts
+        .iter()
+        .zip(y[..nw * wv::N].chunks_exact(wv::N))
+        .zip(disc[..nw * wd::N].chunks_exact_mut(wd::N))
+        .zip(&sc.w[..nw]);
+    for (((c, yw), dw), s) in wires {
+        flipped |= update_wire_branch(c, yw[wv::T], yw[wv::XI], yw[wv::SIG], s.q, dw);
     }
     flipped
+}
+
+/// The branch choice of one wire (state `t_w, xi, sig`, net heating rate `q`, memory `dw`):
+/// whether it changed branch.
+#[inline(always)]
+pub(crate) fn update_wire_branch(
+    c: &WireConsts,
+    t_w: f64,
+    xi: f64,
+    sig: f64,
+    q: f64,
+    dw: &mut [f64],
+) -> bool {
+    let cooling = dw[wd::BRANCH] > 0.5;
+    if (cooling && q > 0.0) || (!cooling && q < 0.0) {
+        let to_cooling = !cooling;
+        let angle = if to_cooling {
+            c.a_m * (t_w - c.m_f) + c.b_m * sig
+        } else {
+            c.a_a * (t_w - c.a_s) + c.b_a * sig
+        }
+        .clamp(0.0, PI);
+        switch_branch(dw, to_cooling, angle, xi);
+        true
+    } else {
+        false
+    }
 }
 
 /// After a step: keep xi in [0, 1], let wires go slack or take load again, re-tauten an SDS
@@ -475,42 +577,41 @@ pub fn project(ctx: &SystemCtx, t: f64, y: &mut [f64], disc: &mut [f64]) -> bool
         let x_s = y[so + s];
         let mut any_taut = false;
         let mut changed = false;
-        for w in s * wps..(s + 1) * wps {
-            let c = &ctx.consts[w];
-            let b = w * wv::N;
-            let xi = y[b + wv::XI];
+        let wires = ctx.consts[s * wps..(s + 1) * wps]
+            .iter()
+            .zip(y[s * wps * wv::N..(s + 1) * wps * wv::N].chunks_exact_mut(wv::N))
+            .zip(disc[s * wps * wd::N..(s + 1) * wps * wd::N].chunks_exact_mut(wd::N));
+        for ((c, yw), dw) in wires {
+            let xi = yw[wv::XI];
             let xi_c = xi.clamp(0.0, 1.0);
             modified |= xi_c != xi;
-            y[b + wv::XI] = xi_c;
-            if snap_to_branch(
-                c,
-                &mut y[b..b + wv::N],
-                &mut disc[w * wd::N..(w + 1) * wd::N],
-            ) {
+            yw[wv::XI] = xi_c;
+            if snap_to_branch(c, yw, dw) {
                 modified = true;
                 changed = true;
             }
-            let peak = w * wd::N + wd::PEAK;
-            disc[peak] = disc[peak].max(y[b + wv::T]);
-            let eps_geo = c.eps_r - x_s / c.length;
-            let taut_i = w * wd::N + wd::TAUT;
-            if disc[taut_i] > 0.5 {
-                if y[b + wv::SIG] < 0.0 {
+            dw[wd::PEAK] = dw[wd::PEAK].max(yw[wv::T]);
+            if dw[wd::TAUT] > 0.5 {
+                if yw[wv::SIG] < 0.0 {
                     // Unloaded, the wire relaxes elastically to its free length.
-                    y[b + wv::EPS] -= y[b + wv::SIG] / (c.e_a + y[b + wv::XI] * c.de);
-                    y[b + wv::SIG] = 0.0;
-                    disc[taut_i] = 0.0;
+                    yw[wv::EPS] -= yw[wv::SIG] / (c.e_a + yw[wv::XI] * c.de);
+                    yw[wv::SIG] = 0.0;
+                    dw[wd::TAUT] = 0.0;
                     changed = true;
                 }
-            } else if y[b + wv::EPS] <= eps_geo {
-                // Caught up with the gap: it takes load from here (the overshoot of one step is
-                // dropped rather than turned into tension, which could over-contract the SDS).
-                y[b + wv::SIG] = 0.0;
-                y[b + wv::EPS] = eps_geo;
-                disc[taut_i] = 1.0;
-                changed = true;
+            } else {
+                let eps_geo = c.eps_r - x_s / c.length;
+                if yw[wv::EPS] <= eps_geo {
+                    // Caught up with the gap: it takes load from here (the overshoot of one step
+                    // is dropped rather than turned into tension, which could over-contract the
+                    // SDS).
+                    yw[wv::SIG] = 0.0;
+                    yw[wv::EPS] = eps_geo;
+                    dw[wd::TAUT] = 1.0;
+                    changed = true;
+                }
             }
-            any_taut |= disc[taut_i] > 0.5;
+            any_taut |= dw[wd::TAUT] > 0.5;
         }
         if !any_taut && ctx.silicone_stiffness <= 0.0 {
             // Nothing holds the SDS together. Under tension it extends until its longest wire is
@@ -618,6 +719,11 @@ fn snap_to_branch(c: &WireConsts, y: &mut [f64], disc: &mut [f64]) -> bool {
             return false;
         }
         disc[wd::FRONT] = psi;
+        if SNAP_THRESHOLD == f64::INFINITY {
+            // No miss is ever applied (see [`SNAP_THRESHOLD`]): the state is finite here, so
+            // the target below is too; only the frontier update above is active.
+            return false;
+        }
         let norm = 1.0 - angle_r.cos();
         if norm > 1e-12 {
             1.0 - (1.0 - xi_r) * (1.0 - psi.cos()) / norm
@@ -633,6 +739,9 @@ fn snap_to_branch(c: &WireConsts, y: &mut [f64], disc: &mut [f64]) -> bool {
             return false;
         }
         disc[wd::FRONT] = phi;
+        if SNAP_THRESHOLD == f64::INFINITY {
+            return false;
+        }
         let norm = 1.0 + angle_r.cos();
         if norm > 1e-12 {
             xi_r * (1.0 + phi.cos()) / norm
@@ -766,4 +875,89 @@ pub fn joint_pretension(j: &crate::load::Joint, load_scale: f64, ch: usize) -> f
         0 => j.tendon_preload + net.max(0.0),
         _ => j.tendon_preload + (-net).max(0.0),
     }
+}
+
+/// [`project`] over lanes of systems for the common step end where nothing discrete happens
+/// (no chain or wire going slack or taking load, no SDS without a taut wire): then it only
+/// clamps xi, advances the active branch's frontier and the peak temperature, as [`project`]
+/// does. Returns the lanes where something else happens, which it leaves untouched for
+/// [`project`] on each. Not for joints or prescribed loads. The state must be finite.
+pub(crate) fn project_quiet<R: Real>(ctx: &SystemCtxOf<R>, y: &mut [R], disc: &mut [R]) -> R::Mask {
+    let s = R::splat;
+    let topo = &ctx.topo;
+    let nw = ctx.consts.len();
+    let wps = topo.wires_per_sds();
+    let (yw_all, y_rest) = y.split_at_mut(nw * wv::N);
+    let (dw_all, d_rest) = disc.split_at_mut(nw * wd::N);
+    let mut event = R::mask(false);
+    // Chains: slack, or under a negative tension.
+    let m = topo.sds_per_chain;
+    let (y_sds, y_tail) = y_rest.split_at(topo.sds());
+    for ch in 0..topo.chains {
+        event = R::or(event, y_tail[ch].lt(s(0.0)));
+        event = R::or(event, R::not(d_rest[ch].gt(s(0.5))));
+        let mut x = s(0.0);
+        for &xs in &y_sds[ch * m..(ch + 1) * m] {
+            x += xs;
+        }
+        match ctx.load {
+            Load::Blocked => {}
+            law => {
+                let f = R::from_fn(|l| {
+                    law.law(x.lane(l), ctx.load_scale.lane(l))
+                        .map_or(f64::NAN, |(f, _)| f)
+                });
+                event = R::or(event, R::not(f.ge(s(0.0))));
+            }
+        }
+    }
+    // Wires going slack or taking load; SDSs without a taut wire.
+    let per_sds = ctx
+        .consts
+        .chunks_exact(wps)
+        .zip(yw_all.chunks_exact(wps * wv::N))
+        .zip(dw_all.chunks_exact(wps * wd::N))
+        .zip(y_sds);
+    for (((cs, ys), ds), &x_s) in per_sds {
+        let mut any_taut = R::mask(false);
+        for ((c, yw), dw) in cs
+            .iter()
+            .zip(ys.chunks_exact(wv::N))
+            .zip(ds.chunks_exact(wd::N))
+        {
+            let taut = dw[wd::TAUT].gt(s(0.5));
+            event = R::or(event, R::and(taut, yw[wv::SIG].lt(s(0.0))));
+            let eps_geo = c.eps_r - x_s / c.length;
+            event = R::or(event, R::and(R::not(taut), eps_geo.ge(yw[wv::EPS])));
+            any_taut = R::or(any_taut, taut);
+        }
+        if ctx.silicone_stiffness <= 0.0 {
+            event = R::or(event, R::not(any_taut));
+        }
+    }
+    // The rest of the lanes: what `project` does to a wire when nothing else happens.
+    let quiet = R::not(event);
+    let clamp = |v: R, hi: f64| R::select(v.lt(s(0.0)), s(0.0), R::select(v.gt(s(hi)), s(hi), v));
+    let wires = ctx
+        .consts
+        .iter()
+        .zip(yw_all.chunks_exact_mut(wv::N))
+        .zip(dw_all.chunks_exact_mut(wd::N));
+    for ((c, yw), dw) in wires {
+        let xi = yw[wv::XI];
+        yw[wv::XI] = R::select(quiet, clamp(xi, 1.0), xi);
+        let (t, sig) = (yw[wv::T], yw[wv::SIG]);
+        let cooling = dw[wd::BRANCH].gt(s(0.5));
+        let front = dw[wd::FRONT];
+        let psi = clamp(c.a_m * (t - c.m_f) + c.b_m * sig, PI);
+        let phi = clamp(c.a_a * (t - c.a_s) + c.b_a * sig, PI);
+        let advanced = R::select(
+            cooling,
+            R::select(psi.lt(front), psi, front),
+            R::select(phi.gt(front), phi, front),
+        );
+        dw[wd::FRONT] = R::select(quiet, advanced, front);
+        dw[wd::PEAK] = R::select(quiet, dw[wd::PEAK].max(t), dw[wd::PEAK]);
+    }
+    event
 }
