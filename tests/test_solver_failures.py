@@ -8,7 +8,9 @@ How each failure is provoked with inputs that pass validation:
 * step below minimum: the adaptive solver with `h_min` above the steps a transient needs;
 * non-finite state: fixed-step RK4 far beyond its stability limit on a wire whose parameters
   are each within their allowed range but together absurdly stiff (h0 = 1e6 W/(m^2 K) on a
-  10 um wire: thermal time constant ~14 us, stepped at 1 ms), which overflows to inf.
+  10 um wire: thermal time constant ~14 us, stepped at 1 ms), which overflows to inf;
+* out of range: a wire driven past its melting point (10 kV across it), whose finite numbers no
+  longer describe a wire.
 """
 
 from __future__ import annotations
@@ -18,7 +20,7 @@ import numpy as np
 import pytest
 
 P = amm.WireParams.table_a1()
-OK, STEP_BUDGET, STEP_TOO_SMALL, NON_FINITE = 0, 1, 2, 3
+OK, STEP_BUDGET, STEP_TOO_SMALL, NON_FINITE, OUT_OF_RANGE = 0, 1, 2, 3, 4
 READOUTS = ("temperature", "martensite_fraction", "strain", "stress", "energy_electrical", "force", "time")
 
 
@@ -37,7 +39,7 @@ def _assert_unaffected(bank: amm.WireBank, rows: list[int], alone: amm.WireBank)
 def test_status_names_are_distinct() -> None:
     names = amm.WireBank.status_names()
     assert names[OK] == "ok"
-    assert len(set(names)) == 4
+    assert len(set(names)) == 5
     assert {STEP_BUDGET, STEP_TOO_SMALL, NON_FINITE} == set(range(1, 4))
 
 
@@ -142,5 +144,21 @@ def test_simulate_reports_the_status_of_a_failed_run() -> None:
     stiff = P.replace(h0=1e6, diameter=1e-5)
     trace = amm.simulate(stiff, duration=0.05, current=0.01, dt=1e-3, record_every=1e-2,
                          bank_options={"initial_temperature": 60.0})
-    assert trace.status == NON_FINITE
+    assert trace.status in (NON_FINITE, OUT_OF_RANGE)  # which comes first depends on the split
     assert np.isfinite(trace.temperature).all()
+
+
+@pytest.mark.parametrize("method", ["rk4", "adaptive"])
+def test_a_wire_past_its_melting_point_is_a_status_not_a_result(method: str) -> None:
+    """Was: 10 kV for 1 s gave status ok and a temperature of 1.9e6 C."""
+    bank = amm.WireBank(P, 3)
+    bank.advance(1.0, voltage=np.array([[2.0], [1e4], [2.0]]), method=method)
+    assert bank.status.tolist() == [OK, OUT_OF_RANGE, OK]
+    assert bank.temperature[1, 0] > 1310.0 and bank.temperature[[0, 2], 0].max() < 1310.0
+    assert bank.fail_time[1] == pytest.approx(1.0)
+    assert amm.WireBank.status_names()[OUT_OF_RANGE].startswith("wire above its melting point")
+    frozen = bank.temperature[1, 0]
+    bank.advance(0.1, voltage=0.0, method=method)  # a failed system stays as it failed
+    assert bank.temperature[1, 0] == frozen and bank.status[1] == OUT_OF_RANGE
+    with pytest.raises(amm.SolverError, match="melting point"):
+        amm.WireBank(P, 1).advance(1.0, voltage=1e4, method=method, strict=True)

@@ -4,7 +4,7 @@
 
 use crate::error::{Result, SmaError};
 use crate::integrate::lanes::{self, Lane, LaneSys, LaneWork};
-use crate::integrate::{integrate_system, Method, Outcome, Status, SysDrive, Work};
+use crate::integrate::{integrate_system, Method, Outcome, Status, SysDrive, Work, MELTING_POINT};
 use crate::load::Load;
 use crate::num::LANES;
 use crate::params::{WireConsts, WireParams, FIELDS, N_PARAMS};
@@ -958,5 +958,15 @@ fn advance_block(
             block.fail_time[s] = out.time;
         }
         s += 1;
+    }
+    // A wire driven past its melting point has left the model: a status, not a number.
+    for s in 0..block.n {
+        if block.status[s] == Status::Ok as u8 {
+            let y = block.y.column(s);
+            if (0..w).any(|i| y[i * wv::N + wv::T] > MELTING_POINT) {
+                block.status[s] = Status::OutOfRange as u8;
+                block.fail_time[s] = block.time[s];
+            }
+        }
     }
 }

@@ -48,7 +48,12 @@ pub enum Status {
     StepTooSmall = 2,
     /// The state became NaN or infinite; the last finite state is kept.
     NonFinite = 3,
+    /// A wire ended the call above [`MELTING_POINT`]: the numbers no longer describe a wire.
+    OutOfRange = 4,
 }
+
+/// Ni-Ti melts near 1310 C; a state beyond it is reported, never returned as a result.
+pub const MELTING_POINT: f64 = 1310.0;
 
 impl Status {
     /// From the stored code.
@@ -57,6 +62,7 @@ impl Status {
             0 => Status::Ok,
             1 => Status::StepBudget,
             2 => Status::StepTooSmall,
+            4 => Status::OutOfRange,
             _ => Status::NonFinite,
         }
     }
@@ -67,6 +73,7 @@ impl Status {
             Status::StepBudget => "step budget exhausted",
             Status::StepTooSmall => "step below minimum",
             Status::NonFinite => "non-finite state",
+            Status::OutOfRange => "wire above its melting point (1310 C)",
         }
     }
 }

@@ -819,6 +819,7 @@ impl PyWireBank {
             Status::StepBudget,
             Status::StepTooSmall,
             Status::NonFinite,
+            Status::OutOfRange,
         ]
         .iter()
         .map(|s| s.name())
