@@ -32,7 +32,7 @@ def test_panic_in_a_rayon_worker_is_an_amm_error_and_the_interpreter_carries_on(
     assert trace.temperature[-1, 0] > P.ambient_temperature
 
 
-@pytest.mark.parametrize("wires", [8, 20_000])  # below and above the work that runs on a watched worker thread
+@pytest.mark.parametrize("wires", [8, 20_000])  # below and above the work of a watched worker thread
 def test_a_panic_inside_advance_is_an_amm_error_and_the_bank_carries_on(wires: int) -> None:
     """The fault is injected in the real `advance` path (its pool, its guard, the worker thread a
     long call runs on, the join), not in a hook of its own."""
