@@ -2,9 +2,12 @@
 
 Workload: the paper's 8-wire SDS group against its 500 N/m bias spring at 1.2 A (A: heating
 pulse 0.15 s then cooling; B: PWM-held, cycle-averaged duty 0.3). Agreement of every peer with
-amm is checked before anything is timed. Writes benches/RESULTS.md and benches/results.json.
+amm is checked before anything is timed. At equal accuracy (0.05 K and 1 um at 8 sample times of
+workload A's pulse with the cooling extended to 3 s, against amm RK4 at dt = 9.2e-6 s): numba at
+its largest passing fixed step against amm's adaptive solver at its loosest passing tolerance, in
+simulated wire-seconds per wall-second. Writes benches/RESULTS.md and benches/results.json.
 
-    python -m benches.compare [--quick]
+    python -m benches.compare [--quick] [--only-accuracy]
 """
 
 from __future__ import annotations
@@ -49,11 +52,141 @@ def best_of(fn, repeats=3) -> float:
     return best
 
 
+#: Equal-accuracy comparison (issue 6): workload A's 1.2 A pulse of 0.15 s, cooling to 3 s; the
+#: errors are taken at these sample times (s; multiples of every dt of the halving search).
+ACC_HEAT, ACC_SAMPLES = 0.15, (0.075, 0.15, 0.3, 0.6, 1.2, 1.8, 2.4, 3.0)
+ACC_DT, ACC_X = 0.05, 1e-6  # K, m
+ACC_REF_DT = ACC_HEAT / 2**14
+
+
+def amm_samples(n_groups, threads=None, **solver):
+    """amm through the pulse and cooling, one `advance` call per sample interval; the state
+    (T per wire, x per group) at every sample time."""
+    bank, t, out = amm_bank(n_groups), 0.0, []
+    for s in ACC_SAMPLES:
+        if t < ACC_HEAT:
+            seg = min(s, ACC_HEAT) - t
+            bank.advance(seg, current=1.2, threads=threads, **solver)
+            t += seg
+        if s > t:
+            bank.advance(s - t, current=0.0, threads=threads, **solver)
+            t = s
+        out.append((bank.temperature.copy(), bank.displacement[:, 0].copy()))
+    return out
+
+
+def numba_samples(n_groups, dt):
+    """The numba kernel at fixed `dt`, the state at every sample time (one run from t = 0 to each:
+    the same fixed-step trajectory)."""
+    runs = (numba_rk4.run(n_groups, s, dt, cool_after=min(ACC_HEAT, s)) for s in ACC_SAMPLES)
+    return [(r["T"], r["x"]) for r in runs]
+
+
+def sample_errors(a, b) -> tuple[float, float]:
+    """Max |dT| (K) and max |dx| (m) over all sample times, wires and groups."""
+    return (max(float(np.abs(u[0] - v[0]).max()) for u, v in zip(a, b, strict=True)),
+            max(float(np.abs(u[1] - v[1]).max()) for u, v in zip(a, b, strict=True)))
+
+
+def equal_accuracy(quick: bool) -> dict:
+    """Simulated wire-seconds per wall-second at equal accuracy: numba at its largest fixed step
+    (halving search) and amm's adaptive solver at its loosest rtol = atol (halving search), each
+    within ACC_DT and ACC_X of a tight reference at every sample time."""
+    g_chk = 2
+    ref = amm_samples(g_chk, method="rk4", dt=ACC_REF_DT)
+    out: dict = {"criterion": f"max |dT| <= {ACC_DT} K and max |dx| <= {ACC_X * 1e6:g} um at t = "
+                 f"{', '.join(f'{s:g}' for s in ACC_SAMPLES)} s (1.2 A for {ACC_HEAT} s, then cooling)",
+                 "reference": f"amm rk4 dt = {ACC_REF_DT:.3e} s",
+                 "reference_checks": {
+                     "amm adaptive rtol=atol=1e-10": sample_errors(
+                         ref, amm_samples(g_chk, method="adaptive", rtol=1e-10, atol=1e-10)),
+                     f"numba rk4 dt = {ACC_REF_DT:.3e}": sample_errors(
+                         ref, numba_samples(g_chk, ACC_REF_DT))},
+                 "numba_search": [], "adaptive_search": []}
+
+    def ok(e):
+        return e[0] <= ACC_DT and e[1] <= ACC_X
+
+    for k in range(2, 13):  # dt = 0.0375 s ... 3.7e-5 s
+        dt = ACC_HEAT / 2**k
+        e = sample_errors(ref, numba_samples(g_chk, dt))
+        out["numba_search"].append({"dt": dt, "dT_K": e[0], "dx_m": e[1], "ok": ok(e)})
+    for k in range(0, 15):  # rtol = 1e-3 ... 6e-8
+        tol = 1e-3 / 2**k
+        e = sample_errors(ref, amm_samples(g_chk, method="adaptive", rtol=tol, atol=tol))
+        out["adaptive_search"].append({"rtol": tol, "dT_K": e[0], "dx_m": e[1], "ok": ok(e)})
+
+    def pick(rows, key):
+        """The largest passing value, and the largest from which every smaller one passes."""
+        passing = [r[key] for r in rows if r["ok"]]
+        robust = None
+        for r in reversed(rows):  # from the finest
+            if not r["ok"]:
+                break
+            robust = r[key]
+        return (max(passing) if passing else None), robust
+
+    dt_max, dt_rob = pick(out["numba_search"], "dt")
+    tol_max, tol_rob = pick(out["adaptive_search"], "rtol")
+    out.update(numba_dt=dt_max, numba_dt_robust=dt_rob, adaptive_rtol=tol_max, adaptive_rtol_robust=tol_rob)
+    if dt_max is None or tol_max is None:
+        print("equal accuracy: no passing setting found", out)
+        return out
+
+    n = 64 if quick else 256
+    wire_s = n * N_WIRES * ACC_SAMPLES[-1]
+    configs = {f"amm adaptive rtol=atol={tol:.3g}": ("amm", tol) for tol in dict.fromkeys((tol_max, tol_rob))}
+    configs |= {f"numba rk4 dt={dt:.3g}": ("numba", dt) for dt in dict.fromkeys((dt_max, dt_rob))}
+
+    def job(kind, v, threads):
+        if kind == "amm":
+            return lambda: amm_samples(n, threads=threads, method="adaptive", rtol=v, atol=v)
+        return lambda: numba_rk4.run(n, ACC_SAMPLES[-1], v, cool_after=ACC_HEAT, threads=threads)
+
+    amm_samples(4, method="adaptive", rtol=tol_max, atol=tol_max)
+    walls: dict = {f"{label} ({t}T)": [] for t in (1, 2) for label in configs}
+    for _ in range(5):  # interleaved: on a shared machine every configuration sees the same load
+        for threads in (1, 2):
+            for label, (kind, v) in configs.items():
+                t0 = time.perf_counter()
+                job(kind, v, threads)()
+                walls[f"{label} ({threads}T)"].append(time.perf_counter() - t0)
+    rates = {k: wire_s / float(np.median(w)) for k, w in walls.items()}
+    out["wire_seconds_per_s"] = rates
+    out["n_wires"] = n * N_WIRES
+    out["simulated_s"] = ACC_SAMPLES[-1]
+    for threads in (1, 2):
+        out[f"ratio_{threads}T"] = (rates[f"amm adaptive rtol=atol={tol_max:.3g} ({threads}T)"]
+                                    / rates[f"numba rk4 dt={dt_max:.3g} ({threads}T)"])
+        out[f"ratio_robust_{threads}T"] = (rates[f"amm adaptive rtol=atol={tol_rob:.3g} ({threads}T)"]
+                                           / rates[f"numba rk4 dt={dt_rob:.3g} ({threads}T)"])
+    print(f"criterion: {out['criterion']}; reference {out['reference']}; checks {out['reference_checks']}")
+    for r in out["numba_search"]:
+        print(f"  numba dt {r['dt']:.3e}: |dT| {r['dT_K']:.2e} K |dx| {r['dx_m']:.2e} m "
+              f"{'ok' if r['ok'] else '-'}")
+    for r in out["adaptive_search"]:
+        print(f"  adaptive rtol {r['rtol']:.3e}: |dT| {r['dT_K']:.2e} K |dx| {r['dx_m']:.2e} m "
+              f"{'ok' if r['ok'] else '-'}")
+    print(f"largest passing numba dt {dt_max:.3e} (every finer one passes from {dt_rob:.3e}); loosest "
+          f"passing adaptive rtol {tol_max:.3e} (every tighter one passes from {tol_rob:.3e})")
+    for k, v in rates.items():
+        print(f"{k:45s} {v:11.3e} wire-s/s")
+    print(f"amm adaptive / numba at equal accuracy: 1T {out['ratio_1T']:.2f}, 2T {out['ratio_2T']:.2f} "
+          f"(target 5); robust settings: 1T {out['ratio_robust_1T']:.2f}, 2T {out['ratio_robust_2T']:.2f}")
+    return out
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--quick", action="store_true")
     ap.add_argument("--dt", type=float, default=1e-5)
+    ap.add_argument("--only-accuracy", action="store_true",
+                    help="run only the equal-accuracy comparison (writes no files)")
     args = ap.parse_args()
+    if args.only_accuracy:
+        numba_rk4.warmup()
+        equal_accuracy(args.quick)
+        return 0
     dt, quick = args.dt, args.quick
     res: dict = {"dt": dt, "cpus": os.cpu_count(), "ceiling_per_core": CEILING,
                  "agreement": {}, "throughput": {}, "scaling": {}, "extra": {}}
@@ -101,6 +234,9 @@ def main() -> int:
     for k, v in rows.items():
         print(f"{k:30s} {v:11.3e}   amm(2T)/this {a2 / v:7.2f}")
     print(f"amm 2T/1T {a2 / a1:.2f}; amm 1T = {a1 / CEILING:.1%} of the per-core ceiling")
+
+    print("\n== equal accuracy: simulated wire-seconds per wall-second, workload A to 3 s ==")
+    res["equal_accuracy"] = acc = equal_accuracy(quick)
 
     print("\n== amm throughput per wire vs bank size (1 thread, 20 steps at 1e-4) ==")
     sizes = [1_000, 10_000, 100_000] + ([] if quick else [1_000_000])
@@ -153,8 +289,37 @@ def main() -> int:
              "| kernel | wire-steps/s | amm (2T) / kernel |", "|---|---:|---:|"]
     lines += [f"| {k} | {v:.3e} | {a2 / v:.2f} |" for k, v in rows.items()]
     lines += ["", f"amm 2 threads / 1 thread: {a2 / a1:.2f}; amm 1 thread: {a1 / CEILING:.1%} of the "
-              f"{CEILING:.0e} wire-steps/s/core ceiling.", "",
-              "| wires | wire-steps/s (1 thread) |", "|---:|---:|"]
+              f"{CEILING:.0e} wire-steps/s/core ceiling.", ""]
+    if "ratio_1T" in acc:
+        lines += [
+            "## Equal accuracy: adaptive vs numba's largest fixed step", "",
+            f"Workload A to 3 s (8-wire group, 1.2 A for {ACC_HEAT} s, then cooling). Criterion: "
+            f"{acc['criterion']}, every wire, against {acc['reference']} (amm adaptive at "
+            "rtol = atol = 1e-10 and numba at the same dt agree with it to "
+            f"{max(e[0] for e in acc['reference_checks'].values()):.1e} K). Halving searches on 2 groups: "
+            f"numba dt = 0.15 s / 2^k, amm `method=\"adaptive\"` rtol = atol = 1e-3 / 2^k (one `advance` "
+            "call per sample interval, as timed).", "",
+            "| numba dt (s) | max dT (K) | max dx (um) | ok |", "|---:|---:|---:|---|"]
+        lines += [f"| {r['dt']:.3e} | {r['dT_K']:.2e} | {r['dx_m'] * 1e6:.3f} | "
+                  f"{'yes' if r['ok'] else 'no'} |"
+                  for r in acc["numba_search"]]
+        lines += ["", "| amm adaptive rtol = atol | max dT (K) | max dx (um) | ok |", "|---:|---:|---:|---|"]
+        lines += [f"| {r['rtol']:.3e} | {r['dT_K']:.2e} | {r['dx_m'] * 1e6:.3f} | "
+                  f"{'yes' if r['ok'] else 'no'} |"
+                  for r in acc["adaptive_search"]]
+        lines += ["", f"Largest passing numba dt: {acc['numba_dt']:.3e} s (the errors are not monotone in "
+                  f"dt: every finer step passes only from {acc['numba_dt_robust']:.3e} s). Loosest passing "
+                  "adaptive "
+                  f"tolerance: {acc['adaptive_rtol']:.3e} (every tighter one passes from "
+                  f"{acc['adaptive_rtol_robust']:.3e}). Timed on {acc['n_wires']} wires x "
+                  f"{acc['simulated_s']:g} s, median of 5 interleaved runs:", "",
+                  "| solver | simulated wire-s per wall-s |", "|---|---:|"]
+        lines += [f"| {k} | {v:.3e} |" for k, v in acc["wire_seconds_per_s"].items()]
+        lines += ["", f"**amm adaptive / numba at equal accuracy (largest passing settings): "
+                  f"{acc['ratio_1T']:.1f}x on 1 thread vs 1, {acc['ratio_2T']:.1f}x on 2 threads vs numba's "
+                  f"2-thread `prange` kernel** (target 5x). With the settings from which every finer one "
+                  f"passes: {acc['ratio_robust_1T']:.1f}x and {acc['ratio_robust_2T']:.1f}x.", ""]
+    lines += ["| wires | wire-steps/s (1 thread) |", "|---:|---:|"]
     lines += [f"| {k} | {v:.3e} |" for k, v in res["scaling"].items()]
     ex = res["extra"]
     lines += ["", f"Million-wire bank: {ex['memory_bytes_1e6_wires'] / 2**20:.0f} MiB. "
