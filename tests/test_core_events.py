@@ -63,3 +63,23 @@ def test_resolved_pwm_converges_to_the_averaged_drive_without_ratchet() -> None:
     assert 0.2 * P.length * P.eps_r < averaged < 0.95 * P.length * P.eps_r  # mid-transformation
     assert results[("resolved", 1e-3)] == pytest.approx(averaged, abs=5e-6)
     assert results[("resolved", 1e-4)] == pytest.approx(averaged, abs=5e-6)
+
+
+def test_scattered_matrices_cool_without_exhausting_the_step_budget() -> None:
+    """Was: with return-point memory, about 1.5 % of scattered 4 x 4 AMMs stalled in adaptive
+    cooling (steps of a few ns landing again and again on a frontier that the step-end
+    projection kept a hair ahead), exhausting the step budget."""
+    rng = np.random.default_rng(1)
+    n, wires = 100, 32
+    shift = np.repeat(rng.normal(0, 5, n), wires) + rng.normal(0, 1, n * wires)
+    overrides = {"a_s": P.a_s + shift, "a_f": P.a_f + shift, "m_s": P.m_s + shift, "m_f": P.m_f + shift,
+                 "diameter": P.diameter * (1 + rng.normal(0, 0.01, n * wires)),
+                 "h0": P.h0 * (1 + rng.normal(0, 0.1, n * wires))}
+    bank = amm.WireBank(P, n, sds_per_chain=4, channels_per_sds=4, strands_per_channel=2,
+                        lead_resistance=2.38, load=amm.Load.bias_spring(500.0), overrides=overrides)
+    bank.advance(0.3, voltage=14.0, dt=1e-4)
+    for _ in range(60):
+        bank.advance(0.1, method="adaptive", rtol=1e-4, atol=1e-4, max_steps=20_000)
+    assert (bank.status == 0).all(), np.flatnonzero(bank.status)
+    assert bank.steps.max() < 1_000  # per 0.1 s call; the stalled systems took tens of thousands
+    assert bank.martensite_fraction.mean() > 0.5  # and they did cool back into martensite

@@ -8,7 +8,7 @@ pub mod lanes;
 use crate::num::Real;
 use crate::system::{
     project, rhs, rhs_core, thermal, update_branches, update_branches_core, Scratch, ScratchOf,
-    StepDrive, StepDriveOf, SystemCtx, SystemCtxOf,
+    StepDrive, StepDriveOf, SystemCtx, SystemCtxOf, FRONT_TOLERANCE,
 };
 use crate::topology::wv;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -248,6 +248,7 @@ pub fn integrate_system(
                     level: &drive.level,
                     factor,
                     load_rate,
+                    front_tolerance: 0.0,
                 };
                 let mut splits = 0;
                 while tb - t > tiny(tb) {
@@ -261,7 +262,7 @@ pub fn integrate_system(
                     update_branches(ctx, y, disc, &sd, &mut work.sc);
                     rhs_core(ctx, t, y, disc, &sd, &mut work.k[0], &mut work.sc);
                     let h_even = (tb - t) / n;
-                    let to_band = time_to_band_entry(ctx, y, disc, &work.k[0], false);
+                    let to_band = time_to_band_entry(ctx, y, disc, &work.k[0], false, 1e-9);
                     let split = to_band < h_even && splits < MAX_SPLITS;
                     splits = if split { splits + 1 } else { 0 };
                     let (h, t_new) = if split {
@@ -312,6 +313,7 @@ pub fn integrate_system(
                         level: &drive.level,
                         factor,
                         load_rate,
+                        front_tolerance: FRONT_TOLERANCE,
                     };
                     match k0 {
                         K0::Fresh => {}
@@ -331,7 +333,8 @@ pub fn integrate_system(
                         }
                     }
                     // Land just inside a transformation band instead of stepping over it.
-                    let to_band = time_to_band_entry(ctx, y, disc, &work.k[0], true);
+                    let to_band =
+                        time_to_band_entry(ctx, y, disc, &work.k[0], true, FRONT_TOLERANCE);
                     let (h, clipped) = if to_band < h {
                         (to_band, false)
                     } else {
@@ -412,13 +415,15 @@ const MAX_SPLITS: u32 = 8;
 /// extrapolation of its band angle, overshooting by 0.1 % so the step ends just past it; infinite
 /// if none is heading there. That point is the branch's frontier (the furthest angle it has
 /// transformed to) or, for a fresh branch, the band's edge; `band_edges: false` leaves out the
-/// edges, where the rate kinks only in its derivative (sin 0 = 0).
+/// edges, where the rate kinks only in its derivative (sin 0 = 0). Gaps up to `gap_floor` (rad)
+/// count as reached.
 pub(crate) fn time_to_band_entry<R: Real>(
     ctx: &SystemCtxOf<R>,
     y: &[R],
     disc: &[R],
     dy: &[R],
     band_edges: bool,
+    gap_floor: f64,
 ) -> R {
     use crate::topology::wd;
     use std::f64::consts::PI;
@@ -449,7 +454,7 @@ pub(crate) fn time_to_band_entry<R: Real>(
                 (front.max(s(0.0)) - phi, c.a_a * t_rate + c.b_a * sig_rate)
             },
         );
-        let hit = R::and(R::not(skip), R::and(gap.gt(s(1e-9)), rate.gt(s(0.0))));
+        let hit = R::and(R::not(skip), R::and(gap.gt(s(gap_floor)), rate.gt(s(0.0))));
         best = R::choose(hit, || best.min(gap / rate * s(1.001) + s(1e-9)), || best);
     }
     best

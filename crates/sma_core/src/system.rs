@@ -73,6 +73,9 @@ pub struct StepDriveOf<'a, R> {
     pub factor: &'a [R],
     /// dX/dt of a prescribed load over the step, m/s.
     pub load_rate: f64,
+    /// How close (rad) behind its frontier a wire already transforms: 0 for RK4, which ends its
+    /// steps on the frontier; [`FRONT_TOLERANCE`] for the adaptive solver.
+    pub front_tolerance: f64,
 }
 
 /// Per-wire work values of one right-hand-side evaluation (one struct per wire keeps them on
@@ -333,7 +336,7 @@ pub(crate) fn rhs_core<R: Real>(
             let ang = a * (t_w - origin) + bb * sig;
             // Transform only beyond the branch's frontier (sign flips the direction on cooling):
             // a wire re-heated after a pause does not re-transform ground it already covered.
-            let beyond = (sign * (ang - dw[wd::FRONT])).ge(s(0.0));
+            let beyond = (sign * (ang - dw[wd::FRONT])).ge(s(-drive.front_tolerance));
             let active = R::and(
                 R::and((sign * q).gt(s(0.0)), beyond),
                 R::and(ang.gt(s(0.0)), ang.lt(s(PI))),
@@ -695,6 +698,14 @@ pub fn project(ctx: &SystemCtx, t: f64, y: &mut [f64], disc: &mut [f64]) -> bool
     }
     modified
 }
+
+/// How close (rad) to its frontier a wire counts as having reached it in the adaptive solver.
+/// Without it, a wire that a step-end projection (a neighbour going slack, the SDS
+/// re-equilibrated) leaves a hair behind its frontier made the solver land on it again and again
+/// with steps of a few ns (about 1.5 % of scattered 4 x 4 AMMs exhausted their step budget while
+/// cooling); the ground re-covered is below 1e-6 of the transformation. RK4 uses none: a first
+/// stage counted as beyond while the others are not overshoots the end of the band.
+pub(crate) const FRONT_TOLERANCE: f64 = 1e-6;
 
 /// Smallest miss of the branch curve that [`snap_to_branch`] applies. Infinite for now: applied
 /// at finite thresholds, the snap interacted with the elastic re-equilibration of scattered SDSs

@@ -170,6 +170,7 @@ pub fn integrate_lanes(
         level,
         factor,
         load_rate: 0.0,
+        front_tolerance: 0.0,
     };
     let cancel_every = (CANCEL_WORK / (y.len() as u64).max(1)).clamp(1, CANCEL_EVERY);
     let mut result = [Lane::Left {
@@ -231,7 +232,7 @@ pub fn integrate_lanes(
             let [k1, k2, k3, k4] = k;
             rhs_core(&ctx, t, y, disc, &sd, k1, sc);
             let h_even = (tb - t) / n;
-            let to_band = time_to_band_entry(&ctx, y, disc, k1, false);
+            let to_band = time_to_band_entry(&ctx, y, disc, k1, false, 1e-9);
             for l in 0..LANES {
                 if active[l] && to_band.get(l) < h_even {
                     // This lane's step ends at a frontier: it goes on alone from here.
