@@ -188,6 +188,7 @@ def main() -> int:
         equal_accuracy(args.quick)
         return 0
     dt, quick = args.dt, args.quick
+    load0 = os.getloadavg()[0]
     res: dict = {"dt": dt, "cpus": os.cpu_count(), "ceiling_per_core": CEILING,
                  "agreement": {}, "throughput": {}, "scaling": {}, "extra": {}}
     ok = True
@@ -283,9 +284,11 @@ def main() -> int:
     res["extra"]["single_wire_advance_us"] = lat * 1e6
     print(f"single-wire advance (one RK4 step) from Python: {lat * 1e6:.1f} us")
 
+    res["load_average"] = [load0, os.getloadavg()[0]]
     (HERE / "results.json").write_text(json.dumps(res, indent=1, default=float))
     lines = ["# amm vs peers (benches/compare.py)", "",
-             f"8-wire SDS group, workload B, RK4 dt = {dt:g}, {os.cpu_count()} CPUs, same run.", "",
+             f"8-wire SDS group, workload B, RK4 dt = {dt:g}, {os.cpu_count()} CPUs, same run; load "
+             f"average {load0:.1f} at the start, {os.getloadavg()[0]:.1f} at the end.", "",
              "| kernel | wire-steps/s | amm (2T) / kernel |", "|---|---:|---:|"]
     lines += [f"| {k} | {v:.3e} | {a2 / v:.2f} |" for k, v in rows.items()]
     lines += ["", f"amm 2 threads / 1 thread: {a2 / a1:.2f}; amm 1 thread: {a1 / CEILING:.1%} of the "
