@@ -17,6 +17,7 @@ import json
 import os
 import time
 from pathlib import Path
+from typing import Any
 
 import amm
 import numpy as np
@@ -239,15 +240,25 @@ def main() -> int:
     print("\n== equal accuracy: simulated wire-seconds per wall-second, workload A to 3 s ==")
     res["equal_accuracy"] = acc = equal_accuracy(quick)
 
-    print("\n== amm throughput per wire vs bank size (1 thread, 20 steps at 1e-4) ==")
+    # Per wire and step, 200 steps per call (the kernel's throughput); 20 steps per call adds the
+    # fixed cost of a call on a 1-thread pool (about 0.4 ms: the hand-off to the pool's thread),
+    # which a small bank cannot amortise.
+    print("\n== amm throughput per wire vs bank size (1 thread, 200 and 20 steps at 1e-4 per call) ==")
     sizes = [1_000, 10_000, 100_000] + ([] if quick else [1_000_000])
+    res["scaling_20_steps"] = {}
     for wires in sizes:
         g = wires // N_WIRES
         bank = amm_bank(g)
-        wall = best_of(lambda b=bank: b.advance(20e-4, current=1.2, duty=0.3, dt=1e-4, threads=1),
-                       repeats=2)
-        res["scaling"][wires] = wires * 20 / wall
-        print(f"{wires:9d} wires: {wires * 20 / wall:.3e} wire-steps/s")
+        per_call = {}
+        for steps in (200, 20):
+            def call(b: Any = bank, n: int = steps) -> None:
+                b.advance(n * 1e-4, current=1.2, duty=0.3, dt=1e-4, threads=1)
+
+            wall = best_of(call, repeats=3)
+            per_call[steps] = wires * steps / wall
+        res["scaling"][wires] = per_call[200]
+        res["scaling_20_steps"][wires] = per_call[20]
+        print(f"{wires:9d} wires: {per_call[200]:.3e} wire-steps/s ({per_call[20]:.3e} at 20 steps per call)")
     big = amm_bank(1_000_000 // N_WIRES)
     res["extra"]["memory_bytes_1e6_wires"] = big.memory_bytes
     print(f"memory of a million-wire bank: {big.memory_bytes / 2**20:.0f} MiB")
@@ -322,8 +333,9 @@ def main() -> int:
                   f"{acc['ratio_1T']:.1f}x on 1 thread vs 1, {acc['ratio_2T']:.1f}x on 2 threads vs numba's "
                   f"2-thread `prange` kernel** (target 5x). With the settings from which every finer one "
                   f"passes: {acc['ratio_robust_1T']:.1f}x and {acc['ratio_robust_2T']:.1f}x.", ""]
-    lines += ["| wires | wire-steps/s (1 thread) |", "|---:|---:|"]
-    lines += [f"| {k} | {v:.3e} |" for k, v in res["scaling"].items()]
+    lines += ["| wires | wire-steps/s (1 thread, 200 steps per call) | 20 steps per call |",
+              "|---:|---:|---:|"]
+    lines += [f"| {k} | {v:.3e} | {res['scaling_20_steps'][k]:.3e} |" for k, v in res["scaling"].items()]
     ex = res["extra"]
     lines += ["", f"Million-wire bank: {ex['memory_bytes_1e6_wires'] / 2**20:.0f} MiB. "
               f"PD loop (1 ms, 10,000 groups) overhead vs fixed duty: {ex['pd_overhead']:+.1%}. "
