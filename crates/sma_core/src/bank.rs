@@ -827,6 +827,7 @@ fn advance_block(
         circuit,
         kind: drive.kind,
     };
+    let (mut lv, mut du) = (vec![0.0; LANES * nc], vec![0.0; LANES * nc]);
     let mut s = 0;
     while s < block.n {
         // Four systems at the same time go through the lane kernel together.
@@ -841,8 +842,6 @@ fn advance_block(
                     return;
                 }
                 let t0 = block.time[s];
-                let mut lv = vec![0.0; LANES * nc];
-                let mut du = vec![0.0; LANES * nc];
                 for l in 0..LANES {
                     for c in 0..nc {
                         lv[l * nc + c] = drive.level.get(first + s + l, c);
@@ -865,46 +864,16 @@ fn advance_block(
                     lanes::integrate_lanes(&shared, &mut sys, t0, t0 + duration, dt, lw, cancel);
                 for (l, r) in res.into_iter().enumerate() {
                     let i = s + l;
-                    let out = match r {
-                        Lane::Done(out) => out,
+                    match r {
+                        Lane::Done(out) => record(block, i, out),
                         Lane::Left { time, steps } => {
                             // Alone from where it left the lock-step.
                             sd.level.copy_from_slice(&lv[l * nc..(l + 1) * nc]);
                             sd.duty.copy_from_slice(&du[l * nc..(l + 1) * nc]);
                             sd.t0 = t0;
-                            let ctx = SystemCtx {
-                                topo,
-                                consts: &block.consts[i * w..(i + 1) * w],
-                                load,
-                                load_scale: block.load_scale[i],
-                                silicone_stiffness: ks,
-                                circuit,
-                                kind: drive.kind,
-                            };
-                            let mut y = block.y.column_mut(i);
-                            let mut d = block.disc.column_mut(i);
-                            let mut out = integrate_system(
-                                &ctx,
-                                y.as_mut_slice(),
-                                d.as_mut_slice(),
-                                time,
-                                t0 + duration,
-                                &sd,
-                                method,
-                                &mut block.last_h[i],
-                                &mut work,
-                                cancel,
-                            );
-                            out.steps += steps;
-                            out
+                            let job = (time, t0 + duration, method);
+                            integrate_alone(&shared, block, i, job, &sd, steps, &mut work, cancel);
                         }
-                    };
-                    block.time[i] = out.time;
-                    block.status[i] = out.status as u8;
-                    block.steps[i] = out.steps;
-                    block.rejected[i] = out.rejected;
-                    if out.status != Status::Ok {
-                        block.fail_time[i] = out.time;
                     }
                 }
                 s += LANES;
@@ -927,36 +896,16 @@ fn advance_block(
         }
         let t0 = block.time[s];
         sd.t0 = t0;
-        let ctx = SystemCtx {
-            topo,
-            consts: &block.consts[s * w..(s + 1) * w],
-            load,
-            load_scale: block.load_scale[s],
-            silicone_stiffness: ks,
-            circuit,
-            kind: drive.kind,
-        };
-        let mut y = block.y.column_mut(s);
-        let mut d = block.disc.column_mut(s);
-        let out: Outcome = integrate_system(
-            &ctx,
-            y.as_mut_slice(),
-            d.as_mut_slice(),
-            t0,
-            t0 + duration,
+        integrate_alone(
+            &shared,
+            block,
+            s,
+            (t0, t0 + duration, method),
             &sd,
-            method,
-            &mut block.last_h[s],
+            0,
             &mut work,
             cancel,
         );
-        block.time[s] = out.time;
-        block.status[s] = out.status as u8;
-        block.steps[s] = out.steps;
-        block.rejected[s] = out.rejected;
-        if out.status != Status::Ok {
-            block.fail_time[s] = out.time;
-        }
         s += 1;
     }
     // A wire driven past its melting point has left the model: a status, not a number.
@@ -968,5 +917,58 @@ fn advance_block(
                 block.fail_time[s] = block.time[s];
             }
         }
+    }
+}
+
+/// Integrate system `i` of `block` alone over `job = (from, to, method)` and record the outcome;
+/// `steps_before` are the steps it already took this call (in the lane kernel).
+#[allow(clippy::too_many_arguments)]
+fn integrate_alone(
+    shared: &lanes::Shared,
+    block: &mut Block,
+    i: usize,
+    job: (f64, f64, Method),
+    sd: &SysDrive,
+    steps_before: u64,
+    work: &mut Work,
+    cancel: &AtomicBool,
+) {
+    let w = shared.topo.wires();
+    let ctx = SystemCtx {
+        topo: shared.topo,
+        consts: &block.consts[i * w..(i + 1) * w],
+        load: shared.load,
+        load_scale: block.load_scale[i],
+        silicone_stiffness: shared.silicone_stiffness,
+        circuit: shared.circuit,
+        kind: shared.kind,
+    };
+    let mut y = block.y.column_mut(i);
+    let mut d = block.disc.column_mut(i);
+    let (from, to, method) = job;
+    let mut out = integrate_system(
+        &ctx,
+        y.as_mut_slice(),
+        d.as_mut_slice(),
+        from,
+        to,
+        sd,
+        method,
+        &mut block.last_h[i],
+        work,
+        cancel,
+    );
+    out.steps += steps_before;
+    record(block, i, out);
+}
+
+/// Store system `i`'s outcome of this call.
+fn record(block: &mut Block, i: usize, out: Outcome) {
+    block.time[i] = out.time;
+    block.status[i] = out.status as u8;
+    block.steps[i] = out.steps;
+    block.rejected[i] = out.rejected;
+    if out.status != Status::Ok {
+        block.fail_time[i] = out.time;
     }
 }

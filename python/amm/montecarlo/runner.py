@@ -177,14 +177,18 @@ class _ChunkRun:
         self._sigma_cyc = np.maximum(self._sigma_cyc, b.stress)
         self._xmax = np.maximum(self._xmax, b.displacement[:, 0])
 
-    def _idle_period(self, period: float, t0: float) -> None:
-        """Every switch open for `period`: integrated like the cooling phase, no readings."""
-        edges = [p for p in COOL_POINTS if p < period - 1e-9] + [period]
+    def _cool(self, duration: float) -> None:
+        """Every switch open for `duration`, recorded at the cooling points inside it."""
+        edges = [p for p in COOL_POINTS if p < duration - 1e-9] + [duration]
         prev = 0.0
         for e in edges:
             if e - prev > 1e-12:
                 self._advance(e - prev, None, cooling=True)
             prev = e
+
+    def _idle_period(self, period: float, t0: float) -> None:
+        """Every switch open for `period`: integrated like the cooling phase, no readings."""
+        self._cool(period)
         self.run_on[:] = 0.0
         self.measurement, self._v_start = None, None
         if self.watchdog is not None:
@@ -274,12 +278,7 @@ class _ChunkRun:
                 peak[:] = np.where(hit_k, np.fmax(peak, self._wd_peak[:, j]), peak)
         self.run_on[:] = 0.0
         rest = s.cycle_time_of(cycle) - t
-        edges = [p for p in COOL_POINTS if p < rest - 1e-9] + [rest]
-        prev = 0.0
-        for e in edges:
-            if e - prev > 1e-12:
-                self._advance(e - prev, None, cooling=True)
-            prev = e
+        self._cool(rest)
         peak_w = b.peak_temperature
         af_th = self.a_f + self._sigma_cyc / self.c_a + self.study.thresholds.overheat_margin
         over = peak_w > af_th
