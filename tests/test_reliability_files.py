@@ -254,3 +254,35 @@ def test_a_simulate_run_that_dies_writing_leaves_no_stale_summary(
     assert not (tmp_path / "summary.json").exists(), "an old summary beside a new run's files"
     assert (tmp_path / "trace.csv").read_bytes() == old_trace  # whole, never truncated
     assert sorted(p.name for p in tmp_path.iterdir()) == ["trace.csv"]
+
+
+@pytest.mark.parametrize("old_writer", [{"amm": "0.0.9", "results_format": "0" * 64}, None])
+def test_a_study_started_by_another_version_is_not_resumed(tmp_path: Path, old_writer: object) -> None:
+    from amm.montecarlo.store import writer
+
+    with ChunkStore(tmp_path, "f", 2, 4, ["a"]) as store:
+        store.write_chunk("a", 0, 2, _table(0, 2))  # half done, then "upgraded"
+    path = tmp_path / "manifest.json"
+    m = json.loads(path.read_text())
+    assert m["writer"] == writer() and len(m["writer"]["results_format"]) == 64
+    if old_writer is None:
+        del m["writer"]
+    else:
+        m["writer"] = old_writer
+    path.write_text(json.dumps(m))
+    with pytest.raises(ConfigError, match="mix the two versions") as info:
+        ChunkStore(tmp_path, "f", 2, 4, ["a"])
+    assert ("0.0.9" in str(info.value)) == (old_writer is not None)
+    unchanged = json.loads(path.read_text()).get("writer") == m.get("writer")
+    assert unchanged, "a refused resume leaves the folder as it was"
+    with ChunkStore(tmp_path, "f", 2, 4, ["a"], overwrite=True) as store:
+        assert store.missing() == [("a", 0, 2), ("a", 2, 4)]
+
+
+def test_the_results_format_follows_the_columns(monkeypatch: pytest.MonkeyPatch) -> None:
+    from amm.montecarlo import runner
+    from amm.montecarlo.store import writer
+
+    before = writer()["results_format"]
+    monkeypatch.setitem(runner.UNITS, "a_new_column", "1")
+    assert writer()["results_format"] != before

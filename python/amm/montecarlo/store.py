@@ -2,7 +2,8 @@
 
 Layout of a study directory::
 
-    manifest.json                       study fingerprint, chunk size, every finished chunk
+    manifest.json                       study fingerprint, the writer (amm version, results
+                                        format), chunk size, every finished chunk
     chunks/<strategy>-<start>.parquet    one per (strategy, chunk), written to a temporary name,
                                         fsynced and renamed into place
     results/<strategy>.parquet          all samples of a strategy in sample order (after the run)
@@ -10,7 +11,8 @@ Layout of a study directory::
 A chunk counts as done only when it is in the manifest and its file has the recorded SHA-256;
 the manifest itself is replaced atomically after every chunk. Resuming recomputes exactly the
 missing chunks; since every chunk is deterministic, the final files are byte-identical to those of
-an uninterrupted run.
+an uninterrupted run. A study is resumed only by the amm version and results format that
+started it: chunks of two versions would mix two versions' physics and columns in one file.
 """
 
 from __future__ import annotations
@@ -53,6 +55,16 @@ def to_table(cols: Mapping[str, Any]) -> Any:
             arrays[k] = pa.array(np.asarray(v))
     fields = [pa.field(k, a.type, metadata={"unit": column_unit(k)}) for k, a in arrays.items()]
     return pa.table(list(arrays.values()), schema=pa.schema(fields))
+
+
+def writer() -> dict[str, str]:
+    """Who writes a study's chunks: the amm version and a digest of the results format (every
+    output column with its unit). Resume refuses a folder another writer started."""
+    from .. import __version__
+    from .runner import UNITS
+
+    columns = json.dumps(sorted(UNITS.items())).encode()
+    return {"amm": __version__, "results_format": hashlib.sha256(columns).hexdigest()}
 
 
 def _table_bytes(table: Any) -> bytes:
@@ -100,8 +112,9 @@ class ChunkStore:
         (self.dir / "results").mkdir(exist_ok=True)
         for folder in (self.dir, self.dir / "chunks", self.dir / "results"):
             remove_stale_temporaries(folder)
-        self.manifest: dict[str, Any] = {"fingerprint": fingerprint, "chunk_size": chunk_size,
-                                         "samples": samples, "strategies": strategies, "chunks": {}}
+        self.manifest: dict[str, Any] = {"fingerprint": fingerprint, "writer": writer(),
+                                         "chunk_size": chunk_size, "samples": samples,
+                                         "strategies": strategies, "chunks": {}}
         path = self.dir / MANIFEST
         if path.exists() and overwrite:
             try:
@@ -114,6 +127,7 @@ class ChunkStore:
             if old.get("fingerprint") != fingerprint or old.get("samples") != samples:
                 raise ConfigError(f"{path}: a different study was run in this directory "
                                   "(use --overwrite or another --out)", file=str(path))
+            self._check_writer(path, old.get("writer"))
             self.manifest["chunk_size"] = int(old["chunk_size"])  # resume keeps the original chunks
             if isinstance(old.get("outputs"), list):
                 self.manifest["outputs"] = old["outputs"]
@@ -122,6 +136,20 @@ class ChunkStore:
                 if f.exists() and sha256_file(f) == rec["sha256"]:
                     self.manifest["chunks"][key] = rec
         self._save()
+
+    def _check_writer(self, path: Path, old: object) -> None:
+        new = self.manifest["writer"]
+        if old == new:
+            return
+        if isinstance(old, dict):
+            was = f"amm {old.get('amm')} (results format {str(old.get('results_format'))[:12]})"
+        else:
+            was = "an amm that did not record its version"
+        raise ConfigError(
+            f"{path}: this study was started by {was}; this is amm {new['amm']} (results format "
+            f"{new['results_format'][:12]}), and resuming would mix the two versions' results in one "
+            "file: finish it with the version that started it, or start again with --overwrite "
+            "(or another --out)", file=str(path))
 
     def _remove_outputs(self, old: dict[str, Any] | None) -> None:
         """Delete the outputs of the study this folder held: the chunks its manifest lists, its
