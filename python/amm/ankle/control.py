@@ -32,11 +32,12 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
-from numpy.typing import NDArray
+from numpy.typing import ArrayLike, NDArray
 
 from .. import paper
 from .._core import WireBank
 from ..control import (
+    CastThermalModel,
     ClosedLoop,
     Measurement,
     PDHolder,
@@ -50,6 +51,7 @@ from .selection import (
     AnkleEnvelope,
     HoldSettings,
     holding_duty,
+    parking_temperature,
     select_nm,
     steady_duty,
     tendon_force,
@@ -132,8 +134,13 @@ class ThermalObserver:
     period with the wire's data-sheet values. The latent heat absorbed by the transformation is
     subtracted with the transformed fraction read from the filtered sampling voltage between the
     calibration's `V_min` and `V_max` (`1 - xi ~ (V - V_min) / (V_max - V_min)`, clipped, so it
-    is never over-corrected beyond full transformation). (A cast SDS would need its own `h`;
-    docs/physics.md.)"""
+    is never over-corrected beyond full transformation).
+
+    Cast in silicone (`geometry.sheath`), the lumped balance is replaced by the reduced-order
+    radial conduction of `amm.control.CastThermalModel` (the wire and `OBSERVER_SHELLS` shells
+    of silicone, exact over a period) driven by the same measured power, and the latent heat
+    enters it as a sink at the wire, `C_w L/c d(1 - xi)/dt`, so the cast carries it away as it
+    does the Joule heat (docs/physics.md, "Holding on the cast")."""
 
     def __init__(
         self,
@@ -159,6 +166,12 @@ class ThermalObserver:
         r_strand = w.resistance_per_length * w.length
         cold = geometry.strands * r_strand + geometry.lead_resistance
         self._r_set = np.full(shape, cold)
+        self.cast = (
+            None
+            if geometry.sheath is None
+            else CastThermalModel(w, geometry.sheath, settings.pwm_period, tuple(shape))
+        )
+        self._transformed = np.zeros(shape)
 
     def update(self, duty: NDArray[np.float64], meas: Measurement | None, period: float) -> None:
         """Advance the estimate over one period at `duty` with the latest measurement."""
@@ -174,14 +187,51 @@ class ThermalObserver:
             self._v = np.where(ok, v, self._v)
         i = s.heat_voltage / (self._r_set + g.sampling_resistance)
         p = duty * i**2 * (self._r_set - g.lead_resistance) / g.strands
+        if self.cast is not None:
+            if not np.isclose(period, self.cast.period, rtol=1e-9, atol=0.0):
+                raise ParameterError(
+                    f"invalid `period`: {period} s (allowed: the cast model's {self.cast.period} s, "
+                    "the settings' PWM period)",
+                    field="period",
+                    value=period,
+                    allowed=f"{self.cast.period} s",
+                )
+            transformed = self._transformed_fraction()
+            latent = self.heat_capacity * self.latent_kelvin * (transformed - self._transformed) / period
+            self._transformed = transformed
+            self.cast.advance(p - latent)
+            self.estimate = self.cast.wire
+            return
         loss = self.conductance * (self.estimate - self.ambient)
         self.sensible = self.sensible + period * (p - loss) / self.heat_capacity
-        transformed = np.zeros_like(self.sensible)
-        if self.v_min is not None and self.v_max is not None:
-            with np.errstate(invalid="ignore", divide="ignore"):
-                frac = (self._v - self.v_min) / (self.v_max - self.v_min)
-            transformed = np.clip(np.nan_to_num(frac, nan=0.0), 0.0, 1.0)
-        self.estimate = self.sensible - self.latent_kelvin * transformed
+        self.estimate = self.sensible - self.latent_kelvin * self._transformed_fraction()
+
+    def holding_duty(self, temperature: ArrayLike | None = None) -> NDArray[np.float64]:
+        """Cast only: the duty that holds every set's wire at `temperature` (C, broadcast to the
+        sets; default the estimate) with the cast as the observer has it
+        (`CastThermalModel.holding_power` over the on-power of the measured set resistance),
+        clipped to [0, 1]."""
+        if self.cast is None:
+            raise ParameterError(
+                "ThermalObserver.holding_duty needs a cast ankle (geometry.sheath); a bare wire's "
+                "steady duty is `steady_duty`",
+                field="sheath",
+                value=None,
+                allowed="an amm.Sheath",
+            )
+        g, s = self.g, self.s
+        i = s.heat_voltage / (self._r_set + g.sampling_resistance)
+        p_on = i**2 * (self._r_set - g.lead_resistance) / g.strands
+        return np.clip(self.cast.holding_power(temperature) / p_on, 0.0, 1.0)
+
+    def _transformed_fraction(self) -> NDArray[np.float64]:
+        """`1 - xi` read from the filtered sampling voltage between the calibration's `V_min`
+        and `V_max`, clipped to [0, 1] (0 without a calibration)."""
+        if self.v_min is None or self.v_max is None:
+            return np.zeros_like(self.sensible)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            frac = (self._v - self.v_min) / (self.v_max - self.v_min)
+        return np.clip(np.nan_to_num(frac, nan=0.0), 0.0, 1.0)
 
 
 class ThermalCeiling:
@@ -267,9 +317,13 @@ def select_holds(
     setpoints_deg: Sequence[float],
     loads_Nm: Sequence[float],
     settings: HoldSettings | None = None,
+    envelope_geometry: AnkleGeometry | None = None,
 ) -> HoldPlan:
     """Step 1 of `hold_angles`: check the set-points, choose each `(n, m)` from simulated
-    envelopes (one per direction present) and build the bank of all ankles."""
+    envelopes (one per direction present) and build the bank of all ankles. The envelopes are
+    simulated on `envelope_geometry` (default: `geometry`), e.g. the bare twin of a cast ankle,
+    whose short pulse completes the transformation where the cast's does not (the full stroke is
+    the wires' mechanics; the sheath changes how long the heating takes)."""
     s = settings or HoldSettings()
     sp = np.asarray(setpoints_deg, dtype=float)
     ld = np.asarray(loads_Nm, dtype=float)
@@ -290,7 +344,9 @@ def select_holds(
     direction = np.where(sp > 0, 0, 1)
     lmax = float(np.max(np.abs(ld)))
     envs = {
-        d: AnkleEnvelope.compute(geometry, np.unique(np.concatenate([[0.0], ld])), d, s.heat_voltage)
+        d: AnkleEnvelope.compute(
+            envelope_geometry or geometry, np.unique(np.concatenate([[0.0], ld])), d, s.heat_voltage
+        )
         for d in sorted(set(direction.tolist()))
     }
     nm = [
@@ -380,6 +436,36 @@ def _probe_duties(geometry: AnkleGeometry, plan: HoldPlan, s: HoldSettings) -> N
             for a, lo, (n, _m) in zip(plan.setpoint_deg, plan.load_Nm, plan.nm, strict=True)
         ]
     )
+
+
+def _parking_temperatures(geometry: AnkleGeometry, plan: HoldPlan, s: HoldSettings) -> NDArray[np.float64]:
+    """Per system, the temperature `_probe_duties` parks a driven wire at, C."""
+    return np.array(
+        [
+            parking_temperature(
+                geometry, s, tendon_force(geometry, float(np.radians(a)), float(lo)) / (n * geometry.strands)
+            )
+            for a, lo, (n, _m) in zip(plan.setpoint_deg, plan.load_Nm, plan.nm, strict=True)
+        ]
+    )
+
+
+def _cast_feed_forward(
+    holder: PDHolder, outer: _AngleLoop, observer: ThermalObserver, park: NDArray[np.float64]
+) -> None:
+    """Cast: the heat the silicone soaks during a hold is many times the steady loss, so the PD
+    gets it as feed-forward from the observer (docs/physics.md, "Holding on the cast"): its bias
+    is the duty that holds each wire where the observer has it (the PD then moves the wire, and
+    settles without the large steady error a pure P would need for the cast's duty), and its
+    floor the duty that parks the wire at its parking temperature. Both fall to the bare-like
+    steady duties as the cast warms."""
+    masks = outer.plan.masks
+    holder.bias_duty = np.where(masks, observer.holding_duty(), 0.0)
+    floor = np.where(masks, observer.holding_duty(park[:, None]), np.nan)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)  # a system without driven sets
+        outer.probe = np.nan_to_num(np.nanmean(floor, axis=1), nan=0.0)
+    holder.probe_duty = np.where(outer.cooling, 0.0, outer.probe)[:, None]
 
 
 class _AngleLoop:
@@ -495,10 +581,13 @@ def hold_calibrated(
     outer_every = max(1, round(s.outer_period / s.pwm_period))
     rec_every = max(1, round(record_every / s.pwm_period))
     record = _HoldRecord(plan, s)
+    park = _parking_temperatures(geometry, plan, s) if observer.cast is not None else None
     plan.bank.reset_peaks()
     for p in range(n_periods):
         out = loop.step(holder, supply_voltage=plan.volts)
         observer.update(out.duty, out.measurement, s.pwm_period)
+        if park is not None:
+            _cast_feed_forward(holder, outer, observer, park)
         if (p + 1) % outer_every == 0:
             outer.update()
         if (p + 1) % rec_every == 0:

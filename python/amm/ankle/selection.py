@@ -14,7 +14,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from .. import paper
-from ..control import SamplingVoltageSensor, Watchdog
+from ..control import SamplingVoltageSensor, Watchdog, steady_power
 from ..errors import SelectionError
 from .encoder import Encoder
 from .geometry import AnkleGeometry
@@ -92,19 +92,27 @@ def holding_duty(geometry: AnkleGeometry, settings: HoldSettings, force_per_stra
     `duty * i^2 R = h S (T - T0)` with the cold set current at the hold voltage. It is the PD's
     lower limit (its probe duty), a feedforward from the wire's data sheet.
     """
+    return steady_duty(geometry, settings, parking_temperature(geometry, settings, force_per_strand))
+
+
+def parking_temperature(geometry: AnkleGeometry, settings: HoldSettings, force_per_strand: float) -> float:
+    """The temperature `holding_duty` parks a wire at, C: `window_margin` of the way up its
+    hysteresis window `[M_s + sigma/C_M, A_s + sigma/C_A]` under `force_per_strand` (N)."""
     w = geometry.wire
     area = np.pi * w.diameter**2 / 4
     sigma = force_per_strand / area
     lo = w.m_s + sigma / w.c_m
     hi = w.a_s + sigma / w.c_a
-    t_park = lo + settings.window_margin * (hi - lo)
-    return steady_duty(geometry, settings, t_park)
+    return float(lo + settings.window_margin * (hi - lo))
 
 
 def steady_duty(geometry: AnkleGeometry, settings: HoldSettings, temperature: float) -> float:
     """Duty whose steady state holds a driven wire at `temperature` (C): `duty i^2 R = h S (T - T0)`
-    with the cold set current at the hold voltage (the hot wire's lower resistance draws a little
-    less power, so the real steady temperature is a little lower)."""
+    bare, `duty i^2 R = (T - T0) / R_th` cast in the ankle's sheath (the series thermal
+    resistance, `amm.control.thermal_resistance`), with the cold set current at the hold voltage
+    (the hot wire's lower resistance draws a little less power, so the real steady temperature is
+    a little lower). Cast, the steady state takes minutes (the sheet's time constant): during a
+    hold the cast still soaks up heat and needs more than this."""
     w = geometry.wire
     surface = np.pi * w.diameter * w.length
     r_strand = w.resistance_per_length * w.length
@@ -112,6 +120,8 @@ def steady_duty(geometry: AnkleGeometry, settings: HoldSettings, temperature: fl
         geometry.strands * r_strand + geometry.lead_resistance + geometry.sampling_resistance
     )
     p_on = i**2 * r_strand
+    if geometry.sheath is not None:
+        return float(np.clip(steady_power(w, geometry.sheath, temperature) / p_on, 0.0, 1.0))
     return float(np.clip(w.h0 * surface * (temperature - w.ambient_temperature) / p_on, 0.0, 1.0))
 
 

@@ -14,6 +14,7 @@ from ._controllers import (
     nominal_bias_duty,
 )
 from ._faults import FAULT_KINDS, SensorFault
+from ._thermal import OBSERVER_SHELLS, CastThermalModel, steady_power, thermal_resistance
 from ._loop import DEFAULT_RECORD, READOUTS, RECORDABLE, ClosedLoop, DutyFilter, LoopResult, Period, Sample
 from ._selfsensing import DONE, SEEKING_A, SEEKING_B, TransformationDetector
 from ._sensor import DEFAULT_ADC_BITS, DEFAULT_ADC_REFERENCE, SamplingVoltageSensor, counter_normal
@@ -28,6 +29,7 @@ __all__ = [
     "DONE",
     "FAULT_KINDS",
     "KINDS",
+    "OBSERVER_SHELLS",
     "READOUTS",
     "RECORDABLE",
     "SAFE_TEMPERATURE",
@@ -35,6 +37,7 @@ __all__ = [
     "SEEKING_B",
     "SENSOR_CHECKS",
     "Breach",
+    "CastThermalModel",
     "ClosedLoop",
     "Controller",
     "DutyFilter",
@@ -55,4 +58,6 @@ __all__ = [
     "hold",
     "nominal_bias_duty",
     "self_sensing_heating",
+    "steady_power",
+    "thermal_resistance",
 ]

@@ -15,6 +15,7 @@ from numpy.typing import ArrayLike, NDArray
 from ..errors import ParameterError
 from ..matrix import AMM
 from ._selfsensing import TransformationDetector
+from ._thermal import steady_power
 
 
 @dataclass
@@ -335,12 +336,16 @@ def _check_eps(eps_c: ArrayLike) -> NDArray[np.float64]:
 
 
 def nominal_bias_duty(amm: AMM, temperature: float | None = None) -> float:
-    """Feed-forward duty that balances the nominal heat loss of a strand at `temperature`
+    """Feed-forward duty that balances the steady heat loss of a strand at `temperature`
     (default `A_s`, the low end of the heating band) with the cold channel current:
-    `h0 S (T - T0) / (i^2 R_strand)`. It uses the design values of the wire parameters, not
-    the simulated (possibly scattered) ones; the PD corrects the rest."""
+    `P(T) / (i^2 R_strand)`, where `P(T) = (h0 + h2 T^2) S (T - T0)` for a bare wire and
+    `(T - T0) / R_th` for a wire cast in the AMM's `sheath`, `R_th` the series thermal
+    resistance wire -> contact -> silicone shell -> the sheet's free surface
+    (`amm.control.steady_power`, `thermal_resistance`). It uses the design values of the wire
+    parameters, not the simulated (possibly scattered) ones; the PD corrects the rest. Cast, the
+    steady state is minutes away (the sheet's time constant), so during a short hold the cast
+    still soaks up heat and the PD supplies the difference."""
     p = amm.params
     t = p.a_s if temperature is None else temperature
-    area = np.pi * p.diameter * p.length
-    loss = (p.h0 + p.h2 * t**2) * area * (t - p.ambient_temperature)
+    loss = steady_power(p, amm.sheath, t)
     return float(np.clip(loss / (amm.cold_current**2 * p.resistance), 0.0, 1.0))
