@@ -58,7 +58,9 @@ def wire_heat_capacity(params: WireParams) -> float:
     return float(params.density * params.specific_heat * np.pi * params.diameter**2 / 4 * params.length)
 
 
-def thermal_resistance(params: WireParams, sheath: Sheath | None = None, temperature: float | None = None) -> float:
+def thermal_resistance(
+    params: WireParams, sheath: Sheath | None = None, temperature: float | None = None
+) -> float:
     """Steady thermal resistance from one strand to the ambient, K/W (module docstring): bare,
     `1 / ((h0 + h2 T^2) pi d L)` at `temperature` (C; needed only when `h2` is not 0); cast,
     the series contact + shell + free surface of `sheath`."""
@@ -132,7 +134,10 @@ class CastThermalModel:
         contact = 1.0 / (sheath.contact_conductance * 2 * np.pi * r_w * length)
         faces = r_w * (r_c / r_w) ** (np.arange(n + 1) / n)
         cap = np.concatenate(
-            [[wire_heat_capacity(params)], sheath.density * sheath.specific_heat * np.pi * np.diff(faces**2) * length]
+            [
+                [wire_heat_capacity(params)],
+                sheath.density * sheath.specific_heat * np.pi * np.diff(faces**2) * length,
+            ]
         )
         links = np.concatenate([[1.0 / (contact + half)], np.full(n - 1, 1.0 / (2 * half))])
         outer = 1.0 / (half + 1.0 / (sheath.outer_h * sheath.outer_area_ratio * 2 * np.pi * r_c * length))
