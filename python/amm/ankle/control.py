@@ -140,7 +140,9 @@ class ThermalObserver:
     radial conduction of `amm.control.CastThermalModel` (the wire and `OBSERVER_SHELLS` shells
     of silicone, exact over a period) driven by the same measured power, and the latent heat
     enters it as a sink at the wire, `C_w L/c d(1 - xi)/dt`, so the cast carries it away as it
-    does the Joule heat (docs/physics.md, "Holding on the cast")."""
+    does the Joule heat; the fraction is read from the voltage only from the moment the estimate
+    reaches `A_s` until it falls to `M_f` (a cold martensite also reads above `V_min`)
+    (docs/physics.md, "Holding on the cast")."""
 
     def __init__(
         self,
@@ -172,6 +174,7 @@ class ThermalObserver:
             else CastThermalModel(w, geometry.sheath, settings.pwm_period, tuple(shape))
         )
         self._transformed = np.zeros(shape)
+        self._in_band = np.zeros(shape, dtype=bool)
 
     def update(self, duty: NDArray[np.float64], meas: Measurement | None, period: float) -> None:
         """Advance the estimate over one period at `duty` with the latest measurement."""
@@ -196,7 +199,11 @@ class ThermalObserver:
                     value=period,
                     allowed=f"{self.cast.period} s",
                 )
-            transformed = self._transformed_fraction()
+            # the voltage maps to the transformed fraction only once the wire has been in the
+            # band (a cold martensite reads above V_min too), until it is martensite again
+            w = self.g.wire
+            self._in_band = (self._in_band | (self.estimate >= w.a_s)) & (self.estimate > w.m_f)
+            transformed = np.where(self._in_band, self._transformed_fraction(), 0.0)
             latent = self.heat_capacity * self.latent_kelvin * (transformed - self._transformed) / period
             self._transformed = transformed
             self.cast.advance(p - latent)
@@ -564,9 +571,12 @@ def hold_calibrated(
     settings: HoldSettings | None = None,
     record_every: float = 0.01,
     progress: Callable[[float], None] | None = None,
+    on_record: Callable[[ClosedLoop, ThermalObserver], None] | None = None,
 ) -> HoldResult:
     """Step 3 of `hold_angles`: heat and hold by eq. 9's PD under the thermal ceiling, with the
-    encoder loop correcting `eps_c` every `outer_period`, for `settle_s + hold_s` seconds."""
+    encoder loop correcting `eps_c` every `outer_period`, for `settle_s + hold_s` seconds.
+    `on_record(loop, observer)` is called at every record point (e.g. to read the cast's
+    shells or the observer's estimate beside the traces)."""
     s = settings or HoldSettings()
     probe = _probe_duties(geometry, plan, s)
     holder = _pd_holder(geometry, plan, cal, probe, s)
@@ -592,6 +602,8 @@ def hold_calibrated(
             outer.update()
         if (p + 1) % rec_every == 0:
             record.add(loop, out.duty, holder, outer.eps)
+            if on_record is not None:
+                on_record(loop, observer)
             if progress is not None:
                 progress((p + 1) / n_periods)
     return record.result(cal, settle_s, hold_s)

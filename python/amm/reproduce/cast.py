@@ -18,6 +18,7 @@ draw along the cast (both would lower the reading a little more).
 
 from __future__ import annotations
 
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -28,6 +29,7 @@ from numpy.typing import NDArray
 from .. import paper
 from .._core import Load, Sheath, WireBank
 from ..ankle.geometry import AnkleGeometry
+from ..ankle.selection import HoldSettings
 from ..errors import ParameterError
 from ..experiments.style import DEG_C, LIMIT, new_figure, panel_label, paper_style
 
@@ -507,5 +509,248 @@ def torque_figure(bare: Any, cast: Any) -> Any:
             panel_label(ax, title)
             ax.legend(loc="upper left")
         fig.suptitle(f"Fig. 8, bare beside cast in {paper.SDS_SILICONE}", fontsize=9)
+        fig.tight_layout()
+    return fig
+
+
+# ----------------------------------------------------------------------------- the hold, cast
+#: Duty of the cast hold's approach until point A (the bare hold's `HoldSettings.heat_duty` is
+#: 0.3). Ours: the cast soaks heat, so at 0.3 of the 12 V on-power its wire would take tens of
+#: seconds to reach A_s (line source: the rise grows with ln t); at 0.75 the observer's cast model
+#: (and the core) reach A_s in about 0.6 s, twice the bare approach, without the overshoot of a
+#: full-power approach during the detector's lag.
+CAST_APPROACH_DUTY = 0.75
+#: Cooling recorded after the cast hold (the paper's Fig. 15 shows heating and cooling), s, and
+#: its record step.
+HOLD_COOL_S = paper.TABLE1_COOL_S
+HOLD_COOL_RECORD_S = 0.05
+
+
+@dataclass
+class CastHold:
+    """Fig. 13 and Fig. 15 on the cast ankle: `hold` the angle hold (`amm.ankle.control`, the same
+    set-points and loads as the bare `holding`), then `cool_s` of cooling with every switch open.
+
+    Traces per system `(systems, samples)` on `time` (the hold's records, then the cooling's):
+    `wire_C` the hottest driven wire, `reading_C` the thermocouple on it with its band
+    (`reading_inner_C`, `reading_outer_C`), `estimate_C` the observer's estimate of the hottest
+    driven set during the hold (NaN while cooling: the observer runs with the controller),
+    `angle_deg` the true angle. `hold_end` is the index of the hold's last record."""
+
+    hold: Any
+    approach_duty: float
+    cool_s: float
+    time: NDArray[np.float64]
+    wire_C: NDArray[np.float64]
+    reading_C: NDArray[np.float64]
+    reading_inner_C: NDArray[np.float64]
+    reading_outer_C: NDArray[np.float64]
+    estimate_C: NDArray[np.float64]
+    angle_deg: NDArray[np.float64]
+    hold_end: int
+
+    def observer_error_K(self) -> NDArray[np.float64]:
+        """Largest |estimate - hottest driven wire| over the hold, K, per system."""
+        k = self.hold_end + 1
+        return np.max(np.abs(self.estimate_C[:, :k] - self.wire_C[:, :k]), axis=1)
+
+    def reading_gap_K(self) -> NDArray[np.float64]:
+        """Mean wire minus thermocouple reading over the hold window, K, per system."""
+        w = np.flatnonzero(self.hold.window())
+        return np.mean(self.wire_C[:, w] - self.reading_C[:, w], axis=1)
+
+    def summary(self) -> dict[str, Any]:
+        """The numbers the report cites, per system."""
+        h = self.hold
+        w = np.flatnonzero(h.window())
+        return {
+            "setpoint_deg": h.setpoint_deg.tolist(),
+            "load_Nm": h.load_Nm.tolist(),
+            "n": h.n.tolist(),
+            "m": h.m.tolist(),
+            "hold_s": h.hold_s,
+            "hold_error_deg": h.hold_error_deg().tolist(),
+            "mean_angle_deg": h.mean_angle_deg().tolist(),
+            "peak_temperature_C": h.peak_temperature.tolist(),
+            "hold_temperature_C": h.hold_temperature().tolist(),
+            "hold_reading_C": np.mean(self.reading_C[:, w], axis=1).tolist(),
+            "reading_gap_K": self.reading_gap_K().tolist(),
+            "observer_error_K": self.observer_error_K().tolist(),
+            "end_wire_C": self.wire_C[:, -1].tolist(),
+            "end_reading_C": self.reading_C[:, -1].tolist(),
+            "end_angle_deg": self.angle_deg[:, -1].tolist(),
+            "approach_duty": self.approach_duty,
+            "cool_s": self.cool_s,
+            "watchdog_breaches": len(h.breaches),
+        }
+
+    def to_dict(self) -> dict[str, Any]:
+        """Plain numbers: the summary and the traces."""
+        return {
+            **self.summary(),
+            "time_s": self.time.tolist(),
+            "wire_C": self.wire_C.tolist(),
+            "reading_C": self.reading_C.tolist(),
+            "estimate_C": self.estimate_C.tolist(),
+            "angle_deg": self.angle_deg.tolist(),
+        }
+
+
+def cast_hold(
+    geometry: AnkleGeometry,
+    setpoints_deg: Sequence[float],
+    loads_Nm: Sequence[float],
+    *,
+    hold_s: float = paper.HOLD_S,
+    settings: HoldSettings | None = None,
+    cool_s: float = HOLD_COOL_S,
+    thermocouple: Thermocouple | None = None,
+    progress: Callable[[float], None] | None = None,
+) -> CastHold:
+    """The angle hold of `amm.ankle.control` on `geometry` cast in its sheath (a `SelectionError`
+    without one), whatever its constitutive law, then `cool_s` of cooling; the thermocouple read
+    on the hottest driven wire all along. `settings` default to the bare hold's with the approach
+    duty `CAST_APPROACH_DUTY`. The number sequences are chosen on the bare twin's envelopes
+    (`select_holds(envelope_geometry=...)`): the full stroke is the wires' mechanics, and the
+    envelope's short pulse does not complete the transformation in the cast."""
+    from ..ankle.control import calibrate_holds, hold_calibrated, select_holds
+
+    sheath = geometry.sheath
+    if sheath is None:
+        raise ParameterError(
+            "invalid `geometry`: no sheath (allowed: an ankle cast in an amm.Sheath, e.g. "
+            "AnkleGeometry(sheath=amm.Sheath.ecoflex_00_30()))",
+            field="sheath",
+            value=None,
+            allowed="an amm.Sheath",
+        )
+    s = settings or HoldSettings(heat_duty=CAST_APPROACH_DUTY)
+    tc = thermocouple or Thermocouple()
+    plan = select_holds(geometry, setpoints_deg, loads_Nm, s, envelope_geometry=geometry.replace(sheath=None))
+    cal = calibrate_holds(geometry, plan, s)
+    bank, wmask, cmask = plan.bank, plan.wire_masks, plan.masks
+    d_wire = geometry.wire.diameter
+    rows: list[NDArray[np.float64]] = []
+
+    def record(t: float, estimate: NDArray[np.float64]) -> None:
+        temp = np.where(wmask, np.asarray(bank.temperature), -np.inf)
+        w = np.argmax(temp, axis=1)
+        hot = temp[np.arange(temp.shape[0]), w]
+        shells = np.asarray(bank.sheath_temperature)[np.arange(temp.shape[0]), w]
+        read = tc.read(hot, shells, d_wire, sheath.cell_radius)
+        angle = np.degrees(np.asarray(bank.angle))
+        rows.append(np.stack([np.full(hot.shape, t), hot, *read, estimate, angle]))
+
+    def on_record(loop: Any, observer: Any) -> None:
+        record(loop.time, np.where(cmask, observer.estimate, -np.inf).max(axis=1))
+
+    hold = hold_calibrated(
+        geometry,
+        plan,
+        cal,
+        hold_s=hold_s,
+        settings=s,
+        progress=None if progress is None else (lambda f: progress(0.9 * f)),
+        on_record=on_record,
+    )
+    hold_end = len(rows) - 1
+    t_end = hold.time[-1]
+    n_cool = max(1, round(cool_s / HOLD_COOL_RECORD_S))
+    nan = np.full(cmask.shape[0], np.nan)
+    for i in range(n_cool):
+        bank.advance(cool_s / n_cool, method="adaptive", rtol=s.rtol, atol=s.atol)
+        record(t_end + (i + 1) * cool_s / n_cool, nan)
+    if progress is not None:
+        progress(1.0)
+    a = np.stack(rows, axis=-1)  # (fields, systems, samples)
+    return CastHold(
+        hold=hold,
+        approach_duty=s.heat_duty,
+        cool_s=cool_s,
+        time=a[0, 0],
+        wire_C=a[1],
+        reading_C=a[2],
+        reading_inner_C=a[3],
+        reading_outer_C=a[4],
+        estimate_C=a[5],
+        angle_deg=a[6],
+        hold_end=hold_end,
+    )
+
+
+def _load_label(setpoint: float, load: float) -> str:
+    return f"{'dorsi' if setpoint > 0 else 'plantar'} {abs(setpoint):g} deg, {load:g} N m"
+
+
+def hold_figure(bare: Any, cast: CastHold, tolerance_deg: float) -> Any:
+    """Fig. 13, bare beside cast (the bare `amm.ankle.control.HoldResult` of `holding`): (a) the
+    angle of every hold, bare dashed, cast solid; (b) each hold's error over its hold window,
+    against the +-`tolerance_deg` band."""
+    colours = ["#212121", "#1565c0", "#c2185b", "#2e7d32", "#ef6c00"]
+    h = cast.hold
+    with rc_context(paper_style()):
+        fig, (ax, bx) = new_figure(2, 3.8, 3.0)
+        for i in range(h.setpoint_deg.size):
+            c = colours[i % len(colours)]
+            ax.plot(bare.time, bare.angle[i], color=c, ls="--", lw=0.8)
+            ax.plot(h.time, h.angle[i], color=c, label=_load_label(h.setpoint_deg[i], h.load_Nm[i]))
+            ax.axhline(h.setpoint_deg[i], color="0.6", ls=":", lw=0.6)
+            wb, wc = bare.window(), h.window()
+            bx.plot(bare.time[wb] - bare.time[wb][0], bare.angle[i, wb] - bare.setpoint_deg[i], color=c,
+                    ls="--", lw=0.8)  # fmt: skip
+            bx.plot(h.time[wc] - h.time[wc][0], h.angle[i, wc] - h.setpoint_deg[i], color=c, lw=1.0)
+        ax.axvspan(h.time[-1] - h.hold_s, h.time[-1], color="0.93", zorder=0)
+        ax.set_xlabel("time (s)")
+        ax.set_ylabel("output angle (deg)")
+        panel_label(ax, "(a) closed loop: cast (solid), bare (dashed)")
+        ax.legend(loc="center right", fontsize=6.5)
+        bx.axhspan(-tolerance_deg, tolerance_deg, color="0.93", zorder=0)
+        bx.axhline(0.0, color="0.6", lw=0.6)
+        bx.set_ylim(-2.0 * tolerance_deg, 2.0 * tolerance_deg)
+        bx.set_xlabel("time in the hold (s)")
+        bx.set_ylabel("angle - set-point (deg)")
+        panel_label(bx, f"(b) hold error, +-{tolerance_deg:g} deg shaded")
+        fig.suptitle(f"Fig. 13 on the ankle cast in {paper.SDS_SILICONE} beside the bare wire", fontsize=9)
+        fig.tight_layout()
+    return fig
+
+
+def hold_temperature_figure(bare: Any, cast: CastHold, a_f: float, system: int = -1) -> Any:
+    """Fig. 15 of the hold, bare beside cast: (a) the bare hold's hottest driven wire; (b) the cast
+    hold of `system` (default: the heaviest dorsiflexion load) and its cooling: the
+    thermocouple's reading (heating orange, cooling blue) with its band, the wire (thin grey) and
+    the observer's estimate (dotted)."""
+    from matplotlib.lines import Line2D
+
+    h = cast.hold
+    k = int(np.argmax(np.where(h.setpoint_deg > 0, h.load_Nm, -np.inf))) if system < 0 else system
+    t_heat = float(cast.time[cast.hold_end])
+    with rc_context(paper_style()):
+        fig, (ax, bx) = new_figure(2, 3.6, 3.0, sharey=True)
+        ax.plot(bare.time, bare.temperature[k], color=HEATING, lw=1.4)
+        panel_label(ax, f"(a) bare: {_load_label(bare.setpoint_deg[k], bare.load_Nm[k])}")
+        bx.fill_between(cast.time, cast.reading_outer_C[k], cast.reading_inner_C[k], color="0.88", lw=0)
+        bx.plot(cast.time, cast.wire_C[k], color="0.35", lw=0.7)
+        bx.plot(cast.time, cast.estimate_C[k], color="0.1", ls=":", lw=0.9)
+        _heat_cool(bx, cast.time, cast.reading_C[k], t_heat, lw=1.6)
+        panel_label(bx, f"(b) cast: {_load_label(h.setpoint_deg[k], h.load_Nm[k])}, then cooling")
+        for x in (ax, bx):
+            x.axhline(a_f, color=LIMIT, ls="--", lw=1.0)
+            x.set_xlabel("time (s)")
+        ax.set_ylabel(f"temperature ({DEG_C})")
+        ax.set_ylim(15.0, 1.15 * max(float(np.max(bare.temperature[k])), float(np.max(cast.wire_C[k]))))
+        bx.legend(
+            handles=[
+                Line2D([], [], color=HEATING, lw=1.6, label="thermocouple, hold"),
+                Line2D([], [], color=COOLING, lw=1.6, label="thermocouple, cooling"),
+                Line2D([], [], color="0.88", lw=6, label="its bead's span"),
+                Line2D([], [], color="0.35", lw=0.7, label="wire"),
+                Line2D([], [], color="0.1", ls=":", lw=0.9, label="observer's estimate"),
+                Line2D([], [], color=LIMIT, ls="--", label=f"$A_f$ = {a_f:g} {DEG_C}"),
+            ],
+            loc="lower center",
+            fontsize=6.5,
+        )
+        fig.suptitle("Fig. 15: temperature in the hold (PD, eq. 9), bare beside cast", fontsize=9)
         fig.tight_layout()
     return fig

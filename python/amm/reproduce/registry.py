@@ -64,6 +64,14 @@ REGISTRY: tuple[Experiment, ...] = (
         needs=("torque",),
         summary="Fig. 8 on the cast ankle beside the bare (--quick: n = 4 only)",
     ),
+    Experiment(
+        "cast_holding",
+        runs.cast_holding,
+        figures=("cast_fig13_holding", "cast_fig15_holding_temperature"),
+        needs=("holding",),
+        summary="Fig. 13, 15 on the cast ankle beside the bare: angles held under load, the thermocouple "
+        "in the hold and its cooling",
+    ),
 )
 #: The experiments by name.
 BY_NAME = {e.name: e for e in REGISTRY}

@@ -313,3 +313,22 @@ def cast_torque(ctx: Context) -> Outcome:
     n = CAST_QUICK_N if ctx.quick else paper.TORQUE_N
     r = ankle_ex.torque(_cast_geometry(ctx), n=n, sensitivity=(), quick=ctx.quick, progress=ctx.progress)
     return Outcome(r, {"cast_fig08_torque": cast_sds.torque_figure(ctx.results["torque"], r)})
+
+
+def cast_holding(ctx: Context) -> Outcome:
+    """Fig. 13 and Fig. 15 on the cast ankle (`cast.cast_hold`: the bare `holding`'s set-points
+    and loads, then the cooling), beside the bare hold; `--quick` holds 2 s, as the bare."""
+    bare = ctx.results["holding"].hold
+    r = cast_sds.cast_hold(
+        _cast_geometry(ctx),
+        bare.setpoint_deg.tolist(),
+        bare.load_Nm.tolist(),
+        hold_s=bare.hold_s,
+        progress=ctx.progress,
+    )
+    a_f = ctx.geometry.wire.a_f
+    figures = {
+        "cast_fig13_holding": cast_sds.hold_figure(bare, r, ankle_ex.HOLD_TOLERANCE_DEG),
+        "cast_fig15_holding_temperature": cast_sds.hold_temperature_figure(bare, r, a_f),
+    }
+    return Outcome(r, figures)
