@@ -520,6 +520,10 @@ def torque_figure(bare: Any, cast: Any) -> Any:
 #: (and the core) reach A_s in about 0.6 s, twice the bare approach, without the overshoot of a
 #: full-power approach during the detector's lag.
 CAST_APPROACH_DUTY = 0.75
+#: Heating and settling before the cast hold's window, s (the bare hold's `settle_s` is 1.5 s).
+#: Ours: the cast's approach to A takes about twice the bare's, and the heaviest load's sets reach
+#: their angle about 2 s after the start.
+CAST_SETTLE_S = 3.0
 #: Cooling recorded after the cast hold (the paper's Fig. 15 shows heating and cooling), s, and
 #: its record step.
 HOLD_COOL_S = paper.TABLE1_COOL_S
@@ -602,14 +606,15 @@ def cast_hold(
     loads_Nm: Sequence[float],
     *,
     hold_s: float = paper.HOLD_S,
+    settle_s: float = CAST_SETTLE_S,
     settings: HoldSettings | None = None,
     cool_s: float = HOLD_COOL_S,
     thermocouple: Thermocouple | None = None,
     progress: Callable[[float], None] | None = None,
 ) -> CastHold:
     """The angle hold of `amm.ankle.control` on `geometry` cast in its sheath (a `SelectionError`
-    without one), whatever its constitutive law, then `cool_s` of cooling; the thermocouple read
-    on the hottest driven wire all along. `settings` default to the bare hold's with the approach
+    without one), whatever its constitutive law: `settle_s` of heating and settling, `hold_s` of
+    hold, then `cool_s` of cooling; the thermocouple read on the hottest driven wire all along. `settings` default to the bare hold's with the approach
     duty `CAST_APPROACH_DUTY`. The number sequences are chosen on the bare twin's envelopes
     (`select_holds(envelope_geometry=...)`): the full stroke is the wires' mechanics, and the
     envelope's short pulse does not complete the transformation in the cast."""
@@ -649,6 +654,7 @@ def cast_hold(
         plan,
         cal,
         hold_s=hold_s,
+        settle_s=settle_s,
         settings=s,
         progress=None if progress is None else (lambda f: progress(0.9 * f)),
         on_record=on_record,

@@ -417,6 +417,12 @@ def captions() -> dict[str, str]:
         "cast_fig15_temperature": "Fig. 15's thermocouple on one SDS: heating (orange) and cooling (blue) of "
         "the open-loop pulse, bare beside cast; cast, the model's reading at the bead's centre with its "
         "span, and the wire.",
+        "cast_fig13_holding": f"Fig. 13 on the ankle cast in {paper.SDS_SILICONE}: (a) every set-point held "
+        "by the outer loop, cast solid and bare dashed; (b) the hold errors against "
+        f"+-{HOLD_TOLERANCE_DEG:g} deg.",
+        "cast_fig15_holding_temperature": "Fig. 15 of the hold, bare beside cast (the heaviest dorsiflexion "
+        "load): cast, the thermocouple's reading in the hold (orange) and after it (blue, switches open) "
+        "with its bead's span, the wire and the observer's estimate; A_f dashed.",
         "beyond_bandwidth": "Beyond the paper: gain, phase and peak wire temperature of the paper's ankle "
         "following sinusoidal references under its closed loop, one line per heat transfer coefficient h.",
     }
@@ -534,9 +540,8 @@ def cast_text(cs: Mapping[str, Any]) -> str:
             f"A_f = {paper.A_F_C:g} C reads {held_reading:.1f} C. The paper's Fig. 15 is such a hold and "
             "gives no numbers beyond its A_f line ('temperature remains relatively stable upon reaching' "
             f"it): the model's thermocouple would show its plateau {paper.A_F_C - held_reading:.1f} K under "
-            "the wire. Our holds (Fig. 13 and 15 above) run on the bare wire: the hold controller's "
-            "feed-forward and thermal observer model the bare wire's heat balance, and on the cast they "
-            "do not bring the wires into the band (docs/experiments.md).",
+            "the wire. The holds of Fig. 13 and 15 on the cast ankle, with this reading, follow below "
+            "(the cast hold).",
             "",
             "**Anchors and choices.** Nothing of the cast is fitted to the paper: the density is "
             "Smooth-On's, the conductivity and specific heat typical of unfilled silicone (the specific heat "
@@ -636,3 +641,68 @@ def cast_ankle_text(res: Mapping[str, Any], quick: bool = False) -> str:
             "falls with the peak temperature.",
         ]
     return "\n".join(out)
+
+
+def cast_hold_text(ch: Any, bare: Any | None = None) -> str:
+    """Fig. 13 and Fig. 15 on the cast ankle (`amm.reproduce.cast.CastHold`) beside the bare hold
+    (`amm.ankle.control.HoldResult` of `holding`): the rows per load case and what differs."""
+    from . import cast as cast_sds
+
+    h = ch.hold
+    sm = ch.summary()
+    tol = f"+-{HOLD_TOLERANCE_DEG:g} deg"
+    rows = [
+        "| set-point (deg) | load (N m) | (n, m) bare / cast | mean angle bare / cast (deg) | largest error "
+        "bare / cast (deg) | peak wire T bare / cast (C) | wire T in hold bare / cast (C) | thermocouple "
+        "in hold (C) | observer error (K) |",
+        "|---|---|---|---|---|---|---|---|---|",
+    ]
+    for i in range(h.setpoint_deg.size):
+        if bare is not None:
+            nm_b = f"({bare.n[i]}, {bare.m[i]})"
+            ang_b = f"{bare.mean_angle_deg()[i]:+.2f}"
+            err_b = f"{bare.hold_error_deg()[i]:.2f}"
+            peak_b = f"{bare.peak_temperature[i]:.1f}"
+            t_b = f"{bare.hold_temperature()[i]:.1f}"
+        else:
+            nm_b = ang_b = err_b = peak_b = t_b = "-"
+        rows.append(
+            f"| {h.setpoint_deg[i]:+g} | {h.load_Nm[i]:g} | {nm_b} / ({h.n[i]}, {h.m[i]}) | {ang_b} / "
+            f"{h.mean_angle_deg()[i]:+.2f} | {err_b} / {h.hold_error_deg()[i]:.2f} | {peak_b} / "
+            f"{h.peak_temperature[i]:.1f} | {t_b} / {h.hold_temperature()[i]:.1f} | "
+            f"{sm['hold_reading_C'][i]:.1f} | {sm['observer_error_K'][i]:.2f} |"
+        )
+    held = int(np.sum(h.hold_error_deg() <= HOLD_TOLERANCE_DEG))
+    count = h.setpoint_deg.size
+    return "\n".join(
+        [
+            f"**Fig. 13 and Fig. 15 on the cast ankle.** The same set-points and loads as the bare holds, "
+            f"on the ankle cast in {paper.SDS_SILICONE} (`amm.Sheath.ecoflex_00_30()`), "
+            f"{h.hold_s:g} s each after {h.settle_s:g} s of heating and settling; {held} of {count} stay "
+            f"within {tol}. The controller is the bare hold's (eq. 9's PD on the duty, self-sensing "
+            "calibration, the encoder loop, the thermal ceiling) with three changes that follow from the "
+            "cast's heat paths (docs/physics.md, 'Holding on the cast'): the thermal observer carries the "
+            "silicone (a 6-shell radial conduction model, exact over each PWM period, fed the measured "
+            "power), the PD gets the heat the cast soaks as feed-forward (the duty that holds each wire "
+            "where the observer has it, and a floor that parks it inside its hysteresis window), and the "
+            f"steady duties use the series thermal resistance. The approach to point A runs at a duty of "
+            f"{ch.approach_duty:g} (bare: {HoldSettings().heat_duty:g}), and (n, m) are chosen on the bare "
+            "twin's envelopes (the full stroke is the wires' mechanics; the envelope's short pulse does not "
+            "complete the transformation in the cast).",
+            "",
+            *rows,
+            "",
+            "The cast needs several times the bare wire's duty during a hold: its silicone is minutes from "
+            "its steady state (the sheet's time constant), so the steady feed-forward alone (the series "
+            "resistances) is a small fraction of what the wire loses into it; with the bare hold's pure "
+            "PD on top the angles stop about half-way (a steady error of a P law that must supply the "
+            "duty itself). The thermocouple (its bead's centre "
+            f"{cast_sds.Thermocouple().offset * 1e6:.1f} um beyond the wire) reads "
+            f"{_list(sm['reading_gap_K'], '.1f')} K under the held wire: in a hold the heat still flows "
+            "into the cast, so the reading sits well below the wire, unlike the small steady gap of the "
+            f"cast section above. After the hold every switch opens for {ch.cool_s:g} s: the wire and the "
+            f"reading fall to {_list(sm['end_wire_C'], '.1f')} C and {_list(sm['end_reading_C'], '.1f')} C, "
+            f"the angles return to {_list(sm['end_angle_deg'], '+.2f')} deg. Watchdog breaches: "
+            f"{sm['watchdog_breaches']}.",
+        ]
+    )

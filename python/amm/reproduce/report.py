@@ -112,12 +112,15 @@ def write_markdown(rep: Report, argv: Sequence[str]) -> None:
         ]
         lines += [f"| {' | '.join(r)} |" for r in res["table2"].rows()]
     on_ankle = "cast_table1" in res or "cast_torque" in res
-    if "cast" in res or on_ankle:
+    if "cast" in res or on_ankle or "cast_holding" in res:
         lines += ["", f"## {prose.cast_heading()}"]
     if "cast" in res:
         lines += ["", prose.cast_text(res["cast"])]
     if on_ankle:
         lines += ["", prose.cast_ankle_text(res, rep.quick)]
+    if "cast_holding" in res:
+        bare = res["holding"].hold if "holding" in res else None
+        lines += ["", prose.cast_hold_text(res["cast_holding"], bare)]
     if "beyond" in res:
         lines += ["", f"## {prose.beyond_heading()}", "", prose.beyond_text(res["beyond"])]
     lines += ["", "## Assumptions (not in the paper) and why", ""]
