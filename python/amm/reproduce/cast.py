@@ -612,12 +612,13 @@ def cast_hold(
     thermocouple: Thermocouple | None = None,
     progress: Callable[[float], None] | None = None,
 ) -> CastHold:
-    """The angle hold of `amm.ankle.control` on `geometry` cast in its sheath (a `SelectionError`
+    """The angle hold of `amm.ankle.control` on `geometry` cast in its sheath (a `ParameterError`
     without one), whatever its constitutive law: `settle_s` of heating and settling, `hold_s` of
-    hold, then `cool_s` of cooling; the thermocouple read on the hottest driven wire all along. `settings` default to the bare hold's with the approach
-    duty `CAST_APPROACH_DUTY`. The number sequences are chosen on the bare twin's envelopes
-    (`select_holds(envelope_geometry=...)`): the full stroke is the wires' mechanics, and the
-    envelope's short pulse does not complete the transformation in the cast."""
+    hold, then `cool_s` of cooling; the thermocouple read on the hottest driven wire all along.
+    `settings` default to the bare hold's with the approach duty `CAST_APPROACH_DUTY`. The number
+    sequences are chosen on the bare twin's envelopes (`select_holds(envelope_geometry=...)`): the
+    full stroke is the wires' mechanics, and the envelope's short pulse does not complete the
+    transformation in the cast."""
     from ..ankle.control import calibrate_holds, hold_calibrated, select_holds
 
     sheath = geometry.sheath
