@@ -42,6 +42,8 @@ CAST_FIGURES = (
     "cast_fig15_temperature",
     "cast_fig07_angle",
     "cast_fig08_torque",
+    "cast_fig13_holding",
+    "cast_fig15_holding_temperature",
 )
 
 
