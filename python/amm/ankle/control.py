@@ -15,7 +15,8 @@ From a desired angle `theta_d` (positive: dorsiflexion, negative: plantarflexion
    angle, not the voltage, is what is held.
 
 Only measured signals are used: the ADC model of `amm.control.SamplingVoltageSensor` and the
-1000-count encoder. A `ThermalObserver` (heat balance driven by the measured current) caps the
+1000-count encoder. A `ThermalObserver` (heat balance driven by the measured current; on a cast
+ankle with the silicone's radial conduction, which also feeds the PD the heat the cast soaks) caps the
 duty once a wire's estimate reaches `A_f + 13 C` (the steady duty of that temperature, tapering to
 zero `ceiling_band` above it): `ThermalCeiling`, the duty filter of the hold's
 `amm.control.ClosedLoop`, which advances the core one PWM period per `step` for the whole
