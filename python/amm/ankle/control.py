@@ -435,15 +435,8 @@ def _pd_holder(
 
 
 def _probe_duties(geometry: AnkleGeometry, plan: HoldPlan, s: HoldSettings) -> NDArray[np.float64]:
-    """Per system, the duty that parks a driven wire inside its hysteresis window."""
-    return np.array(
-        [
-            holding_duty(
-                geometry, s, tendon_force(geometry, float(np.radians(a)), float(lo)) / (n * geometry.strands)
-            )
-            for a, lo, (n, _m) in zip(plan.setpoint_deg, plan.load_Nm, plan.nm, strict=True)
-        ]
-    )
+    """Per system, the duty that parks a driven wire inside its hysteresis window (`holding_duty`)."""
+    return np.array([steady_duty(geometry, s, t) for t in _parking_temperatures(geometry, plan, s)])
 
 
 def _parking_temperatures(geometry: AnkleGeometry, plan: HoldPlan, s: HoldSettings) -> NDArray[np.float64]:

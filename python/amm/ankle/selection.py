@@ -89,8 +89,9 @@ def holding_duty(geometry: AnkleGeometry, settings: HoldSettings, force_per_stra
     (forward transformation starts above) the martensite fraction is frozen, so a wire parked
     there holds its contraction. The target is `window_margin` of the way up the window
     (`sigma` from the force per strand at the set-point); the duty follows from the heat balance
-    `duty * i^2 R = h S (T - T0)` with the cold set current at the hold voltage. It is the PD's
-    lower limit (its probe duty), a feedforward from the wire's data sheet.
+    `duty * i^2 R = h S (T - T0)` (cast: the series thermal resistance, `steady_duty`) with the
+    cold set current at the hold voltage. It is the PD's lower limit (its probe duty), a
+    feedforward from the wire's data sheet.
     """
     return steady_duty(geometry, settings, parking_temperature(geometry, settings, force_per_strand))
 
