@@ -329,9 +329,10 @@ def select_holds(
 ) -> HoldPlan:
     """Step 1 of `hold_angles`: check the set-points, choose each `(n, m)` from simulated
     envelopes (one per direction present) and build the bank of all ankles. The envelopes are
-    simulated on `envelope_geometry` (default: `geometry`), e.g. the bare twin of a cast ankle,
-    whose short pulse completes the transformation where the cast's does not (the full stroke is
-    the wires' mechanics; the sheath changes how long the heating takes)."""
+    simulated on `envelope_geometry`, by default `geometry` itself if bare and its bare twin if
+    cast: the envelope's short pulse completes the transformation on the bare wire but not in
+    the cast, and the full stroke is the wires' mechanics (the sheath changes how long the
+    heating takes, not where it ends)."""
     s = settings or HoldSettings()
     sp = np.asarray(setpoints_deg, dtype=float)
     ld = np.asarray(loads_Nm, dtype=float)
@@ -351,10 +352,9 @@ def select_holds(
         )
     direction = np.where(sp > 0, 0, 1)
     lmax = float(np.max(np.abs(ld)))
+    env_g = envelope_geometry or (geometry if geometry.sheath is None else geometry.replace(sheath=None))
     envs = {
-        d: AnkleEnvelope.compute(
-            envelope_geometry or geometry, np.unique(np.concatenate([[0.0], ld])), d, s.heat_voltage
-        )
+        d: AnkleEnvelope.compute(env_g, np.unique(np.concatenate([[0.0], ld])), d, s.heat_voltage)
         for d in sorted(set(direction.tolist()))
     }
     nm = [

@@ -616,9 +616,9 @@ def cast_hold(
     without one), whatever its constitutive law: `settle_s` of heating and settling, `hold_s` of
     hold, then `cool_s` of cooling; the thermocouple read on the hottest driven wire all along.
     `settings` default to the bare hold's with the approach duty `CAST_APPROACH_DUTY`. The number
-    sequences are chosen on the bare twin's envelopes (`select_holds(envelope_geometry=...)`): the
-    full stroke is the wires' mechanics, and the envelope's short pulse does not complete the
-    transformation in the cast."""
+    sequences are chosen on the bare twin's envelopes (`select_holds`): the full stroke is the
+    wires' mechanics, and the envelope's short pulse does not complete the transformation in the
+    cast."""
     from ..ankle.control import calibrate_holds, hold_calibrated, select_holds
 
     sheath = geometry.sheath
@@ -632,7 +632,7 @@ def cast_hold(
         )
     s = settings or HoldSettings(heat_duty=CAST_APPROACH_DUTY)
     tc = thermocouple or Thermocouple()
-    plan = select_holds(geometry, setpoints_deg, loads_Nm, s, envelope_geometry=geometry.replace(sheath=None))
+    plan = select_holds(geometry, setpoints_deg, loads_Nm, s)  # (n, m) from the bare twin's envelopes
     cal = calibrate_holds(geometry, plan, s)
     bank, wmask, cmask = plan.bank, plan.wire_masks, plan.masks
     d_wire = geometry.wire.diameter
