@@ -520,6 +520,11 @@ def torque_figure(bare: Any, cast: Any) -> Any:
 #: (and the core) reach A_s in about 0.6 s, twice the bare approach, without the overshoot of a
 #: full-power approach during the detector's lag.
 CAST_APPROACH_DUTY = 0.75
+#: The cast hold's encoder-loop gain, eps_c per degree per second (the bare hold's
+#: `HoldSettings.k_angle` is 0.08). Ours: the outer loop must stay slower than the inner thermal
+#: response, and the cast's approach takes about twice the bare's, so the gain is halved; at the
+#: bare 0.08 the angle overshoots, is cooled back and parks 0.7-0.9 deg above the set-point.
+CAST_K_ANGLE = 0.04
 #: Heating and settling before the cast hold's window, s (the bare hold's `settle_s` is 1.5 s).
 #: Ours: the cast's approach to A takes about twice the bare's, and the heaviest load's sets reach
 #: their angle about 2 s after the start.
@@ -543,6 +548,7 @@ class CastHold:
 
     hold: Any
     approach_duty: float
+    k_angle: float
     cool_s: float
     time: NDArray[np.float64]
     wire_C: NDArray[np.float64]
@@ -584,6 +590,7 @@ class CastHold:
             "end_reading_C": self.reading_C[:, -1].tolist(),
             "end_angle_deg": self.angle_deg[:, -1].tolist(),
             "approach_duty": self.approach_duty,
+            "k_angle": self.k_angle,
             "cool_s": self.cool_s,
             "watchdog_breaches": len(h.breaches),
         }
@@ -615,7 +622,8 @@ def cast_hold(
     """The angle hold of `amm.ankle.control` on `geometry` cast in its sheath (a `ParameterError`
     without one), whatever its constitutive law: `settle_s` of heating and settling, `hold_s` of
     hold, then `cool_s` of cooling; the thermocouple read on the hottest driven wire all along.
-    `settings` default to the bare hold's with the approach duty `CAST_APPROACH_DUTY`. The number
+    `settings` default to the bare hold's with the approach duty `CAST_APPROACH_DUTY` and the
+    encoder-loop gain `CAST_K_ANGLE`. The number
     sequences are chosen on the bare twin's envelopes (`select_holds`): the full stroke is the
     wires' mechanics, and the envelope's short pulse does not complete the transformation in the
     cast."""
@@ -630,7 +638,7 @@ def cast_hold(
             value=None,
             allowed="an amm.Sheath",
         )
-    s = settings or HoldSettings(heat_duty=CAST_APPROACH_DUTY)
+    s = settings or HoldSettings(heat_duty=CAST_APPROACH_DUTY, k_angle=CAST_K_ANGLE)
     tc = thermocouple or Thermocouple()
     plan = select_holds(geometry, setpoints_deg, loads_Nm, s)  # (n, m) from the bare twin's envelopes
     cal = calibrate_holds(geometry, plan, s)
@@ -673,6 +681,7 @@ def cast_hold(
     return CastHold(
         hold=hold,
         approach_duty=s.heat_duty,
+        k_angle=s.k_angle,
         cool_s=cool_s,
         time=a[0, 0],
         wire_C=a[1],

@@ -681,12 +681,15 @@ def cast_hold_text(ch: Any, bare: Any | None = None) -> str:
             f"{h.hold_s:g} s each after {h.settle_s:g} s of heating and settling; {held} of {count} stay "
             f"within {tol}. The controller is the bare hold's (eq. 9's PD on the duty, self-sensing "
             "calibration, the encoder loop, the thermal ceiling) with three changes that follow from the "
-            "cast's heat paths (docs/physics.md, 'Holding on the cast'): the thermal observer carries the "
+            "cast's heat paths (docs/physics.md, 'Holding on the cast'), and two slower settings: the "
+            "thermal observer carries the "
             "silicone (a 6-shell radial conduction model, exact over each PWM period, fed the measured "
             "power), the PD gets the heat the cast soaks as feed-forward (the duty that holds each wire "
             "where the observer has it, and a floor that parks it inside its hysteresis window), and the "
             f"steady duties use the series thermal resistance. The approach to point A runs at a duty of "
-            f"{ch.approach_duty:g} (bare: {HoldSettings().heat_duty:g}), and (n, m) are chosen on the bare "
+            f"{ch.approach_duty:g} (bare: {HoldSettings().heat_duty:g}), the encoder loop's gain is "
+            f"{ch.k_angle:g} per deg and s (bare: {HoldSettings().k_angle:g}: the cast responds about half "
+            "as fast), and (n, m) are chosen on the bare "
             "twin's envelopes (the full stroke is the wires' mechanics; the envelope's short pulse does not "
             "complete the transformation in the cast).",
             "",
