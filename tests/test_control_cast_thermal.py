@@ -163,8 +163,8 @@ def observed():
 def test_observer_error_bound_on_the_cast(observed):
     """From measured signals only, the cast observer stays within 2 K of the core's wire through
     the heating, the transformation (its latent heat read from the sampling voltage) and the lower
-    duty; the bare observer's lumped balance on the same signals is tens of kelvin off."""
+    duty; the bare observer's lumped balance on the same signals is hundreds of kelvin off."""
     true, est, bare, xi = observed.T
     assert xi.min() < 0.5 < xi[0]  # the run crosses the transformation
     assert np.max(np.abs(est - true)) < 2.0, np.max(np.abs(est - true))
-    assert np.max(np.abs(bare - true)) > 20.0
+    assert np.max(np.abs(bare - true)) > 100.0
