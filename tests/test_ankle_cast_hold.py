@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 from amm import paper
 from amm.ankle import AnkleGeometry
+from amm.ankle.control import HoldSettings
 from amm.experiments.ankle import HOLD_TOLERANCE_DEG, OVERHEAT_MARGIN_K
 from amm.reproduce.cast import cast_hold
 
@@ -14,19 +15,26 @@ from amm.reproduce.cast import cast_hold
 def held():
     g = AnkleGeometry(sheath=amm.Sheath.ecoflex_00_30())
     # the heaviest load of Fig. 13, the slowest to reach its angle (the other cases run in
-    # `amm reproduce`'s cast_holding: largest errors 0.66, 0.93 and 0.41 deg for 0, 0.15 N m and
+    # `amm reproduce`'s cast_holding: largest errors 0.01, 0.16 and 0.05 deg for 0, 0.15 N m and
     # the plantarflexion)
     return g, cast_hold(g, [20.0], [max(paper.HOLD_LOADS_NM)], hold_s=paper.HOLD_S, cool_s=2.0)
 
 
+#: The cast hold's stated error, deg: half the report's +-1 deg criterion (measured 0.12 deg under
+#: the heaviest load; with the bare hold's encoder gain it was 0.88 deg, parked in the loop's dead
+#: zone after an overshoot).
+CAST_HOLD_ERROR_DEG = 0.5
+
+
 def test_cast_hold_holds_the_angle_for_ten_seconds(held):
-    """Under the heaviest load the angle stays within +-1 deg of 20 deg for the paper's 10 s
-    (measured: 0.88 deg largest error, the set-point's first overshoot and cooling)."""
+    """Under the heaviest load the angle stays within +-0.5 deg of 20 deg for the paper's 10 s,
+    its mean within the encoder loop's deadband."""
     _, r = held
     h = r.hold
     assert h.hold_s == paper.HOLD_S
-    assert np.all(h.hold_error_deg() <= HOLD_TOLERANCE_DEG), h.hold_error_deg()
-    assert np.all(np.abs(h.mean_angle_deg() - h.setpoint_deg) < HOLD_TOLERANCE_DEG)
+    assert CAST_HOLD_ERROR_DEG < HOLD_TOLERANCE_DEG
+    assert np.all(h.hold_error_deg() <= CAST_HOLD_ERROR_DEG), h.hold_error_deg()
+    assert np.all(np.abs(h.mean_angle_deg() - h.setpoint_deg) <= HoldSettings().deadband_deg)
 
 
 def test_cast_hold_stays_below_the_overheat_limit_and_the_observer_tracks(held):
