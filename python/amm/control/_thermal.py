@@ -16,8 +16,9 @@ simulated state):
   joined by the exact cylindrical resistance). Closed form; no shell count enters.
 * **the transient of the cast** (`CastThermalModel`): the cast's heat capacity near the wire is
   several times the wire's, and the sheet's time constant `C_cell R` is minutes, so during a
-  10 s hold the silicone is far from its steady state and a lumped wire balance (with any `h`)
-  is wrong by tens of kelvin. The model is the same radial conduction as the core, in fewer
+  10 s hold the silicone is far from its steady state: the bare wire's lumped balance, fed the
+  same power, is hundreds of kelvin off within seconds, and no single `h` fits both the first
+  second and the minutes after it. The model is the same radial conduction as the core, in fewer
   geometric shells (`OBSERVER_SHELLS`), linear, and discretised exactly for a zero-order-hold
   input over one control period (`x <- Phi x + Gamma u`, `Phi = expm(A T)`): one small matrix
   product per period and channel, unconditionally stable, and with the same steady state as the
