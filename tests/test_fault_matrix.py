@@ -133,20 +133,28 @@ def check_column(column: dict[str, Outcome], healthy_peak_max: float) -> None:
             assert o.cut, f"{name}: detected ({o.check}) but not cut"
 
 
-def ankle_column(hold_s: float, fault_after: float = 2.0) -> dict[str, Outcome]:
+def ankle_column(
+    hold_s: float,
+    fault_after: float = 2.0,
+    geometry: object = None,
+    healthy: object = None,
+    settle_s: float = 1.5,
+) -> dict[str, Outcome]:
     """The ankle's hold (`amm.ankle`: 20 deg under 0.1 N m, calibrated with a healthy sensor,
     then `hold_calibrated` with the faulty one and the default watchdog), the fault
-    `fault_after` s into the hold's clock (after the 1.5 s settle)."""
+    `fault_after` s into the hold's clock (after the `settle_s` settle); `geometry` and the
+    `healthy` settings default to the bare ankle's."""
     from amm.ankle import AnkleGeometry, HoldSettings, calibrate_holds, hold_calibrated, select_holds
 
-    geometry, healthy = AnkleGeometry(), HoldSettings()
+    geometry = geometry or AnkleGeometry()
+    healthy = healthy or HoldSettings()
     plan = select_holds(geometry, [20.0] * len(CASES), [0.1] * len(CASES), healthy)
     cal = calibrate_holds(geometry, plan, healthy)
     wd = Watchdog()
     faulty = dataclasses.replace(
         healthy, sensor=dataclasses.replace(healthy.sensor, fault=ensemble_faults(fault_after)), watchdog=wd
     )
-    r = hold_calibrated(geometry, plan, cal, hold_s=hold_s, settle_s=1.5, settings=faulty)
+    r = hold_calibrated(geometry, plan, cal, hold_s=hold_s, settle_s=settle_s, settings=faulty)
     assert {(f.amm, f.kind) for f in r.faults} == {(f.amm, f.kind) for f in wd.faults()}
     return outcomes(wd, r.peak_temperature, plan.masks, fault_after)
 
@@ -223,6 +231,19 @@ def test_montecarlo_strategies_fail_safe_under_every_sensor_fault(strategy: str)
 @pytest.mark.slow
 def test_ankle_hold_fails_safe_under_every_sensor_fault() -> None:
     check_column(ankle_column(hold_s=paper.HOLD_S), healthy_peak_max=AMM().params.a_f + 13.0)
+
+
+@pytest.mark.slow
+def test_cast_ankle_hold_fails_safe_under_every_sensor_fault() -> None:
+    """The same on the ankle cast in silicone, with its observer's feed-forward
+    (`amm.reproduce.cast`): the watchdog's gate comes after it, so every fault still cuts."""
+    from amm.ankle import AnkleGeometry, HoldSettings
+    from amm.reproduce.cast import CAST_APPROACH_DUTY, CAST_K_ANGLE, CAST_SETTLE_S
+
+    cast = AnkleGeometry(sheath=amm.Sheath.ecoflex_00_30())
+    settings = HoldSettings(heat_duty=CAST_APPROACH_DUTY, k_angle=CAST_K_ANGLE)
+    column = ankle_column(2.0, 1.0, cast, settings, settle_s=CAST_SETTLE_S)
+    check_column(column, healthy_peak_max=AMM().params.a_f + 13.0)
 
 
 @pytest.mark.slow
