@@ -193,14 +193,25 @@ class ClosedLoop:
         """What the watchdog's sensor checks know of the hardware: the sets' cold resistances
         (the bank's at the loop's start) and the design values of the AMM's wires."""
         p, strands = self.amm.params, self.amm.strands_per_channel
+        heat_capacity = strands * p.density * p.specific_heat * np.pi * p.diameter**2 / 4 * p.length
+        surface, h = strands * np.pi * p.diameter * p.length, p.h0
+        sheath = self.amm.sheath
+        if sheath is not None:
+            # cast: the energy check's lower bound of the wire's temperature is the cell's mean (the
+            # wire is its hottest node while it heats): all of the cell's heat capacity, losing
+            # through the sheet's faces only (docs/physics.md, "Holding on the cast")
+            r_c = sheath.cell_radius
+            cell = sheath.density * sheath.specific_heat * np.pi * (r_c**2 - (p.diameter / 2) ** 2) * p.length
+            heat_capacity += strands * cell
+            surface, h = strands * sheath.outer_area_ratio * 2 * np.pi * r_c * p.length, sheath.outer_h
         return PlantModel(
             cold_resistance=self._cold_set,
             wire_resistance=np.asarray(self.bank.channel_resistance, dtype=float).copy(),
             sampling_resistance=self.amm.drive.sampling_resistance,
             full_scale=self.sensor.full_scale,
-            heat_capacity=strands * p.density * p.specific_heat * np.pi * p.diameter**2 / 4 * p.length,
-            surface=strands * np.pi * p.diameter * p.length,
-            h=p.h0,
+            heat_capacity=heat_capacity,
+            surface=surface,
+            h=h,
             ambient=p.ambient_temperature,
             a_f=p.a_f,
             latent_kelvin=p.latent_heat / p.specific_heat,
