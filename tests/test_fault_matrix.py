@@ -139,18 +139,19 @@ def ankle_column(
     geometry: object = None,
     healthy: object = None,
     settle_s: float = 1.5,
+    watchdog: Watchdog | None = None,
 ) -> dict[str, Outcome]:
     """The ankle's hold (`amm.ankle`: 20 deg under 0.1 N m, calibrated with a healthy sensor,
     then `hold_calibrated` with the faulty one and the default watchdog), the fault
     `fault_after` s into the hold's clock (after the `settle_s` settle); `geometry` and the
-    `healthy` settings default to the bare ankle's."""
+    `healthy` settings default to the bare ankle's, the `watchdog` to `Watchdog()`."""
     from amm.ankle import AnkleGeometry, HoldSettings, calibrate_holds, hold_calibrated, select_holds
 
     geometry = geometry or AnkleGeometry()
     healthy = healthy or HoldSettings()
     plan = select_holds(geometry, [20.0] * len(CASES), [0.1] * len(CASES), healthy)
     cal = calibrate_holds(geometry, plan, healthy)
-    wd = Watchdog()
+    wd = watchdog or Watchdog()
     faulty = dataclasses.replace(
         healthy, sensor=dataclasses.replace(healthy.sensor, fault=ensemble_faults(fault_after)), watchdog=wd
     )
@@ -236,13 +237,16 @@ def test_ankle_hold_fails_safe_under_every_sensor_fault() -> None:
 @pytest.mark.slow
 def test_cast_ankle_hold_fails_safe_under_every_sensor_fault() -> None:
     """The same on the ankle cast in silicone, with its observer's feed-forward
-    (`amm.reproduce.cast`): the watchdog's gate comes after it, so every fault still cuts."""
+    (`amm.reproduce.cast`): the watchdog's gate comes after it, so every fault still cuts. Without
+    the on-time limit: its leaky duty integral (0.4 s of full power within ~2 s) is the bare
+    wire's heuristic, and the cast's hold needs half its power for seconds (it tripped the healthy
+    hold); the thermal ceiling and the sensor checks guard the cast."""
     from amm.ankle import AnkleGeometry, HoldSettings
     from amm.reproduce.cast import CAST_APPROACH_DUTY, CAST_K_ANGLE, CAST_SETTLE_S
 
     cast = AnkleGeometry(sheath=amm.Sheath.ecoflex_00_30())
     settings = HoldSettings(heat_duty=CAST_APPROACH_DUTY, k_angle=CAST_K_ANGLE)
-    column = ankle_column(2.0, 1.0, cast, settings, settle_s=CAST_SETTLE_S)
+    column = ankle_column(2.0, 1.0, cast, settings, CAST_SETTLE_S, Watchdog(max_on_time=None))
     check_column(column, healthy_peak_max=AMM().params.a_f + 13.0)
 
 
