@@ -15,7 +15,8 @@ From a desired angle `theta_d` (positive: dorsiflexion, negative: plantarflexion
    angle, not the voltage, is what is held.
 
 Only measured signals are used: the ADC model of `amm.control.SamplingVoltageSensor` and the
-1000-count encoder. A `ThermalObserver` (heat balance driven by the measured current) caps the
+1000-count encoder. A `ThermalObserver` (heat balance driven by the measured current; on a cast
+ankle with the silicone's radial conduction, which also feeds the PD the heat the cast soaks) caps the
 duty once a wire's estimate reaches `A_f + 13 C` (the steady duty of that temperature, tapering to
 zero `ceiling_band` above it): `ThermalCeiling`, the duty filter of the hold's
 `amm.control.ClosedLoop`, which advances the core one PWM period per `step` for the whole
@@ -32,11 +33,12 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
-from numpy.typing import NDArray
+from numpy.typing import ArrayLike, NDArray
 
 from .. import paper
 from .._core import WireBank
 from ..control import (
+    CastThermalModel,
     ClosedLoop,
     Measurement,
     PDHolder,
@@ -50,6 +52,7 @@ from .selection import (
     AnkleEnvelope,
     HoldSettings,
     holding_duty,
+    parking_temperature,
     select_nm,
     steady_duty,
     tendon_force,
@@ -132,8 +135,15 @@ class ThermalObserver:
     period with the wire's data-sheet values. The latent heat absorbed by the transformation is
     subtracted with the transformed fraction read from the filtered sampling voltage between the
     calibration's `V_min` and `V_max` (`1 - xi ~ (V - V_min) / (V_max - V_min)`, clipped, so it
-    is never over-corrected beyond full transformation). (A cast SDS would need its own `h`;
-    docs/physics.md.)"""
+    is never over-corrected beyond full transformation).
+
+    Cast in silicone (`geometry.sheath`), the lumped balance is replaced by the reduced-order
+    radial conduction of `amm.control.CastThermalModel` (the wire and `OBSERVER_SHELLS` shells
+    of silicone, exact over a period) driven by the same measured power, and the latent heat
+    enters it as a sink at the wire, `C_w L/c d(1 - xi)/dt`, so the cast carries it away as it
+    does the Joule heat; the fraction is read from the voltage only from the moment the estimate
+    reaches `A_s` until it falls to `M_f` (a cold martensite also reads above `V_min`)
+    (docs/physics.md, "Holding on the cast")."""
 
     def __init__(
         self,
@@ -159,6 +169,13 @@ class ThermalObserver:
         r_strand = w.resistance_per_length * w.length
         cold = geometry.strands * r_strand + geometry.lead_resistance
         self._r_set = np.full(shape, cold)
+        self.cast = (
+            None
+            if geometry.sheath is None
+            else CastThermalModel(w, geometry.sheath, settings.pwm_period, tuple(shape))
+        )
+        self._transformed = np.zeros(shape)
+        self._in_band = np.zeros(shape, dtype=bool)
 
     def update(self, duty: NDArray[np.float64], meas: Measurement | None, period: float) -> None:
         """Advance the estimate over one period at `duty` with the latest measurement."""
@@ -174,14 +191,55 @@ class ThermalObserver:
             self._v = np.where(ok, v, self._v)
         i = s.heat_voltage / (self._r_set + g.sampling_resistance)
         p = duty * i**2 * (self._r_set - g.lead_resistance) / g.strands
+        if self.cast is not None:
+            if not np.isclose(period, self.cast.period, rtol=1e-9, atol=0.0):
+                raise ParameterError(
+                    f"invalid `period`: {period} s (allowed: the cast model's {self.cast.period} s, "
+                    "the settings' PWM period)",
+                    field="period",
+                    value=period,
+                    allowed=f"{self.cast.period} s",
+                )
+            # the voltage maps to the transformed fraction only once the wire has been in the
+            # band (a cold martensite reads above V_min too), until it is martensite again
+            w = self.g.wire
+            self._in_band = (self._in_band | (self.estimate >= w.a_s)) & (self.estimate > w.m_f)
+            transformed = np.where(self._in_band, self._transformed_fraction(), 0.0)
+            latent = self.heat_capacity * self.latent_kelvin * (transformed - self._transformed) / period
+            self._transformed = transformed
+            self.cast.advance(p - latent)
+            self.estimate = self.cast.wire
+            return
         loss = self.conductance * (self.estimate - self.ambient)
         self.sensible = self.sensible + period * (p - loss) / self.heat_capacity
-        transformed = np.zeros_like(self.sensible)
-        if self.v_min is not None and self.v_max is not None:
-            with np.errstate(invalid="ignore", divide="ignore"):
-                frac = (self._v - self.v_min) / (self.v_max - self.v_min)
-            transformed = np.clip(np.nan_to_num(frac, nan=0.0), 0.0, 1.0)
-        self.estimate = self.sensible - self.latent_kelvin * transformed
+        self.estimate = self.sensible - self.latent_kelvin * self._transformed_fraction()
+
+    def holding_duty(self, temperature: ArrayLike | None = None) -> NDArray[np.float64]:
+        """Cast only: the duty that holds every set's wire at `temperature` (C, broadcast to the
+        sets; default the estimate) with the cast as the observer has it
+        (`CastThermalModel.holding_power` over the on-power of the measured set resistance),
+        clipped to [0, 1]."""
+        if self.cast is None:
+            raise ParameterError(
+                "ThermalObserver.holding_duty needs a cast ankle (geometry.sheath); a bare wire's "
+                "steady duty is `steady_duty`",
+                field="sheath",
+                value=None,
+                allowed="an amm.Sheath",
+            )
+        g, s = self.g, self.s
+        i = s.heat_voltage / (self._r_set + g.sampling_resistance)
+        p_on = i**2 * (self._r_set - g.lead_resistance) / g.strands
+        return np.clip(self.cast.holding_power(temperature) / p_on, 0.0, 1.0)
+
+    def _transformed_fraction(self) -> NDArray[np.float64]:
+        """`1 - xi` read from the filtered sampling voltage between the calibration's `V_min`
+        and `V_max`, clipped to [0, 1] (0 without a calibration)."""
+        if self.v_min is None or self.v_max is None:
+            return np.zeros_like(self.sensible)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            frac = (self._v - self.v_min) / (self.v_max - self.v_min)
+        return np.clip(np.nan_to_num(frac, nan=0.0), 0.0, 1.0)
 
 
 class ThermalCeiling:
@@ -267,9 +325,14 @@ def select_holds(
     setpoints_deg: Sequence[float],
     loads_Nm: Sequence[float],
     settings: HoldSettings | None = None,
+    envelope_geometry: AnkleGeometry | None = None,
 ) -> HoldPlan:
     """Step 1 of `hold_angles`: check the set-points, choose each `(n, m)` from simulated
-    envelopes (one per direction present) and build the bank of all ankles."""
+    envelopes (one per direction present) and build the bank of all ankles. The envelopes are
+    simulated on `envelope_geometry`, by default `geometry` itself if bare and its bare twin if
+    cast: the envelope's short pulse completes the transformation on the bare wire but not in
+    the cast, and the full stroke is the wires' mechanics (the sheath changes how long the
+    heating takes, not where it ends)."""
     s = settings or HoldSettings()
     sp = np.asarray(setpoints_deg, dtype=float)
     ld = np.asarray(loads_Nm, dtype=float)
@@ -289,8 +352,9 @@ def select_holds(
         )
     direction = np.where(sp > 0, 0, 1)
     lmax = float(np.max(np.abs(ld)))
+    env_g = envelope_geometry or (geometry if geometry.sheath is None else geometry.replace(sheath=None))
     envs = {
-        d: AnkleEnvelope.compute(geometry, np.unique(np.concatenate([[0.0], ld])), d, s.heat_voltage)
+        d: AnkleEnvelope.compute(env_g, np.unique(np.concatenate([[0.0], ld])), d, s.heat_voltage)
         for d in sorted(set(direction.tolist()))
     }
     nm = [
@@ -371,15 +435,38 @@ def _pd_holder(
 
 
 def _probe_duties(geometry: AnkleGeometry, plan: HoldPlan, s: HoldSettings) -> NDArray[np.float64]:
-    """Per system, the duty that parks a driven wire inside its hysteresis window."""
+    """Per system, the duty that parks a driven wire inside its hysteresis window (`holding_duty`)."""
+    return np.array([steady_duty(geometry, s, t) for t in _parking_temperatures(geometry, plan, s)])
+
+
+def _parking_temperatures(geometry: AnkleGeometry, plan: HoldPlan, s: HoldSettings) -> NDArray[np.float64]:
+    """Per system, the temperature `_probe_duties` parks a driven wire at, C."""
     return np.array(
         [
-            holding_duty(
+            parking_temperature(
                 geometry, s, tendon_force(geometry, float(np.radians(a)), float(lo)) / (n * geometry.strands)
             )
             for a, lo, (n, _m) in zip(plan.setpoint_deg, plan.load_Nm, plan.nm, strict=True)
         ]
     )
+
+
+def _cast_feed_forward(
+    holder: PDHolder, outer: _AngleLoop, observer: ThermalObserver, park: NDArray[np.float64]
+) -> None:
+    """Cast: the heat the silicone soaks during a hold is many times the steady loss, so the PD
+    gets it as feed-forward from the observer (docs/physics.md, "Holding on the cast"): its bias
+    is the duty that holds each wire where the observer has it (the PD then moves the wire, and
+    settles without the large steady error a pure P would need for the cast's duty), and its
+    floor the duty that parks the wire at its parking temperature. Both fall to the bare-like
+    steady duties as the cast warms."""
+    masks = outer.plan.masks
+    holder.bias_duty = np.where(masks, observer.holding_duty(), 0.0)
+    floor = np.where(masks, observer.holding_duty(park[:, None]), np.nan)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)  # a system without driven sets
+        outer.probe = np.nan_to_num(np.nanmean(floor, axis=1), nan=0.0)
+    holder.probe_duty = np.where(outer.cooling, 0.0, outer.probe)[:, None]
 
 
 class _AngleLoop:
@@ -478,9 +565,12 @@ def hold_calibrated(
     settings: HoldSettings | None = None,
     record_every: float = 0.01,
     progress: Callable[[float], None] | None = None,
+    on_record: Callable[[ClosedLoop, ThermalObserver], None] | None = None,
 ) -> HoldResult:
     """Step 3 of `hold_angles`: heat and hold by eq. 9's PD under the thermal ceiling, with the
-    encoder loop correcting `eps_c` every `outer_period`, for `settle_s + hold_s` seconds."""
+    encoder loop correcting `eps_c` every `outer_period`, for `settle_s + hold_s` seconds.
+    `on_record(loop, observer)` is called at every record point (e.g. to read the cast's
+    shells or the observer's estimate beside the traces)."""
     s = settings or HoldSettings()
     probe = _probe_duties(geometry, plan, s)
     holder = _pd_holder(geometry, plan, cal, probe, s)
@@ -495,14 +585,19 @@ def hold_calibrated(
     outer_every = max(1, round(s.outer_period / s.pwm_period))
     rec_every = max(1, round(record_every / s.pwm_period))
     record = _HoldRecord(plan, s)
+    park = _parking_temperatures(geometry, plan, s) if observer.cast is not None else None
     plan.bank.reset_peaks()
     for p in range(n_periods):
         out = loop.step(holder, supply_voltage=plan.volts)
         observer.update(out.duty, out.measurement, s.pwm_period)
+        if park is not None:
+            _cast_feed_forward(holder, outer, observer, park)
         if (p + 1) % outer_every == 0:
             outer.update()
         if (p + 1) % rec_every == 0:
             record.add(loop, out.duty, holder, outer.eps)
+            if on_record is not None:
+                on_record(loop, observer)
             if progress is not None:
                 progress((p + 1) / n_periods)
     return record.result(cal, settle_s, hold_s)
