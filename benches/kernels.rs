@@ -35,6 +35,7 @@ fn sds_bank_with(n_systems: usize, constitutive: Constitutive) -> Bank {
         initial_temperature: None,
         sheath: None,
         constitutive,
+        cooling: Default::default(),
     })
     .expect("bank")
 }

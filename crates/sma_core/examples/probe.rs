@@ -27,6 +27,7 @@ fn main() {
         initial_temperature: None,
         sheath: None,
         constitutive: Constitutive::LiangRogers,
+        cooling: Default::default(),
     })
     .unwrap();
     let (lv, du) = ([1.2], [if method == "pwm" { 0.3 } else { 1.0 }]);

@@ -40,6 +40,7 @@
 //!     initial_temperature: None,
 //!     sheath: None,
 //!     constitutive: Constitutive::LiangRogers,
+//!     cooling: Default::default(),
 //! })?;
 //! let (current, duty) = ([1.2], [1.0]);
 //! let drive = Drive {

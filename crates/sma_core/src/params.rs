@@ -6,6 +6,7 @@
 
 use crate::error::{Result, SmaError};
 use crate::num::{LaneVec, Real};
+use crate::physics::convection::{AirCooling, Convection, WireLossOf};
 
 /// How a parameter's value is bounded.
 #[derive(Debug, Clone, Copy)]
@@ -311,6 +312,13 @@ pub(crate) struct WireConstsOf<R> {
     /// Prescribed temperature rate, K/s: 0, unless the wire's temperature is prescribed for a
     /// call ([`WireConstsOf::held`]).
     pub ramp: R,
+    /// Whether the heat loss is other than `(h0 + h2 T^2) S (T - T_0)` (the same for every wire
+    /// of a bank: [`crate::physics::AirCooling::beyond_linear`]).
+    pub beyond_linear: bool,
+    /// Natural convection in place of `h0 + h2 T^2` (with `beyond_linear`).
+    pub natural: bool,
+    /// The constants of that loss.
+    pub loss: WireLossOf<R>,
 }
 
 /// The constants of one wire as `f64` (one system).
@@ -353,6 +361,12 @@ impl<R: Real> WireConstsOf<R> {
             inv_length: R::from_fn(|l| c[l].inv_length),
             area_over_length: R::from_fn(|l| c[l].area_over_length),
             ramp: R::from_fn(|l| c[l].ramp),
+            beyond_linear: c[0].beyond_linear,
+            natural: c[0].natural,
+            loss: WireLossOf {
+                diameter: R::from_fn(|l| c[l].loss.diameter),
+                emissive_area: R::from_fn(|l| c[l].loss.emissive_area),
+            },
         }
     }
 }
@@ -400,7 +414,32 @@ impl WireConstsOf<f64> {
             inv_length: 1.0 / l0,
             area_over_length: area / l0,
             ramp: 0.0,
+            beyond_linear: false,
+            natural: false,
+            loss: WireLossOf {
+                diameter: d,
+                emissive_area: 0.0,
+            },
         }
+    }
+
+    /// These constants with the bank's surface loss of a bare wire: a constant convection
+    /// replaces `h0` and `h2`, natural convection the whole `h0 + h2 T^2`, and an emissivity
+    /// adds radiation.
+    pub(crate) fn cooled(mut self, cooling: &AirCooling) -> Self {
+        match cooling.convection {
+            None => {}
+            Some(Convection::Constant { h }) => {
+                self.h0 = h;
+                self.h2 = 0.0;
+            }
+            Some(Convection::Natural { .. }) => {
+                self.natural = true;
+            }
+        }
+        self.loss.emissive_area = cooling.emissivity * self.surface;
+        self.beyond_linear = cooling.beyond_linear();
+        self
     }
 
     /// The constants of this wire while its temperature is prescribed to change at `rate` K/s

@@ -18,6 +18,7 @@ pub fn spec(n_systems: usize, channels: usize, load: Load) -> BankSpec {
         initial_temperature: None,
         sheath: None,
         constitutive: Constitutive::LiangRogers,
+        cooling: Default::default(),
     }
 }
 

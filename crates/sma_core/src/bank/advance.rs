@@ -29,8 +29,17 @@ pub(super) struct Call<'a> {
     pub run: Run<'a>,
     /// The wires' temperature at the end of the call when it is prescribed, (n_systems, wires).
     pub temperature: Option<Broadcast<'a>>,
-    /// The sheath's surface coefficient, W/(m^2 K) (unused without a sheath).
+    /// The sheath's free surface (unused without a sheath).
+    pub outer: OuterSurface,
+}
+
+/// How a sheath's free surface loses heat: its `outer_h`, or the bank's cooling law.
+#[derive(Debug, Clone, Copy)]
+pub(super) struct OuterSurface {
+    /// The sheath's own coefficient, W/(m^2 K).
     pub outer_h: f64,
+    /// The bank's cooling (its convection replaces `outer_h`).
+    pub cooling: crate::physics::convection::AirCooling,
 }
 
 /// Work of a call with a prescribed temperature, per wire of one system: the held constants
@@ -239,7 +248,7 @@ fn integrate_alone(
             circuit: shared.circuit,
             kind: shared.kind,
         };
-        let (run, h) = (&call.run, call.outer_h);
+        let (run, h) = (&call.run, &call.outer);
         super::sheathed::integrate_sheathed(
             &ctx,
             run,

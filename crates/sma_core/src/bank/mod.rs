@@ -18,6 +18,7 @@ use crate::integrate::lanes;
 use crate::integrate::{Method, Run};
 use crate::load::Load;
 use crate::params::WireConsts;
+use crate::physics::convection::AirCooling;
 use crate::physics::sheath::{Sheath, SheathCell};
 use crate::system::{joint_pretension, Circuit};
 use crate::topology::{wd, wv, Topology};
@@ -135,6 +136,7 @@ pub struct Bank {
     /// The sheath and its shell count (the same for every wire).
     sheath: Option<(Sheath, usize)>,
     constitutive: Constitutive,
+    cooling: AirCooling,
 }
 
 /// A copy of a load's table, allocated fallibly.
@@ -179,7 +181,13 @@ impl Bank {
                     allowed: "not enough memory".into(),
                 })?;
             for wi in first * w..(first + n) * w {
-                consts.push(WireConsts::new(&spec.wire_params(wi)));
+                let c = WireConsts::new(&spec.wire_params(wi));
+                // With a sheath the bank's cooling acts on the sheet's free surface instead.
+                consts.push(if sheath.is_some() {
+                    c
+                } else {
+                    c.cooled(&spec.cooling)
+                });
             }
             let load_scale: Vec<f64> = (first..first + n).map(|s| spec.load_scale_of(s)).collect();
             let cells = match &sheath {
@@ -254,6 +262,7 @@ impl Bank {
             blocks,
             sheath,
             constitutive: spec.constitutive,
+            cooling: spec.cooling,
         })
     }
 
@@ -273,6 +282,7 @@ impl Bank {
             circuit: self.circuit,
             sheath: self.sheath,
             constitutive: self.constitutive,
+            cooling: self.cooling,
             blocks,
         })
     }
@@ -292,6 +302,10 @@ impl Bank {
     /// The channel circuit.
     pub fn circuit(&self) -> Circuit {
         self.circuit
+    }
+    /// How the surface in air loses heat (the bare wires', or the sheath's free surface).
+    pub fn cooling(&self) -> AirCooling {
+        self.cooling
     }
 
     /// Check a drive against this bank.
@@ -470,7 +484,10 @@ impl Bank {
             drive,
             run: Run { method, cancel },
             temperature,
-            outer_h: self.sheath.map_or(0.0, |(s, _)| s.outer_h),
+            outer: advance::OuterSurface {
+                outer_h: self.sheath.map_or(0.0, |(s, _)| s.outer_h),
+                cooling: self.cooling,
+            },
         };
         let per_block = self.per_block;
         let run =

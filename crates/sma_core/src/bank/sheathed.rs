@@ -21,7 +21,7 @@
 //! its bare stability limit. The coupling is first order in `h` (tests/sheath_bank.rs measures
 //! it); the wire's own step keeps its order.
 
-use super::advance::record;
+use super::advance::{record, OuterSurface};
 use super::Block;
 use crate::bank::spec::BankSpec;
 use crate::error::Result;
@@ -97,7 +97,7 @@ struct Response {
 pub(super) fn integrate_sheathed(
     ctx_base: &SystemCtx,
     run: &Run,
-    outer_h: f64,
+    outer: &OuterSurface,
     block: &mut Block,
     i: usize,
     span: (f64, f64),
@@ -147,6 +147,12 @@ pub(super) fn integrate_sheathed(
         for j in 0..w {
             let (cell, c) = (&cells[j], &base_consts[j]);
             let t_w = y[j * wv::N + wv::T];
+            // The free surface's coefficient at the outermost shell's temperature, held over
+            // the interval (the coupling is first order in it already).
+            let t_out = if ns > 0 { shells[(j + 1) * ns - 1] } else { t_w };
+            let outer_h = outer
+                .cooling
+                .sheet_coefficient(outer.outer_h, c.length, t_out, c.ambient);
             let hb = &mut held[j * m..(j + 1) * m];
             hb[0] = t_w;
             hb[1..].copy_from_slice(&shells[j * ns..(j + 1) * ns]);

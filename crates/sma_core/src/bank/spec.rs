@@ -5,7 +5,8 @@
 use crate::error::{Result, SmaError};
 use crate::integrate::{Method, MELTING_POINT};
 use crate::load::Load;
-use crate::params::{WireConsts, WireParams, FIELDS, N_PARAMS};
+use crate::params::{WireConsts, WireParams, FIELDS, N_PARAMS, P};
+use crate::physics::convection::AirCooling;
 use crate::physics::brinson::{InitialMartensite, ModulusRule};
 use crate::system::{Circuit, DriveKind};
 use crate::topology::{wd, wv, Topology};
@@ -37,6 +38,10 @@ pub struct BankSpec {
     pub sheath: Option<crate::physics::Sheath>,
     /// The wires' constitutive law (docs/physics.md, "Two martensites in the bank").
     pub constitutive: Constitutive,
+    /// How the surface in air loses heat: the bare wires', or the sheath's free surface
+    /// (docs/physics.md, "Convection in the bank"). The default is the wires' `h0 + h2 T^2` (or
+    /// the sheath's `outer_h`) without radiation.
+    pub cooling: AirCooling,
 }
 
 /// Which constitutive law the wires of a bank follow.
@@ -211,6 +216,22 @@ impl BankSpec {
         }
         if let Constitutive::Brinson(setup) = self.constitutive {
             super::brinson::validate(self, &setup)?;
+        }
+        self.cooling.validate(self.sheath.is_some())?;
+        if self.sheath.is_none() && self.cooling.convection.is_some() {
+            // The law replaces the wires' h0 and h2: per-wire values of them would be ignored.
+            if let Some((idx, _)) = self
+                .overrides
+                .iter()
+                .find(|(i, _)| *i == P::H0 as usize || *i == P::H2 as usize)
+            {
+                return Err(SmaError::arg(
+                    format!("overrides[{}]", FIELDS[*idx].name),
+                    "per-wire values",
+                    "no per-wire h0 or h2 with a convection law (it replaces them); drop \
+                     the convection or the override",
+                ));
+            }
         }
         Ok(())
     }

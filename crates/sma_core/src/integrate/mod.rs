@@ -15,6 +15,7 @@ mod rk4;
 pub(crate) use rk4::{past_front, rk4_stages, FRONT_GAP};
 
 use crate::num::Real;
+use crate::physics::convection::wire_loss_slope;
 use crate::system::{Scratch, ScratchOf, StepDrive, SystemCtx, SystemCtxOf, FRONT_TOLERANCE};
 use crate::topology::{wd, wv};
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -168,7 +169,8 @@ const RK4_STABLE: f64 = 2.0;
 
 /// The longest stable fixed step at state `y` (`sc` holds its thermal part): `RK4_STABLE` over
 /// the largest thermal rate of a wire, `|d q/d T|` with `q = (P - h(T) S (T - T_0))/(rho c V)`
-/// (convection with `h = h_0 + h_2 T^2` and the Joule power's change with the resistance,
+/// (convection with `h = h_0 + h_2 T^2`, or the bound of `physics::convection::wire_loss_slope`
+/// on natural convection and radiation, and the Joule power's change with the resistance,
 /// `|d ln R/d T|` times the power, which bounds it under a current and a voltage drive alike).
 /// The latent heat only slows the temperature (its denominator is >= 1) and the mechanics is
 /// solved in closed form, so the wire's heat balance is the stiff part. Infinite for a held
@@ -178,6 +180,7 @@ pub(crate) fn stable_step<R: Real>(ctx: &SystemCtxOf<R>, y: &[R], sc: &ScratchOf
     let s = R::splat;
     let mut rate = s(0.0);
     let nw = ctx.consts.len();
+    let beyond_linear = ctx.consts.first().is_some_and(|c| c.beyond_linear);
     let wires = ctx
         .consts
         .iter()
@@ -186,7 +189,11 @@ pub(crate) fn stable_step<R: Real>(ctx: &SystemCtxOf<R>, y: &[R], sc: &ScratchOf
     for ((c, yw), w) in wires {
         let (t, xi) = (yw[wv::T], yw[wv::XI]);
         let dtr = t - c.t_ref;
-        let convection = c.surface * (c.h0 + c.h2 * t * t + s(2.0) * c.h2 * t * (t - c.ambient));
+        let convection = if beyond_linear {
+            wire_loss_slope(c.natural, &c.loss, c.h0, c.h2, c.surface, t, c.ambient)
+        } else {
+            c.surface * (c.h0 + c.h2 * t * t + s(2.0) * c.h2 * t * (t - c.ambient))
+        };
         let r_m = xi * c.r_m;
         let r_a = (s(1.0) - xi) * c.r_a;
         let r = r_m * (s(1.0) + c.alpha_m * dtr) + r_a * (s(1.0) + c.alpha_a * dtr);

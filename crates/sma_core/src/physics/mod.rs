@@ -13,5 +13,5 @@ pub use brinson::{
     BrinsonLaw, BrinsonParams, BrinsonState, InitialMartensite, Installed, Mechanism, ModulusRule,
     Phases, StrainResponse,
 };
-pub use convection::{Air, Convection, PlateOrientation};
+pub use convection::{Air, AirCooling, Convection, Orientation, PlateOrientation, Surface};
 pub use sheath::{Sheath, SheathCell, SheathStepHeat};

@@ -4,6 +4,7 @@
 use super::{DriveKind, ScratchOf, StepDriveOf, SystemCtx, SystemCtxOf};
 use crate::num::Real;
 use crate::params::WireConstsOf;
+use crate::physics::convection::wire_loss;
 use crate::topology::wv;
 
 /// Electrical resistance of a wire, ohm (docs/model.md, Resistance): resistivity mixed by phase, length
@@ -37,9 +38,36 @@ pub(crate) fn channel_currents(ctx: &SystemCtx, y: &[f64], level: &[f64], out: &
 }
 
 /// Joule power and the thermal rate without latent heat, per wire (the prescribed ramp when the
-/// wire's temperature is held: see `WireConsts::held`).
+/// wire's temperature is held: see `WireConsts::held`). The heat loss is evaluated here, inside
+/// every evaluation of the right-hand side, so RK4 and DP5 keep their order with any law.
 #[inline(always)] // inlined into each instruction set of crate::dispatch
 pub(crate) fn thermal<R: Real>(
+    ctx: &SystemCtxOf<R>,
+    y: &[R],
+    drive: &StepDriveOf<R>,
+    sc: &mut ScratchOf<R>,
+) {
+    joule_and_linear_loss(ctx, y, drive, sc);
+    if ctx.consts.first().is_some_and(|c| c.beyond_linear) {
+        // Natural convection or radiation (the same for every wire of a bank): the loss in
+        // place of the linear law's.
+        let nw = ctx.consts.len();
+        let wires = ctx
+            .consts
+            .iter()
+            .zip(y[..nw * wv::N].chunks_exact(wv::N))
+            .zip(sc.w[..nw].iter_mut());
+        for ((c, yw), s) in wires {
+            let t = yw[wv::T];
+            s.loss = wire_loss(c.natural, &c.loss, c.h0, c.h2, c.surface, t, c.ambient);
+            s.q = (s.power - s.loss) * c.inv_heat_capacity + c.ramp;
+        }
+    }
+}
+
+/// [`thermal`] with the loss `(h0 + h2 T^2) S (T - T_0)`.
+#[inline(always)] // inlined into each instruction set of crate::dispatch
+fn joule_and_linear_loss<R: Real>(
     ctx: &SystemCtxOf<R>,
     y: &[R],
     drive: &StepDriveOf<R>,
