@@ -5,7 +5,7 @@ matrix topology, controllers, the bionic ankle, the paper's experiments, Monte C
 the `amm` command line. Units are SI with temperatures in degrees Celsius.
 """
 
-from ._core import Load, Sheath, WireBank, WireParams, __version__, parameter_names
+from ._core import Convection, Load, Sheath, WireBank, WireParams, __version__, parameter_names
 from .ankle import AnkleGeometry, Encoder, hold_angles
 from .config import load_config, run_config
 from .errors import AmmError, ConfigError, ParameterError, SelectionError, SolverError
@@ -19,6 +19,7 @@ __all__ = [
     "AmmError",
     "AnkleGeometry",
     "ConfigError",
+    "Convection",
     "DriveElectronics",
     "Encoder",
     "Load",

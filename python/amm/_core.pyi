@@ -10,6 +10,7 @@ from numpy.typing import ArrayLike, NDArray
 
 __all__ = [
     "MAX_COUNT",
+    "Convection",
     "Load",
     "Sheath",
     "WireBank",
@@ -124,6 +125,37 @@ class Sheath:
     def __ne__(self, value: object, /) -> bool: ...
 
 @final
+class Convection:
+    """How the surface in air loses heat by convection (docs/physics.md, "Convection in the bank")."""
+
+    @staticmethod
+    def constant(h: float) -> Convection: ...
+    @staticmethod
+    def natural(
+        orientation: Literal["horizontal", "vertical"] | str = "horizontal", length: float | None = None
+    ) -> Convection: ...
+    @property
+    def kind(self) -> str: ...
+    @property
+    def h(self) -> float | None: ...
+    @property
+    def orientation(self) -> str | None: ...
+    @property
+    def length(self) -> float | None: ...
+    def coefficient(
+        self,
+        surface_temperature: float,
+        ambient_temperature: float = 25.0,
+        *,
+        diameter: float | None = None,
+        length: float | None = None,
+        emissivity: float = 0.0,
+    ) -> float: ...
+    def __reduce__(self) -> tuple[Any, tuple[Any, ...]]: ...
+    def __eq__(self, value: object, /) -> bool: ...
+    def __ne__(self, value: object, /) -> bool: ...
+
+@final
 class WireBank:
     """Many independent systems of SMA wires advanced together from one Python call."""
 
@@ -148,6 +180,8 @@ class WireBank:
         pre_strain: float | None = None,
         install_stress: float | None = None,
         modulus_rule: Literal["linear", "reuss"] | str = "linear",
+        convection: Convection | None = None,
+        emissivity: float = 0.0,
     ) -> WireBank: ...
     def advance(
         self,
@@ -207,6 +241,10 @@ class WireBank:
     def twinned_fraction(self) -> _Float2D: ...
     @property
     def constitutive(self) -> str: ...
+    @property
+    def convection(self) -> Convection | None: ...
+    @property
+    def emissivity(self) -> float: ...
     @property
     def strain(self) -> _Float2D: ...
     @property

@@ -40,7 +40,7 @@ DRIVE_KEYWORDS = ("current", "voltage", "duty", "pwm", "pwm_period", "method", "
                   "max_steps", "h_min", "h_max", "strict", "threads")
 #: `WireBank` options `bank_options` may give (`simulate` sets the topology and the load itself).
 BANK_OPTIONS = ("silicone_stiffness", "sampling_resistance", "lead_resistance", "overrides", "load_scale",
-                "initial_temperature")
+                "initial_temperature", "convection", "emissivity")
 
 #: Every quantity a `Trace` or `snapshot` may hold: (dimension besides time/system, unit, meaning).
 #: Units follow the CF conventions (udunits spelling: "degC", "1" for a ratio), so pint-xarray

@@ -199,9 +199,9 @@ pymethods_with_readouts! {
         rejected_steps: System, |b| b.steps().map(|s| s.1);
     }
     #[new]
-    #[pyo3(signature = (params=None, n_systems=Int::new(1), *, sds_per_chain=Int::new(1), channels_per_sds=Int::new(1), strands_per_channel=Int::new(1), load=None, silicone_stiffness=0.0, sampling_resistance=1.0, lead_resistance=0.0, overrides=None, load_scale=None, initial_temperature=None, sheath=None, constitutive="liang_rogers", initial_martensite="detwinned", pre_strain=None, install_stress=None, modulus_rule="linear"))]
+    #[pyo3(signature = (params=None, n_systems=Int::new(1), *, sds_per_chain=Int::new(1), channels_per_sds=Int::new(1), strands_per_channel=Int::new(1), load=None, silicone_stiffness=0.0, sampling_resistance=1.0, lead_resistance=0.0, overrides=None, load_scale=None, initial_temperature=None, sheath=None, constitutive="liang_rogers", initial_martensite="detwinned", pre_strain=None, install_stress=None, modulus_rule="linear", convection=None, emissivity=0.0))]
     #[pyo3(
-        text_signature = "(params=None, n_systems=1, *, sds_per_chain=1, channels_per_sds=1, strands_per_channel=1, load=None, silicone_stiffness=0.0, sampling_resistance=1.0, lead_resistance=0.0, overrides=None, load_scale=None, initial_temperature=None, sheath=None, constitutive='liang_rogers', initial_martensite='detwinned', pre_strain=None, install_stress=None, modulus_rule='linear')"
+        text_signature = "(params=None, n_systems=1, *, sds_per_chain=1, channels_per_sds=1, strands_per_channel=1, load=None, silicone_stiffness=0.0, sampling_resistance=1.0, lead_resistance=0.0, overrides=None, load_scale=None, initial_temperature=None, sheath=None, constitutive='liang_rogers', initial_martensite='detwinned', pre_strain=None, install_stress=None, modulus_rule='linear', convection=None, emissivity=0.0)"
     )]
     #[allow(clippy::too_many_arguments)]
     fn new(
@@ -224,6 +224,8 @@ pymethods_with_readouts! {
         pre_strain: Option<f64>,
         install_stress: Option<f64>,
         modulus_rule: &str,
+        convection: Option<PyRef<'_, crate::convection::PyConvection>>,
+        emissivity: f64,
     ) -> PyResult<Self> {
         let constitutive = crate::params::constitutive(
             constitutive,
@@ -321,6 +323,12 @@ pymethods_with_readouts! {
                 lead_resistance,
             },
             initial_temperature,
+            cooling: crate::convection::cooling(
+                convection.map(|c| c.inner),
+                emissivity,
+                sheath.as_deref(),
+                base.get(sma_core::P::Length),
+            ),
             sheath: match sheath {
                 Some(s) => Some(s.for_diameter(base.get(sma_core::P::Diameter))?),
                 None => None,
@@ -579,6 +587,21 @@ pymethods_with_readouts! {
     #[getter]
     fn sheath_temperature<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         crate::sheath::sheath_temperature(py, &self.inner)
+    }
+
+    /// The convection law of the surface in air (None: the wires' ``h0 + h2 T^2``, or the
+    /// sheath's ``outer_h``); a horizontal preset sheet shows the length it was given.
+    #[getter]
+    fn convection(&self) -> Option<crate::convection::PyConvection> {
+        self.inner
+            .cooling()
+            .convection
+            .map(|inner| crate::convection::PyConvection { inner })
+    }
+    /// Emissivity of the surface in air (0: no radiation).
+    #[getter]
+    fn emissivity(&self) -> f64 {
+        self.inner.cooling().emissivity
     }
 
     /// The wires' constitutive law: ``"liang_rogers"`` or ``"brinson"``.

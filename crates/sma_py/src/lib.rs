@@ -3,6 +3,7 @@
 
 mod bank;
 mod conv;
+mod convection;
 mod errors;
 mod load;
 mod params;
@@ -21,6 +22,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<load::PyLoad>()?;
     m.add_class::<bank::PyWireBank>()?;
     m.add_class::<sheath::PySheath>()?;
+    m.add_class::<convection::PyConvection>()?;
     m.add_function(wrap_pyfunction!(bank::parameter_names, m)?)?;
     #[cfg(feature = "test-hooks")]
     test_hooks::register(m)?;

@@ -26,7 +26,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from .. import paper
-from .._core import MAX_COUNT, Load, Sheath, WireBank, WireParams
+from .._core import MAX_COUNT, Convection, Load, Sheath, WireBank, WireParams
 from ..errors import ParameterError
 from ._drive import DriveElectronics
 
@@ -67,6 +67,9 @@ class AMM:
     docs/physics.md, "Silicone sheath"); None (the default) leaves the wires bare. With a sheath
     the wire's own convection (`h0`, `h2`) is replaced by conduction into the cast, whose free
     surface loses heat with the sheath's `outer_h`, and the bank runs the core's scalar path.
+    `convection` (an `amm.Convection`, None: the wires' `h0 + h2 T^2` or the sheath's `outer_h`)
+    and `emissivity` (grey-body radiation to ambient, 0: none) act on the surface in air: the bare
+    wires', or the sheet's free surface (docs/physics.md, "Convection in the bank").
     """
 
     n: int = PAPER_N
@@ -78,6 +81,8 @@ class AMM:
     lead_resistance: float | None = None
     silicone_stiffness: float = 0.0
     sheath: Sheath | None = None
+    convection: Convection | None = None
+    emissivity: float = 0.0
 
     def __post_init__(self) -> None:
         for name in ("n", "m", "strands_per_channel"):
@@ -96,6 +101,21 @@ class AMM:
         ):
             raise ParameterError(f"invalid `lead_resistance`: {self.lead_resistance} (allowed: >= 0 ohm)")
         check_sheath(self.sheath)
+        if self.convection is not None and not isinstance(self.convection, Convection):
+            raise ParameterError(
+                f"invalid `convection`: {self.convection!r} (allowed: an amm.Convection, e.g. "
+                "Convection.natural(), or None)",
+                field="convection",
+                value=self.convection,
+                allowed="an amm.Convection or None",
+            )
+        if not (np.isfinite(self.emissivity) and 0.0 <= self.emissivity <= 1.0):
+            raise ParameterError(
+                f"invalid `emissivity`: {self.emissivity} (allowed: a value in [0, 1])",
+                field="emissivity",
+                value=self.emissivity,
+                allowed="a value in [0, 1]",
+            )
 
     # ----- derived quantities -------------------------------------------------------------
     @property
@@ -213,4 +233,8 @@ class AMM:
             kwargs["initial_temperature"] = initial_temperature
         if self.sheath is not None:
             kwargs["sheath"] = self.sheath
+        if self.convection is not None:
+            kwargs["convection"] = self.convection
+        if self.emissivity:
+            kwargs["emissivity"] = self.emissivity
         return WireBank(self.params, int(n_amms), **kwargs)
