@@ -13,10 +13,10 @@
 //!
 //! The cylinder's coefficient is evaluated inside every right-hand side of the wire's heat
 //! balance, on `f64` and on the lane types alike (the same IEEE operations, so a lane gives the
-//! bits of a system alone): no libm there. `Ra^(1/6)` is `cbrt(sqrt(Ra))` with the cube root
-//! from a chain of square roots and two Halley steps; the Prandtl factor
-//! `1/[1 + (c/Pr)^(9/16)]^(8/27)` is a degree-5 polynomial in `Pr` over the range air's `Pr` takes
-//! (0.68-0.75), within 1e-11 of the closed form (tested).
+//! bits of a system alone), and cheaply: no libm, one square root (Sutherland's `T^(3/2)`) and three
+//! divisions. `Ra^(1/6)` is a polynomial guess after an exact scaling by powers of two and one
+//! Halley step; the Prandtl factor `1/[1 + (c/Pr)^(9/16)]^(8/27)` is a degree-5 polynomial in
+//! `Pr` over the range air's `Pr` takes (0.68-0.75), within 1e-11 of the closed form (tested).
 
 use crate::error::{Result, SmaError};
 use crate::num::Real;
@@ -31,10 +31,21 @@ const GAS_CONSTANT_AIR: f64 = 287.05;
 const PRESSURE: f64 = 101_325.0;
 /// Film temperatures (K) the air properties are held within.
 pub const FILM_RANGE: (f64, f64) = (200.0, 1000.0);
-/// Smallest Rayleigh number used: `Ra^(1/6)` has no finite slope at 0 (a surface at ambient);
-/// below 1e-30 its share of `Nu` is under 1e-5 of the constant term and a temperature
-/// difference of that order loses no heat.
-const RA_FLOOR: f64 = 1e-30;
+/// Rayleigh numbers are held within these: `Ra^(1/6)` has no finite slope at 0 (a surface at
+/// ambient), and below 1e-30 its share of `Nu` is under 1e-5 of the constant term (a temperature
+/// difference of that order loses no heat); above 1e30 lies no surface of this model.
+const RA_RANGE: (f64, f64) = (1e-30, 1e30);
+
+/// `z^(1/6)` for `1 <= z <= 2`: Chebyshev least squares of degree 5 in `u = 2 (z - 1.5)`
+/// (ascending powers; relative error 1.2e-6, the start of one Halley step).
+const SIXTH_ROOT_FIT: [f64; 6] = [
+    1.069_912_209_938_445,
+    0.059_440_599_664_580_73,
+    -0.008_238_072_576_905_071,
+    0.001_673_996_502_071_609_2,
+    -0.000_442_088_645_682_553,
+    0.000_116_281_412_119_991,
+];
 
 /// `c_p` of air, J/(kg K): least-squares cubic in `x = (T - 600 K)/400 K` through Incropera and
 /// DeWitt's Table A.4 at 200, 250, ..., 1000 K (ascending powers).
@@ -73,24 +84,25 @@ pub(crate) fn sqrt<R: Real>(x: R) -> R {
     R::from_fn(|l| x.lane(l).sqrt())
 }
 
-/// `x^(1/3)` for `x > 0`: the guess `x^(1/4 + 1/16 + 1/64 + 1/256)` (eight square roots;
-/// relative error below `|ln x|/768`) and two Halley steps (cubic convergence). Within a few ulp
-/// for `1e-6 <= x <= 1e6` and 1e-12 for `1e-15 <= x <= 1e15` (tested against `f64::cbrt`); the
-/// Nusselt numbers take it of `sqrt(Ra)`, and below `Ra = 1e-24` (a surface within about 1e-20 K
-/// of ambient) the `Ra^(1/6)` term is under 1e-4 of the constant.
+/// `x^(1/6)` for `x` held within [`RA_RANGE`]: `x 2^128` scaled into [1, 2) by powers of two
+/// (exact), the polynomial [`SIXTH_ROOT_FIT`] there times the scaling's root, then one Halley
+/// step on `y^6 = x` (cubic convergence: from 1.2e-6 to rounding). Within 4 eps of
+/// `x.sqrt().cbrt()` over the whole range (tested).
 #[inline(always)]
-pub(crate) fn cbrt<R: Real>(x: R) -> R {
+pub(crate) fn sixth_root<R: Real>(x: R) -> R {
     let s = R::splat;
-    let r4 = sqrt(sqrt(x));
-    let r16 = sqrt(sqrt(r4));
-    let r64 = sqrt(sqrt(r16));
-    let r256 = sqrt(sqrt(r64));
-    let mut g = r4 * r16 * r64 * r256;
-    for _ in 0..2 {
-        let g3 = g * g * g;
-        g = g * (g3 + s(2.0) * x) / (s(2.0) * g3 + x);
+    let x = x.max(s(RA_RANGE.0)).min(s(RA_RANGE.1));
+    let mut z = x * s(2f64.powi(128));
+    let mut g = s(2f64.powf(-128.0 / 6.0));
+    for k in [128, 64, 32, 16, 8, 4, 2, 1] {
+        let big = z.ge(s(2f64.powi(k)));
+        z = R::select(big, z * s(2f64.powi(-k)), z);
+        g = R::select(big, g * s(2f64.powf(f64::from(k) / 6.0)), g);
     }
-    g
+    let y = g * poly((z - s(1.5)) * s(2.0), &SIXTH_ROOT_FIT);
+    let y2 = y * y;
+    let y6 = y2 * y2 * y2;
+    y * (s(5.0) * y6 + s(7.0) * x) / (s(7.0) * y6 + s(5.0) * x)
 }
 
 #[inline(always)]
@@ -111,63 +123,103 @@ fn prandtl_factor<R: Real>(pr: R, fit: &[f64; 6]) -> R {
     poly(u, fit)
 }
 
-/// Properties of air at one temperature (or one per lane).
+/// Properties of air at one temperature.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct AirOf<R> {
+pub struct Air {
     /// Temperature, K.
-    pub temperature: R,
+    pub temperature: f64,
     /// Density, kg/m^3.
-    pub density: R,
+    pub density: f64,
     /// Dynamic viscosity, Pa s.
-    pub viscosity: R,
+    pub viscosity: f64,
     /// Thermal conductivity, W/(m K).
-    pub conductivity: R,
+    pub conductivity: f64,
     /// Specific heat at constant pressure, J/(kg K).
-    pub specific_heat: R,
+    pub specific_heat: f64,
 }
 
-/// Air at one temperature.
-pub type Air = AirOf<f64>;
+/// Sutherland's constants (White, Table 1-2): `mu = MU_0 r^(3/2) (T_0 + S_MU)/(T + S_MU)`,
+/// the same for `k`, `r = T/T_0`, `T_0 = 273.15 K`.
+const MU_0: f64 = 1.716e-5;
+const S_MU: f64 = 110.4;
+const K_0: f64 = 0.0241;
+const S_K: f64 = 194.0;
 
-impl<R: Real> AirOf<R> {
-    /// Air at 1 atm and `t` degrees Celsius (held within [`FILM_RANGE`]).
+/// The film's temperature terms, with one division for the three reciprocals.
+#[derive(Clone, Copy)]
+struct Film<R> {
+    tk: R,
+    /// `T + S_mu`, `T + S_k`.
+    u: R,
+    v: R,
+    inv_t: R,
+    inv_u: R,
+    inv_v: R,
+    /// `(T/T_0)^(3/2)`.
+    r15: R,
+    cp: R,
+}
+
+impl<R: Real> Film<R> {
     #[inline(always)]
-    pub(crate) fn at(t: R) -> Self {
+    fn at(t: R) -> Self {
         let s = R::splat;
         let tk = (t + s(KELVIN)).max(s(FILM_RANGE.0)).min(s(FILM_RANGE.1));
+        let (u, v) = (tk + s(S_MU), tk + s(S_K));
+        let q = s(1.0) / (tk * u * v);
         let r = tk * s(1.0 / KELVIN);
-        let r15 = r * sqrt(r);
-        let viscosity = s(1.716e-5 * (KELVIN + 110.4)) * r15 / (tk + s(110.4));
-        let conductivity = s(0.0241 * (KELVIN + 194.0)) * r15 / (tk + s(194.0));
-        let specific_heat = poly((tk - s(600.0)) * s(1.0 / 400.0), &CP_FIT);
-        AirOf {
-            temperature: tk,
-            density: s(PRESSURE / GAS_CONSTANT_AIR) / tk,
-            viscosity,
-            conductivity,
-            specific_heat,
+        Film {
+            tk,
+            u,
+            v,
+            inv_t: q * u * v,
+            inv_u: q * tk * v,
+            inv_v: q * tk * u,
+            r15: r * sqrt(r),
+            cp: poly((tk - s(600.0)) * s(1.0 / 400.0), &CP_FIT),
         }
     }
 
-    /// Prandtl number.
     #[inline(always)]
-    pub(crate) fn prandtl_of(&self) -> R {
-        self.viscosity * self.specific_heat / self.conductivity
+    fn conductivity(&self) -> R {
+        R::splat(K_0 * (KELVIN + S_K)) * self.r15 * self.inv_v
     }
 
-    /// Rayleigh number `g beta |dT| l^3 / (nu alpha)` over a length `l` (m), `beta = 1/T`.
+    /// `mu c_p / k`.
     #[inline(always)]
-    pub(crate) fn rayleigh_of(&self, delta_t: R, l: R) -> R {
+    fn prandtl(&self) -> R {
+        let c = MU_0 * (KELVIN + S_MU) / (K_0 * (KELVIN + S_K));
+        R::splat(c) * self.cp * self.v * self.inv_u
+    }
+
+    /// `g |dT| l^3 rho^2 c_p / (T mu k)` with `rho = p/(R_air T)`: all of it but `|dT| l^3 c_p`
+    /// is `const (T + S_mu)(T + S_k) / T^6`.
+    #[inline(always)]
+    fn rayleigh(&self, delta_t: R, l: R) -> R {
+        let c = GRAVITY * (PRESSURE / GAS_CONSTANT_AIR).powi(2) * KELVIN.powi(3)
+            / (MU_0 * (KELVIN + S_MU) * K_0 * (KELVIN + S_K));
         let dt = delta_t.max(R::splat(0.0) - delta_t);
-        R::splat(GRAVITY) * dt * l * l * l * self.density * self.density * self.specific_heat
-            / (self.temperature * self.viscosity * self.conductivity)
+        let i2 = self.inv_t * self.inv_t;
+        let i6 = i2 * i2 * i2;
+        R::splat(c) * dt * l * l * l * self.cp * self.u * self.v * i6
     }
 }
 
 impl Air {
     /// Air at 1 atm and `t` degrees Celsius (held within 200-1000 K, see the module docs).
     pub fn at_celsius(t: f64) -> Air {
-        AirOf::at(t)
+        let f = Film::at(t);
+        Air {
+            temperature: f.tk,
+            density: PRESSURE / GAS_CONSTANT_AIR * f.inv_t,
+            viscosity: MU_0 * (KELVIN + S_MU) * f.r15 * f.inv_u,
+            conductivity: f.conductivity(),
+            specific_heat: f.cp,
+        }
+    }
+
+    fn film(&self) -> Film<f64> {
+        Film::at(self.temperature - KELVIN)
     }
 
     /// Kinematic viscosity, m^2/s.
@@ -182,12 +234,12 @@ impl Air {
 
     /// Prandtl number.
     pub fn prandtl(&self) -> f64 {
-        self.prandtl_of()
+        self.film().prandtl()
     }
 
     /// Rayleigh number `g beta |dT| L^3 / (nu alpha)` over a length `l` (m), `beta = 1/T`.
     pub fn rayleigh(&self, delta_t: f64, l: f64) -> f64 {
-        self.rayleigh_of(delta_t, l)
+        self.film().rayleigh(delta_t, l)
     }
 }
 
@@ -197,7 +249,7 @@ impl Air {
 #[inline(always)]
 pub(crate) fn cylinder_nusselt<R: Real>(ra: R, pr: R) -> R {
     let s = R::splat;
-    let n = s(0.60) + s(0.387) * cbrt(sqrt(ra.max(s(RA_FLOOR)))) * prandtl_factor(pr, &CYLINDER_PR);
+    let n = s(0.60) + s(0.387) * sixth_root(ra) * prandtl_factor(pr, &CYLINDER_PR);
     n * n
 }
 
@@ -207,7 +259,7 @@ pub(crate) fn cylinder_nusselt<R: Real>(ra: R, pr: R) -> R {
 #[inline(always)]
 pub(crate) fn vertical_plate_nusselt<R: Real>(ra: R, pr: R) -> R {
     let s = R::splat;
-    let n = s(0.825) + s(0.387) * cbrt(sqrt(ra.max(s(RA_FLOOR)))) * prandtl_factor(pr, &PLATE_PR);
+    let n = s(0.825) + s(0.387) * sixth_root(ra) * prandtl_factor(pr, &PLATE_PR);
     n * n
 }
 
@@ -216,9 +268,9 @@ pub(crate) fn vertical_plate_nusselt<R: Real>(ra: R, pr: R) -> R {
 /// right-hand side.
 #[inline(always)]
 pub(crate) fn cylinder_coefficient<R: Real>(t_surface: R, t_ambient: R, diameter: R) -> R {
-    let air = AirOf::at(R::splat(0.5) * (t_surface + t_ambient));
-    let ra = air.rayleigh_of(t_surface - t_ambient, diameter);
-    cylinder_nusselt(ra, air.prandtl_of()) * air.conductivity / diameter
+    let film = Film::at(R::splat(0.5) * (t_surface + t_ambient));
+    let ra = film.rayleigh(t_surface - t_ambient, diameter);
+    cylinder_nusselt(ra, film.prandtl()) * film.conductivity() / diameter
 }
 
 /// Which face of a flat plate, and how it hangs.
@@ -523,19 +575,19 @@ mod tests {
     use crate::num::Lanes;
 
     #[test]
-    fn cube_root_to_a_few_ulp() {
-        let mut x = 1e-15;
-        while x < 1e15 {
-            let got = cbrt(x);
-            let want = x.cbrt();
-            let tol = if (1e-6..=1e6).contains(&x) {
-                4.0 * f64::EPSILON
-            } else {
-                1e-12
-            };
-            assert!((got - want).abs() <= tol * want, "{x}: {got} vs {want}");
+    fn sixth_root_to_a_few_ulp() {
+        let mut x = RA_RANGE.0;
+        while x < RA_RANGE.1 {
+            let samples = [x, x * 1.000_000_001, 2f64.powi((x.log2().ceil()) as i32)];
+            for x in samples.into_iter().filter(|&x| x <= RA_RANGE.1) {
+                // powf(x, 1.0/6.0) is off by ln(x) times the rounding of 1/6 (6e-16 at 1e-28).
+                let (got, want) = (sixth_root(x), x.sqrt().cbrt());
+                let rel = (got - want).abs() / want;
+                assert!(rel <= 4.0 * f64::EPSILON, "{x:e}: {got:e} vs {want:e} ({rel:e})");
+            }
             x *= 1.37;
         }
+        assert_eq!(sixth_root(0.0), sixth_root(RA_RANGE.0));
     }
 
     #[test]
