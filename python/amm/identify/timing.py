@@ -23,7 +23,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from .._core import Load, WireBank, WireParams
+from .._core import Convection, Load, WireBank, WireParams
 from ..errors import ParameterError
 from ._deps import require
 
@@ -79,11 +79,14 @@ def response_times(
     step: float = 5e-3,
     max_time: float = 60.0,
     threads: int | None = None,
+    convection: Convection | None = None,
+    emissivity: float = 0.0,
 ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """Model contraction and relaxation times, each of shape (candidates, rows): every row of
     `table` for every candidate of `values` (field -> (candidates,) array; none: `params`
     alone), all in one bank. `row_scale` (field -> (rows,) factors) multiplies a field's value
-    (the candidate's, else `params`'s) row by row. NaN where the wire never got there within
+    (the candidate's, else `params`'s) row by row. `convection` and `emissivity` are the bank's
+    (`WireBank`; None: the wires' `h0`). NaN where the wire never got there within
     `max_time`."""
     df = _rows(table)
     if not 0.5 < fraction < 1.0:
@@ -121,7 +124,13 @@ def response_times(
     stress = np.tile(np.asarray(df["stress"], dtype=np.float64), n_cand)
     current = np.tile(np.asarray(df["current"], dtype=np.float64), n_cand)
     bank = WireBank(
-        params, n, load=Load.constant(1.0), load_scale=stress * math.pi * d * d / 4.0, overrides=overrides
+        params,
+        n,
+        load=Load.constant(1.0),
+        load_scale=stress * math.pi * d * d / 4.0,
+        overrides=overrides,
+        convection=convection,
+        emissivity=emissivity,
     )
     stroke = params.eps_r * params.length
     heating = np.ones(n, dtype=bool)
