@@ -15,9 +15,8 @@ import argparse
 import os
 import time
 
-import numpy as np
-
 import amm
+import numpy as np
 from amm import machine
 
 LAWS = {
@@ -42,7 +41,8 @@ def main() -> None:
     ap.add_argument("--systems", type=int, default=256)
     ap.add_argument("--rounds", type=int, default=5)
     args = ap.parse_args()
-    print(f"CPU: {machine.cpu_model()}, {os.cpu_count()} CPUs; SIMD: {os.environ.get('AMM_SIMD', 'detected')}")
+    simd = os.environ.get("AMM_SIMD", "detected")
+    print(f"CPU: {machine.cpu_model()}, {os.cpu_count()} CPUs; SIMD: {simd}")
     for label, n, duration in (("lanes", args.systems, 0.05), ("scalar", 1, 2.0)):
         rates: dict[str, list[float]] = {k: [] for k in LAWS}
         for _ in range(args.rounds):
@@ -51,8 +51,9 @@ def main() -> None:
         base = np.array(rates["constant h0"])
         for name, r in rates.items():
             r_ = np.array(r)
-            print(f"{label:6s} {name:20s} {np.median(r_):12.4g} wire-steps/s  "
-                  f"ratio to constant h0 {np.median(r_ / base):.3f} (min {np.min(r_ / base):.3f}, max {np.max(r_ / base):.3f})")
+            ratio = r_ / base
+            print(f"{label:6s} {name:20s} {np.median(r_):12.4g} wire-steps/s  ratio to constant h0 "
+                  f"{np.median(ratio):.3f} (min {np.min(ratio):.3f}, max {np.max(ratio):.3f})")
 
 
 if __name__ == "__main__":

@@ -5,6 +5,7 @@ vendor's cooling times across diameters, the sheet's free surface, and bad input
 
 from __future__ import annotations
 
+import itertools
 import math
 import pickle
 
@@ -61,7 +62,8 @@ def state(bank: amm.WireBank) -> list[np.ndarray]:
 
 
 def test_constant_h_is_the_wires_own_arithmetic() -> None:
-    default, none, constant = sds_bank(8), sds_bank(8, convection=None), sds_bank(8, convection=amm.Convection.constant(100.0))
+    default, none = sds_bank(8), sds_bank(8, convection=None)
+    constant = sds_bank(8, convection=amm.Convection.constant(100.0))
     for b in (default, none, constant):
         pulse(b)
     for a, b, c in zip(state(default), state(none), state(constant), strict=True):
@@ -102,9 +104,14 @@ def test_steady_temperature_is_the_hand_solve(emissivity: float) -> None:
         h_rad = emissivity * SIGMA_SB * ((t + KELVIN) ** 4 - (t0 + KELVIN) ** 4) / (t - t0)
         return current**2 * r - (h_of(t) + h_rad) * surface * (t - t0)  # type: ignore[operator]
 
-    by_hand = brentq(balance, t0 + 1.0, 600.0, args=(lambda t: churchill_chu_by_hand(t, t0, p.diameter),), xtol=1e-12)
-    by_core = brentq(balance, t0 + 1.0, 600.0, args=(lambda t: NATURAL.coefficient(t, t0, diameter=p.diameter),),
-                     xtol=1e-12)
+    def by_hand_h(t: float) -> float:
+        return churchill_chu_by_hand(t, t0, p.diameter)
+
+    def by_core_h(t: float) -> float:
+        return NATURAL.coefficient(t, t0, diameter=p.diameter)
+
+    by_hand = brentq(balance, t0 + 1.0, 600.0, args=(by_hand_h,), xtol=1e-12)
+    by_core = brentq(balance, t0 + 1.0, 600.0, args=(by_core_h,), xtol=1e-12)
     # The core's own correlation: to the integration's convergence; the independent one: to its
     # c_p table (the core fits it within 0.08 %).
     assert abs(t_end - by_core) < 1e-6
@@ -132,7 +139,7 @@ def test_rk4_keeps_its_order_with_natural_convection() -> None:
     ref = final(1e-4)
     errors = [abs(final(dt) - ref) for dt in (0.2, 0.1, 0.05)]
     assert ref < amm.WireParams.table_a1().a_s
-    for coarse, fine in zip(errors, errors[1:], strict=False):
+    for coarse, fine in itertools.pairwise(errors):
         assert 12.0 < coarse / fine < 20.0, errors
 
 
@@ -168,7 +175,8 @@ def test_thin_wires_cool_faster_than_the_constant_h_says() -> None:
     _, natural = response_times(p, table, convection=NATURAL)
     constant, natural = constant[0], natural[0]
     assert np.all(np.diff(natural) > 0) and np.all(np.diff(vendor) > 0)
-    spread = {k: v[-1] / v[0] for k, v in {"constant": constant, "natural": natural, "vendor": vendor}.items()}
+    times = {"constant": constant, "natural": natural, "vendor": vendor}
+    spread = {k: v[-1] / v[0] for k, v in times.items()}
     assert spread["constant"] < spread["vendor"] < spread["natural"]
     h = [NATURAL.coefficient(60.0, 25.0, diameter=d) for d in table["diameter"]]
     assert np.all(np.diff(h) < 0)
@@ -234,7 +242,8 @@ def test_convection_objects() -> None:
         (lambda: amm.Convection.constant(float("inf")), "convection.h"),
         (lambda: amm.Convection.natural("diagonal"), "orientation"),
         (lambda: amm.Convection.natural(length=0.0), "length"),
-        (lambda: amm.WireBank(None, 1, convection=amm.Convection.natural("vertical")), "convection.orientation"),
+        (lambda: amm.WireBank(None, 1, convection=amm.Convection.natural("vertical")),
+         "convection.orientation"),
         (lambda: amm.WireBank(None, 1, convection=amm.Convection.natural(length=0.01)), "convection.length"),
         (lambda: amm.WireBank(None, 1, sheath=amm.Sheath(1e-3, 0.2, 1070.0, 1500.0, 10.0),
                               convection=amm.Convection.natural()), "convection.length"),

@@ -68,14 +68,20 @@ fn churchill_chu_nusselt_numbers_are_the_closed_forms() {
         let ra = air.rayleigh(ts - ta, d);
         let want = churchill_chu(ra, air.prandtl(), 0.60, 0.559) * air.conductivity / d;
         let got = Surface::HorizontalCylinder { diameter: d }.coefficient(ts, ta);
-        assert!((got - want).abs() <= 5e-11 * want, "{d} {ts}: {got} vs {want}");
+        assert!(
+            (got - want).abs() <= 5e-11 * want,
+            "{d} {ts}: {got} vs {want}"
+        );
         let want = churchill_chu(ra, air.prandtl(), 0.825, 0.492) * air.conductivity / d;
         let got = Surface::Plate {
             length: d,
             orientation: PlateOrientation::Vertical,
         }
         .coefficient(ts, ta);
-        assert!((got - want).abs() <= 5e-11 * want, "{d} {ts}: {got} vs {want}");
+        assert!(
+            (got - want).abs() <= 5e-11 * want,
+            "{d} {ts}: {got} vs {want}"
+        );
     }
     // The conduction limit of the cylinder: Nu -> 0.36 as Ra -> 0 (at the floor Ra = 1e-30,
     // 0.36 + 3.9e-6).

@@ -167,7 +167,13 @@ impl PyConvection {
         }
         let (ts, ta) = (surface_temperature, ambient_temperature);
         let convection = match (self.inner, diameter) {
-            (CoreConvection::Natural { orientation, length: own }, None) => {
+            (
+                CoreConvection::Natural {
+                    orientation,
+                    length: own,
+                },
+                None,
+            ) => {
                 let l = length.or(own).ok_or_else(|| {
                     param_error(
                         "length",
@@ -195,8 +201,12 @@ impl PyConvection {
                     .coefficient(ts, ta);
                 Ok(h + radiation_coefficient(emissivity, ts, ta))
             }
-            (CoreConvection::Natural { .. }, None) => Ok(cooling.sheet_coefficient(0.0, 0.0, ts, ta)),
-            (CoreConvection::Constant { h }, _) => Ok(h + radiation_coefficient(emissivity, ts, ta)),
+            (CoreConvection::Natural { .. }, None) => {
+                Ok(cooling.sheet_coefficient(0.0, 0.0, ts, ta))
+            }
+            (CoreConvection::Constant { h }, _) => {
+                Ok(h + radiation_coefficient(emissivity, ts, ta))
+            }
         }
     }
 

@@ -149,10 +149,15 @@ pub(super) fn integrate_sheathed(
             let t_w = y[j * wv::N + wv::T];
             // The free surface's coefficient at the outermost shell's temperature, held over
             // the interval (the coupling is first order in it already).
-            let t_out = if ns > 0 { shells[(j + 1) * ns - 1] } else { t_w };
-            let outer_h = outer
-                .cooling
-                .sheet_coefficient(outer.outer_h, c.length, t_out, c.ambient);
+            let t_out = if ns > 0 {
+                shells[(j + 1) * ns - 1]
+            } else {
+                t_w
+            };
+            let outer_h =
+                outer
+                    .cooling
+                    .sheet_coefficient(outer.outer_h, c.length, t_out, c.ambient);
             let hb = &mut held[j * m..(j + 1) * m];
             hb[0] = t_w;
             hb[1..].copy_from_slice(&shells[j * ns..(j + 1) * ns]);

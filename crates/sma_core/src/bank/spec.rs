@@ -6,8 +6,8 @@ use crate::error::{Result, SmaError};
 use crate::integrate::{Method, MELTING_POINT};
 use crate::load::Load;
 use crate::params::{WireConsts, WireParams, FIELDS, N_PARAMS, P};
-use crate::physics::convection::AirCooling;
 use crate::physics::brinson::{InitialMartensite, ModulusRule};
+use crate::physics::convection::AirCooling;
 use crate::system::{Circuit, DriveKind};
 use crate::topology::{wd, wv, Topology};
 

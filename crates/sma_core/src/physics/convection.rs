@@ -420,7 +420,11 @@ impl AirCooling {
                 if h.is_finite() && h >= 0.0 {
                     Ok(())
                 } else {
-                    Err(SmaError::arg("convection.h", h, "a finite value >= 0 W/(m^2 K)"))
+                    Err(SmaError::arg(
+                        "convection.h",
+                        h,
+                        "a finite value >= 0 W/(m^2 K)",
+                    ))
                 }
             }
             Some(Convection::Natural {
@@ -583,7 +587,10 @@ mod tests {
                 // powf(x, 1.0/6.0) is off by ln(x) times the rounding of 1/6 (6e-16 at 1e-28).
                 let (got, want) = (sixth_root(x), x.sqrt().cbrt());
                 let rel = (got - want).abs() / want;
-                assert!(rel <= 4.0 * f64::EPSILON, "{x:e}: {got:e} vs {want:e} ({rel:e})");
+                assert!(
+                    rel <= 4.0 * f64::EPSILON,
+                    "{x:e}: {got:e} vs {want:e} ({rel:e})"
+                );
             }
             x *= 1.37;
         }
