@@ -20,6 +20,8 @@ from .errors import ParameterError
 WIRE_FIELDS = (
     "temperature",
     "martensite_fraction",
+    "detwinned_fraction",
+    "twinned_fraction",
     "strain",
     "stress",
     "resistance",
@@ -40,14 +42,22 @@ DRIVE_KEYWORDS = ("current", "voltage", "duty", "pwm", "pwm_period", "method", "
                   "max_steps", "h_min", "h_max", "strict", "threads")
 #: `WireBank` options `bank_options` may give (`simulate` sets the topology and the load itself).
 BANK_OPTIONS = ("silicone_stiffness", "sampling_resistance", "lead_resistance", "overrides", "load_scale",
-                "initial_temperature")
+                "initial_temperature", "sheath", "constitutive", "initial_martensite", "pre_strain",
+                "install_stress", "modulus_rule")
 
-#: Every quantity a `Trace` or `snapshot` may hold: (dimension besides time/system, unit, meaning).
+#: Quantities of a sheathed bank only (`WireBank(sheath=...)`): recorded when the bank has shells.
+SHEATH_FIELDS = ("sheath_temperature", "sheath_stored_heat")
+#: The dimension of the silicone shells (from the wire outwards) of `sheath_temperature`, after `wire`.
+SHELL_DIM = "shell"
+#: Every quantity a `Trace` or `snapshot` may hold: (dimension besides time/system, unit, meaning);
+#: `sheath_temperature` has the `SHELL_DIM` dimension after its `wire`.
 #: Units follow the CF conventions (udunits spelling: "degC", "1" for a ratio), so pint-xarray
 #: and netCDF tools read them; CSV headers and Parquet columns carry the same units.
 QUANTITIES: dict[str, tuple[str | None, str, str]] = {
     "temperature": ("wire", "degC", "wire temperature"),
     "martensite_fraction": ("wire", "1", "martensite fraction xi"),
+    "detwinned_fraction": ("wire", "1", "detwinned (stress-induced) martensite fraction xi_S"),
+    "twinned_fraction": ("wire", "1", "twinned (temperature-induced) martensite fraction xi_T"),
     "strain": ("wire", "1", "strain (eps_r: stretched martensite, 0: recovered)"),
     "stress": ("wire", "Pa", "tensile stress"),
     "resistance": ("wire", "ohm", "electrical resistance of the strand"),
@@ -58,6 +68,10 @@ QUANTITIES: dict[str, tuple[str | None, str, str]] = {
     "energy_latent": ("wire", "J", "latent heat absorbed by the transformation since the start"),
     "stored_heat": ("wire", "J", "heat stored in the wire, rho c V (T - T_start)"),
     "peak_temperature": ("wire", "degC", "highest temperature so far"),
+    "sheath_temperature": ("wire", "degC", "temperature of the silicone shells around each wire, "
+                           "from the wire outwards (a sheathed bank only)"),
+    "sheath_stored_heat": ("wire", "J", "heat stored in the silicone around the wire since the start "
+                           "(a sheathed bank only)"),
     "sds_contraction": ("sds", "m", "contraction of each SDS"),
     "displacement": ("chain", "m", "displacement of the chain (sum of its SDS contractions)"),
     "force": ("chain", "N", "tension of the chain"),
@@ -158,6 +172,12 @@ class Trace:
             base = name + _header_unit(unit_of(name))
             if arr.ndim == 1:
                 cols.append((base, name, None, arr))
+            elif arr.ndim == 3:  # per wire and shell: `sheath_temperature_C[wire,shell]`
+                flat = arr.reshape(arr.shape[0], -1)
+                cols.extend(
+                    (f"{base}[{i // arr.shape[2]},{i % arr.shape[2]}]", name, i, flat[:, i])
+                    for i in range(flat.shape[1])
+                )
             elif arr.shape[1] == 1:
                 cols.append((base, name, 0, arr[:, 0]))
             else:
@@ -179,8 +199,10 @@ class Trace:
             arr = self.data[name]
             dim, unit, meaning = QUANTITIES.get(name, (None, "1", name))
             dims: tuple[str, ...] = ("time",) if arr.ndim == 1 else ("time", dim or f"{name}_index")
-            if arr.ndim == 2:
+            if arr.ndim >= 2:
                 sizes[dims[1]] = arr.shape[1]
+            if arr.ndim == 3:
+                dims += (SHELL_DIM,)
             variables[name] = (dims, arr, {"units": unit, "long_name": meaning})
         for cname, (cdim, values) in _element_coords(self.topology).items():
             if sizes.get(cdim) == len(values):  # a hand-made Trace may not match its topology
@@ -264,11 +286,15 @@ def snapshot(bank: WireBank) -> Any:
     names = [*WIRE_FIELDS, "sds_contraction", *CHAIN_FIELDS, "channel_resistance"]
     if bank.load.kind == "joint":
         names += ["angle", "angular_velocity"]
+    if _sheathed(bank):
+        names += SHEATH_FIELDS
     variables: dict[str, Any] = {}
     for name in names:
         dim, unit, meaning = QUANTITIES[name]
         arr = np.array(getattr(bank, name), dtype=np.float64)
         dims = ("system",) if dim is None else ("system", dim)
+        if arr.ndim == 3:
+            dims += (SHELL_DIM,)
         variables[name] = (dims, arr, {"units": unit, "long_name": meaning})
     variables["status"] = (("system",), np.asarray(bank.status), {"long_name": "status code",
                                                                  "flag_meanings": " ".join(
@@ -342,9 +368,16 @@ def _channel_drive(bank: WireBank, drive: Mapping[str, Any] | None) -> tuple[
     return closed, np.where(driven, duty, 0.0)
 
 
+def _sheathed(bank: WireBank) -> bool:
+    """Whether the bank's wires are cast in a sheath (it has silicone shells)."""
+    return int(np.shape(bank.sheath_temperature)[-1]) > 0
+
+
 def _record(bank: WireBank, drive: Mapping[str, Any] | None) -> dict[str, NDArray[np.float64]]:
     """One sample: the state now, and the drive of the interval that ends now."""
     names = (*WIRE_FIELDS, "sds_contraction", *CHAIN_FIELDS, "channel_resistance")
+    if _sheathed(bank):
+        names += SHEATH_FIELDS
     row = {name: np.array(getattr(bank, name), dtype=np.float64)[0] for name in names}
     if bank.load.kind == "joint":  # only a joint has an angle
         row["angle"] = np.array(bank.angle, dtype=np.float64)[0]
@@ -373,10 +406,14 @@ def simulate(
     `schedule` of `(duration, drive keywords)` segments, e.g. a pulse then cooling:
     `schedule=[(0.3, {"voltage": 14.0}), (6.0, {})]`. `wires` channels in parallel per SDS,
     `sds` SDSs in series, `strands` strands per channel; `load` (default: none, the wires
-    pull nothing); `bank_options`: further `WireBank` options (`lead_resistance`, ...).
+    pull nothing); `bank_options`: further `WireBank` options (`lead_resistance`, `sheath`,
+    `constitutive` and the installed state, ...).
     Returns a `Trace` with one sample at t = 0 and one every `record_every` seconds (a segment
     shorter than that is one sample); the drive of each sample's interval is recorded as
-    `channel_current` (A, switch closed) and `duty`.
+    `channel_current` (A, switch closed) and `duty`. Every trace holds `detwinned_fraction` and
+    `twinned_fraction` beside `martensite_fraction` (for `liang_rogers` the first is the martensite
+    fraction, the second 0); a sheathed bank's also `sheath_temperature` (samples, wires, shells)
+    and `sheath_stored_heat`.
     """
     segments = _check_schedule(duration, schedule, drive)
     record_every = _positive_number("record_every", record_every)
