@@ -14,18 +14,24 @@ Choices (each a parameter; `ASSUMPTIONS` explains them for the report):
 - foot plate: a 3D-printed plate of about 50 g, 100 mm long, pivoting at one end:
   `J = m L^2 / 3 = 1.7e-4 kg m^2`, gravity torque at the horizontal `m g L/2 = 0.025 N m`.
 - viscous damping 0.02 N m s/rad (bearing and silicone friction; overdamped against the tendons).
-- tendon stiffness 500 N/m with 0.5 N pretension: the return element. The core's cold wire
-  cannot be stretched past `eps_r` (no detwinning model), so the antagonist's give is lumped into
-  its tendon; 500 N/m is the paper's bias spring per SDS model (Table A1).
+- the antagonist. With `liang_rogers` wires (the default `law`) a cold wire cannot be
+  stretched past `eps_r` (no detwinning), so the antagonist's give is lumped into its tendon:
+  500 N/m with 0.5 N pretension, the paper's bias spring per SDS model (Table A1). With `brinson`
+  wires (`law=WireLaw.antagonist(...)`, as `AnkleGeometry.paper_actuator()`) the antagonist is
+  the other AMM's real wires, which detwin when stretched, and the tendon is only the line
+  (`line_stiffness`); the lump stays available (`tendon_lump=True`).
+- the line (`line_stiffness` = 1e4 N/m): cord, printed frame and sensor mount in series with the
+  wires. Not in the paper. A 0.5 mm nylon monofilament (E about 3 GPa) over 0.1 m is 5.9e3 N/m, a
+  braided PE line of the same size several times stiffer, a printed PLA lever of a few mm section
+  of the order of 1e5 N/m; 1e4 N/m lies within, and its sensitivity is reported (Fig. 8).
 - blocked-joint torque tests (Fig. 8): the joint is held by the force sensor (a rotational
   stiffness of 200 N m/rad, i.e. under 0.5 deg at 1.5 N m) and, as the joint does not move, the
-  antagonist is not stretched: only the line's own compliance (cord, printed frame, sensor) is in
-  series with the wires, `line_stiffness` = 1e4 N/m.
+  antagonist is not stretched: only the line is in series with the wires.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field, replace
+from dataclasses import asdict, dataclass, field, replace
 from typing import Any
 
 import numpy as np
@@ -34,11 +40,14 @@ from numpy.typing import NDArray
 from .. import paper
 from .._core import Load, Sheath, WireBank, WireParams
 from ..errors import ParameterError
-from ..matrix import AMM, DriveElectronics
+from ..matrix import AMM, DriveElectronics, WireLaw
 from ..matrix._topology import check_sheath
 
 #: Moment arm derived from Table 1 (4 SDSs -> 32.1 deg), m; see `calibrate_moment_arm`.
 DERIVED_MOMENT_ARM = 0.01482
+#: The same for the paper's actuator (`AnkleGeometry.paper_actuator`): cast `brinson` wires on the
+#: line, the antagonist its real wires; m.
+DERIVED_MOMENT_ARM_ACTUATOR = 0.0143
 
 #: Chains of the joint: chain 0 dorsiflexes (positive angle), chain 1 plantarflexes.
 DORSIFLEXION = 0
@@ -59,7 +68,11 @@ class AnkleGeometry:
     (one channel: 2 x 4.56 ohm of wire + leads) 11.5 ohm at room temperature (section 4.1).
     `sheath`: the silicone cast around every wire of both AMMs (an `amm.Sheath`;
     `Sheath.ecoflex_00_30()` is the paper's SDS, docs/physics.md "Silicone sheath"); None, the
-    default, leaves the wires bare in air (`wire.h0`).
+    default, leaves the wires bare in air (`wire.h0`). `law`: the wires' constitutive law and
+    installed state (`amm.matrix.WireLaw`; default the paper's `liang_rogers`). `tendon_lump`:
+    whether the free joint's tendons are the lumped `tendon_stiffness` (the antagonist's give)
+    or only the line (`line_stiffness`, the antagonist being its real wires); None: the lump for
+    `liang_rogers`, whose cold wires cannot be stretched, the line for `brinson`.
     """
 
     moment_arm: float = DERIVED_MOMENT_ARM
@@ -77,8 +90,14 @@ class AnkleGeometry:
     lead_resistance: float = 2.38
     wire: WireParams = field(default_factory=_wire_default)
     sheath: Sheath | None = None
+    law: WireLaw = field(default_factory=WireLaw)
+    tendon_lump: bool | None = None
 
     def __post_init__(self) -> None:
+        if not isinstance(self.law, WireLaw):
+            raise ParameterError(f"invalid `law`: {self.law!r} (allowed: an amm.matrix.WireLaw)")
+        if self.tendon_lump is not None and not isinstance(self.tendon_lump, bool):
+            raise ParameterError(f"invalid `tendon_lump`: {self.tendon_lump!r} (allowed: None, True, False)")
         for name in ("moment_arm", "inertia", "tendon_stiffness", "line_stiffness", "sensor_stiffness"):
             v = getattr(self, name)
             if not (np.isfinite(v) and v > 0):
@@ -93,16 +112,46 @@ class AnkleGeometry:
                 raise ParameterError(f"invalid `{name}`: {v} (allowed: integer >= 1)")
         check_sheath(self.sheath)
 
+    @classmethod
+    def paper_actuator(cls, **changes: Any) -> AnkleGeometry:
+        """The paper's actuator as built: every wire cast in Ecoflex 00-30
+        (`Sheath.ecoflex_00_30()`), the total-form law with the antagonist's real wires
+        (`WireLaw.antagonist`), tendons that are only the line, and the moment arm solved on this
+        ankle (`DERIVED_MOMENT_ARM_ACTUATOR`); `changes` replace any field."""
+        wire = changes.get("wire", _wire_default())
+        base = {
+            "sheath": Sheath.ecoflex_00_30(),
+            "law": WireLaw.antagonist(wire),
+            "moment_arm": DERIVED_MOMENT_ARM_ACTUATOR,
+        }
+        return cls(**(base | changes))
+
     def replace(self, **changes: Any) -> AnkleGeometry:
         """A validated copy with `changes`."""
         return replace(self, **changes)
 
+    @property
+    def lumped(self) -> bool:
+        """Whether the free joint's tendons are the lump (`tendon_lump`, resolved)."""
+        return (not self.law.detwins) if self.tendon_lump is None else self.tendon_lump
+
+    @property
+    def free_tendon_stiffness(self) -> float:
+        """Stiffness of each tendon of the free joint, N/m: the lump or the line (`lumped`)."""
+        return self.tendon_stiffness if self.lumped else self.line_stiffness
+
     def to_dict(self) -> dict[str, Any]:
-        """Plain parameters (the wire as its dict; a sheath, only when there is one, as its repr)."""
-        d = {k: getattr(self, k) for k in self.__dataclass_fields__ if k != "sheath"}
+        """Plain parameters (the wire as its dict; a sheath, only when there is one, as its repr;
+        the law and `tendon_lump` only when they are not the defaults)."""
+        skip = {"sheath", "law", "tendon_lump"}
+        d = {k: getattr(self, k) for k in self.__dataclass_fields__ if k not in skip}
         d["wire"] = self.wire.to_dict()
         if self.sheath is not None:
             d["sheath"] = repr(self.sheath)
+        if self.law != WireLaw():
+            d["law"] = asdict(self.law)
+        if self.tendon_lump is not None:
+            d["tendon_lump"] = self.tendon_lump
         return d
 
     @property
@@ -128,7 +177,7 @@ class AnkleGeometry:
             moment_arm=self.moment_arm,
             inertia=self.inertia,
             damping=self.damping,
-            tendon_stiffness=self.tendon_stiffness,
+            tendon_stiffness=self.free_tendon_stiffness,
             tendon_preload=self.tendon_preload,
             gravity_torque=self.gravity_torque,
             load_torque=load_torque,
@@ -167,6 +216,7 @@ class AnkleGeometry:
             ),
             lead_resistance=self.lead_resistance,
             sheath=self.sheath,
+            law=self.law,
         )
 
     def bank(
@@ -224,6 +274,12 @@ def _heat_transfer(g: AnkleGeometry) -> str:
     )
 
 
+def _installed_detwinned(g: AnkleGeometry) -> float:
+    """The detwinned fraction the ankle's wires are installed with."""
+    bank = WireBank(g.wire, 1, load=Load.constant(0.0), **g.law.bank_kwargs())
+    return float(np.asarray(bank.detwinned_fraction)[0, 0])
+
+
 def assumptions(g: AnkleGeometry) -> dict[str, str]:
     """The assumptions the report states, with why, every number from `amm.paper` or `g`."""
     target_deg = paper.TABLE1_SIMULATION_DEG[-1]
@@ -232,8 +288,8 @@ def assumptions(g: AnkleGeometry) -> dict[str, str]:
     rigid_mm = m * paper.SDS_CONTRACTION_MM / np.radians(target_deg)
     r_strand = g.wire.resistance_per_length * g.wire.length
     cold_current = paper.TABLE1_VOLTAGE_V / (g.set_resistance + g.sampling_resistance)
-    return {
-        "moment arm": (
+    if g.lumped:
+        arm = (
             f"Not given in the paper. Derived from one stated number, Table 1's simulated "
             f"{target_deg:g} deg for {m} driven SDSs ({paper.TABLE1_VOLTAGE_V:g} V, "
             f"{paper.TABLE1_HEAT_S * 1e3:.0f} ms), by solving the simulated peak angle for r "
@@ -242,13 +298,42 @@ def assumptions(g: AnkleGeometry) -> dict[str, str]:
             f"theta = X / (2 r) and r = {g.moment_arm * 1e3:.1f} mm is about half of the "
             f"X / theta = {rigid_mm:.1f} mm a rigid lever would imply ({m} SDSs of "
             f"{paper.SDS_CONTRACTION_MM:g} mm, section 3.1)."
-        ),
-        "antagonist": (
+        )
+        antagonist = (
             "The cold antagonist wires cannot be stretched past eps_r in the core's Liang-Rogers "
             "model (no detwinning), so the antagonist's give is lumped into its tendon: "
             f"{g.tendon_stiffness:g} N/m (the paper's bias spring, Table A1), "
             f"{g.tendon_preload:g} N pretension."
-        ),
+        )
+    else:
+        law = g.law
+        xs = _installed_detwinned(g)
+        stroke_mm = xs * g.wire.eps_r * g.wire.length * 1e3
+        arm = (
+            f"Not given in the paper. Solved, as on the bare wire, from Table 1's simulated "
+            f"{target_deg:g} deg for {m} driven SDSs, here on this ankle itself: r = "
+            f"{g.moment_arm * 1e3:.2f} mm. The tendons are only the line ({g.line_stiffness:.0f} N/m), "
+            "so the joint turns nearly as a rigid lever on the agonist's contraction, which the "
+            "antagonist takes up by detwinning. What bounds that contraction is the installed "
+            f"detwinned fraction ({xs:.2f}): at most {stroke_mm:.2f} mm of transformation strain per "
+            f"SDS, {m} x {stroke_mm:.2f} mm / {np.radians(target_deg):.3f} rad = "
+            f"{m * stroke_mm / np.radians(target_deg):.1f} mm for a rigid lever that recovers it all."
+        )
+        antagonist = (
+            f"The antagonist is the other AMM's real wires ({law.describe()}; the paper does not say "
+            "how its wires were installed, so both AMMs start half detwinned: each can recover half "
+            "its transformation strain on heating and be stretched as far by the other side). A cold "
+            f"wire stretches by detwinning between {g.wire.detwin_start_stress / 1e6:.0f} and "
+            f"{g.wire.detwin_finish_stress / 1e6:.0f} MPa (docs/physics.md, 'Parameters and "
+            f"installation'). The tendons are the line, {g.line_stiffness:.0f} N/m (a 0.5 mm nylon "
+            "line over 0.1 m is 5.9e3 N/m, a braided PE line several times stiffer), pretensioned to "
+            f"{g.tendon_preload:g} N, {g.tendon_preload / (g.channels * g.strands * g.wire.area) / 1e6:.1f} "
+            "MPa per wire: taut, far below the detwinning band. The lumped tendon of the bare model "
+            f"({g.tendon_stiffness:g} N/m) stays available (`tendon_lump=True`)."
+        )
+    return {
+        "moment arm": arm,
+        "antagonist": antagonist,
         "foot plate": (
             f"50 g printed plate, 100 mm, pivot at one end: J = {g.inertia:.1e} kg m^2, gravity "
             f"{g.gravity_torque:g} N m at the horizontal; damping {g.damping:g} N m s/rad. The joint "

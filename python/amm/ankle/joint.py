@@ -85,7 +85,8 @@ def pulse_response(
     free against the tendons, the foot plate's gravity and the external torque resisting
     dorsiflexion `load_torque + load_torque_slope * theta` (N m, N m/rad; both scaled per case by
     `load_scale`). Recorded every `heat_record` s while any case heats, then every `cool_record`
-    s for `cool_s` s. The adaptive Dormand-Prince integrator is used (`rtol`, `atol`).
+    s for `cool_s` s. The solver is the law's (`WireLaw.solver`: the adaptive Dormand-Prince
+    integrator with `rtol`, `atol` for `liang_rogers`).
     `progress(fraction)` is called after every record.
     """
     cases = [Pulse(c.n, c.m, _direction(c.direction), float(c.voltage), float(c.heat_s)) for c in cases]
@@ -136,7 +137,7 @@ def pulse_response(
         t0, t1 = times[i - 1], times[i]
         on = (heat_end > t0 + 1e-12)[:, None]
         bank.advance(
-            float(t1 - t0), voltage=volts * on, method="adaptive", rtol=rtol, atol=atol, threads=threads
+            float(t1 - t0), voltage=volts * on, threads=threads, **geometry.law.solver(rtol, atol)
         )
         rows.append(record())
         if progress is not None:

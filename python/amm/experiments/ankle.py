@@ -85,7 +85,7 @@ class Table1Result:
         g = self.geometry
         theta = np.radians(0.5 * (self.dorsiflexion_deg + self.plantarflexion_deg))
         by_hand = np.degrees(
-            g.gravity_torque * (1.0 - np.cos(theta)) / (g.moment_arm**2 * g.tendon_stiffness)
+            g.gravity_torque * (1.0 - np.cos(theta)) / (g.moment_arm**2 * g.free_tendon_stiffness)
         )
         w = g.wire
         area = np.pi * w.diameter**2 / 4

@@ -11,6 +11,7 @@ from ._drive import (
 )
 from ._selection import Envelope, LoadLaw, Selection, compute_envelope, select_matrix
 from ._topology import AMM, DEFAULT_STRANDS_PER_CHANNEL, PAPER_M, PAPER_N, PAPER_SET_RESISTANCE
+from .law import WireLaw, half_detwinning_pre_strain
 
 __all__ = [
     "AMM",
@@ -27,6 +28,8 @@ __all__ = [
     "Envelope",
     "LoadLaw",
     "Selection",
+    "WireLaw",
     "compute_envelope",
+    "half_detwinning_pre_strain",
     "select_matrix",
 ]

@@ -29,6 +29,7 @@ from .. import paper
 from .._core import MAX_COUNT, Load, Sheath, WireBank, WireParams
 from ..errors import ParameterError
 from ._drive import DriveElectronics
+from .law import WireLaw
 
 #: Resistance of one set of SMA wires at room temperature (Jia et al., section 4.1), ohm.
 PAPER_SET_RESISTANCE = paper.SET_RESISTANCE_OHM
@@ -67,6 +68,8 @@ class AMM:
     docs/physics.md, "Silicone sheath"); None (the default) leaves the wires bare. With a sheath
     the wire's own convection (`h0`, `h2`) is replaced by conduction into the cast, whose free
     surface loses heat with the sheath's `outer_h`, and the bank runs the core's scalar path.
+    `law` is the wires' constitutive law and installed state (`amm.matrix.WireLaw`; default
+    the paper's `liang_rogers`).
     """
 
     n: int = PAPER_N
@@ -78,8 +81,16 @@ class AMM:
     lead_resistance: float | None = None
     silicone_stiffness: float = 0.0
     sheath: Sheath | None = None
+    law: WireLaw = field(default_factory=WireLaw)
 
     def __post_init__(self) -> None:
+        if not isinstance(self.law, WireLaw):
+            raise ParameterError(
+                f"invalid `law`: {self.law!r} (allowed: an amm.matrix.WireLaw)",
+                field="law",
+                value=self.law,
+                allowed="WireLaw",
+            )
         for name in ("n", "m", "strands_per_channel"):
             v = getattr(self, name)
             if isinstance(v, bool) or not isinstance(v, int | np.integer) or not 1 <= v <= MAX_COUNT:
@@ -195,7 +206,7 @@ class AMM:
         `(n_amms, wires * chains)` or flat; an empty mapping means none);
         `initial_temperature` (C) starts every wire there instead of at its ambient; the
         `sheath`, if any, casts every wire of every AMM (its shells start at the wire's
-        temperature)."""
+        temperature); the wires follow `law`."""
         kwargs: dict[str, Any] = {
             "sds_per_chain": self.m,
             "channels_per_sds": self.n,
@@ -213,4 +224,5 @@ class AMM:
             kwargs["initial_temperature"] = initial_temperature
         if self.sheath is not None:
             kwargs["sheath"] = self.sheath
+        kwargs |= self.law.bank_kwargs()
         return WireBank(self.params, int(n_amms), **kwargs)

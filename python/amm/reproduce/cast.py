@@ -230,6 +230,7 @@ def sds_bank(geometry: AnkleGeometry, sheath: Sheath | None) -> WireBank:
         sampling_resistance=g.sampling_resistance,
         lead_resistance=g.lead_resistance,
         sheath=sheath,
+        **g.law.bank_kwargs(),
     )
 
 
@@ -245,7 +246,7 @@ def open_loop_pulse(
 ) -> PulseRun:
     """The paper's open-loop pulse on one SDS (`sds_bank`): `sets` of its sets at `voltage` for
     `heat_s`, then `cool_s` of cooling, recorded every `HEAT_RECORD_S` / `COOL_RECORD_S` s (the
-    adaptive integrator, as the ankle's pulses). Cast, the thermocouple is read on the hottest
+    solver of the geometry's law, as the ankle's pulses). Cast, the thermocouple is read on the hottest
     driven wire."""
     if not (1 <= sets <= geometry.channels):
         raise ParameterError(
@@ -256,6 +257,7 @@ def open_loop_pulse(
         )
     tc = thermocouple or Thermocouple()
     bank = sds_bank(geometry, sheath)
+    solver = geometry.law.solver()
     drive = np.zeros((1, geometry.channels))
     drive[0, :sets] = voltage
     driven = np.arange(sets * geometry.strands)
@@ -281,11 +283,11 @@ def open_loop_pulse(
     record(0.0)
     n_heat = max(1, round(heat_s / HEAT_RECORD_S))
     for i in range(n_heat):
-        bank.advance(heat_s / n_heat, voltage=drive, method="adaptive", rtol=1e-6, atol=1e-8)
+        bank.advance(heat_s / n_heat, voltage=drive, **solver)
         record((i + 1) * heat_s / n_heat)
     n_cool = max(1, round(cool_s / COOL_RECORD_S))
     for i in range(n_cool):
-        bank.advance(cool_s / n_cool, voltage=0.0 * drive, method="adaptive", rtol=1e-6, atol=1e-8)
+        bank.advance(cool_s / n_cool, voltage=0.0 * drive, **solver)
         record(heat_s + (i + 1) * cool_s / n_cool)
     a = np.array(rows)
     return PulseRun(

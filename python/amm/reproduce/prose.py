@@ -171,7 +171,7 @@ def table1_text(t1: Any) -> str:
         "to first order it is balanced both ways. What is left is that its moment `G cos(theta)` "
         "falls as the plate turns either way, which helps the excursion that lifts it and hinders the "
         "one it would assist: the static balance of the two tendons (k_t = "
-        f"{geo.tendon_stiffness:g} N/m) gives `theta_d - theta_p = G (1 - cos theta) / (r^2 k_t)` = "
+        f"{geo.free_tendon_stiffness:g} N/m) gives `theta_d - theta_p = G (1 - cos theta) / (r^2 k_t)` = "
         f"{_list(hand, '.2f')} deg, what the simulation shows. The extra tension costs the dorsiflexion "
         f"AMM only {g['elastic_cost_per_sds_mm'] * 1e3:.0f} um of elastic stroke per SDS "
         f"({g['extra_force_per_strand_N']:.2f} N per strand). A rigid plate whose centre of mass "
