@@ -17,10 +17,12 @@ from ..errors import ParameterError
 
 #: The laws the core offers.
 CONSTITUTIVE = ("liang_rogers", "brinson")
-#: Step of the `brinson` law's own implicit (trapezoidal) step, s, for the paper's protocols: on
-#: the cast SDS's 14 V / 300 ms pulse and 6 s of cooling it agrees with 1e-4 s to 2e-6 K in the
-#: peak wire temperature and 0.2 um in the stroke (ours, measured).
+#: Step of the `brinson` law's own implicit (trapezoidal) step for the paper's protocols, s, while
+#: the wires are driven and while they cool: on the cast SDS's 14 V / 300 ms pulse and 6 s of
+#: cooling these agree with 1e-4 s throughout to 2e-6 K in the peak wire temperature and 0.2 um
+#: in the contraction after the cooling (ours, measured).
 BRINSON_DT = 2e-4
+BRINSON_COOLING_DT = 1e-3
 #: The installed phases of a `brinson` wire.
 INITIAL_MARTENSITE = ("detwinned", "twinned", "austenite")
 
@@ -62,7 +64,9 @@ class WireLaw:
                 value=self.initial_martensite,
                 allowed=", ".join(INITIAL_MARTENSITE),
             )
-        if self.pre_strain is not None and not (math.isfinite(self.pre_strain) and 0 <= self.pre_strain < 0.2):
+        if self.pre_strain is not None and not (
+            math.isfinite(self.pre_strain) and 0 <= self.pre_strain < 0.2
+        ):
             raise ParameterError(
                 f"invalid `pre_strain`: {self.pre_strain!r} (allowed: None or a strain in [0, 0.2))",
                 field="pre_strain",
@@ -98,18 +102,22 @@ class WireLaw:
         """The `WireBank` keywords of this law (none for `liang_rogers`: the default path)."""
         if self.constitutive == "liang_rogers":
             return {}
-        out: dict[str, Any] = {"constitutive": self.constitutive, "initial_martensite": self.initial_martensite}
+        out: dict[str, Any] = {
+            "constitutive": self.constitutive,
+            "initial_martensite": self.initial_martensite,
+        }
         if self.pre_strain is not None:
             out["pre_strain"] = self.pre_strain
         return out
 
-    def solver(self, rtol: float = 1e-6, atol: float = 1e-8) -> dict[str, Any]:
+    def solver(self, rtol: float = 1e-6, atol: float = 1e-8, *, cooling: bool = False) -> dict[str, Any]:
         """`WireBank.advance` keywords for the paper's protocols: the adaptive Dormand-Prince
         solver (`rtol`, `atol`) for `liang_rogers`; for `brinson`, its implicit step of
-        `BRINSON_DT` (the core has no error-controlled step for it)."""
+        `BRINSON_DT` (`BRINSON_COOLING_DT` when `cooling`, no drive), the core having no
+        error-controlled step for it."""
         if self.constitutive == "liang_rogers":
             return {"method": "adaptive", "rtol": rtol, "atol": atol}
-        return {"method": "rk4", "dt": BRINSON_DT}
+        return {"method": "rk4", "dt": BRINSON_COOLING_DT if cooling else BRINSON_DT}
 
     def describe(self) -> str:
         """One phrase for reports."""

@@ -124,7 +124,8 @@ class PulseRun:
     Time series (one value per record, `time` in s): `wire_C` the hottest driven wire,
     `reading_C` the thermocouple and its band (`reading_inner_C` at the wire's surface,
     `reading_outer_C` one bead beyond it; `None` bare: no cast to read), `martensite` the mean
-    martensite fraction of the driven wires, `contraction_mm` the SDS's contraction.
+    martensite fraction of the driven wires and `twinned` its twinned part (0 for `liang_rogers`),
+    `contraction_mm` the SDS's contraction.
     `peak_wire_C`: the core's peak over the run (between records too); `energy_J` the electrical
     energy per driven wire; `shells` the cast's shell count."""
 
@@ -143,6 +144,7 @@ class PulseRun:
     reading_C: NDArray[np.float64] | None = None
     reading_inner_C: NDArray[np.float64] | None = None
     reading_outer_C: NDArray[np.float64] | None = None
+    twinned: NDArray[np.float64] | None = None
 
     @property
     def heating(self) -> NDArray[np.bool_]:
@@ -179,6 +181,7 @@ class PulseRun:
             "stroke_mm": self.stroke_mm,
             "end_wire_C": float(self.wire_C[-1]),
             "end_martensite": float(self.martensite[-1]),
+            "end_twinned": None if self.twinned is None else float(self.twinned[-1]),
             "end_contraction_mm": float(self.contraction_mm[-1]),
             "reset": self.reset,
             "reset_s": self.reset_s,
@@ -257,7 +260,7 @@ def open_loop_pulse(
         )
     tc = thermocouple or Thermocouple()
     bank = sds_bank(geometry, sheath)
-    solver = geometry.law.solver()
+    solver, cooling = geometry.law.solver(), geometry.law.solver(cooling=True)
     drive = np.zeros((1, geometry.channels))
     drive[0, :sets] = voltage
     driven = np.arange(sets * geometry.strands)
@@ -272,6 +275,7 @@ def open_loop_pulse(
             float(temp[w]),
             float(np.mean(np.asarray(bank.martensite_fraction)[0, driven])),
             float(np.asarray(bank.sds_contraction)[0, 0] * 1e3),
+            float(np.mean(np.asarray(bank.twinned_fraction)[0, driven])),
         ]
         if sheath is not None:
             shells = np.asarray(bank.sheath_temperature)[0, driven[w]]
@@ -287,7 +291,7 @@ def open_loop_pulse(
         record((i + 1) * heat_s / n_heat)
     n_cool = max(1, round(cool_s / COOL_RECORD_S))
     for i in range(n_cool):
-        bank.advance(cool_s / n_cool, voltage=0.0 * drive, **solver)
+        bank.advance(cool_s / n_cool, voltage=0.0 * drive, **cooling)
         record(heat_s + (i + 1) * cool_s / n_cool)
     a = np.array(rows)
     return PulseRun(
@@ -303,9 +307,10 @@ def open_loop_pulse(
         peak_wire_C=float(np.asarray(bank.peak_temperature)[0, driven].max()),
         energy_J=float(np.mean(np.asarray(bank.energy_electrical)[0, driven])),
         shells=None if sheath is None else int(np.asarray(bank.sheath_temperature).shape[-1]),
-        reading_C=a[:, 4] if sheath is not None else None,
-        reading_inner_C=a[:, 5] if sheath is not None else None,
-        reading_outer_C=a[:, 6] if sheath is not None else None,
+        twinned=a[:, 4],
+        reading_C=a[:, 5] if sheath is not None else None,
+        reading_inner_C=a[:, 6] if sheath is not None else None,
+        reading_outer_C=a[:, 7] if sheath is not None else None,
     )
 
 

@@ -427,13 +427,26 @@ def cast_heading() -> str:
     return f"The SDS cast in {paper.SDS_SILICONE} beside the bare wire"
 
 
+def _reading(s: Mapping[str, Any]) -> str:
+    """A pulse's peak thermocouple reading with its band (empty bare: no cast to read)."""
+    if "peak_reading_C" not in s:
+        return ""
+    lo, hi = s["peak_reading_band_C"]
+    return f"{s['peak_reading_C']:.1f} (band {lo:.1f}-{hi:.1f})"
+
+
 def cast_text(cs: Mapping[str, Any]) -> str:
-    """The SDS-level protocols on the cast SDS beside the bare wire: what moved and why, the
-    thermocouple's reading, and the parameters that are choices rather than fits."""
+    """The SDS-level protocols on every model variant (the paper's bare wire, the rate form in
+    the cast, the paper's actuator): what moved and why, the thermocouple's reading, and the
+    parameters that are choices rather than fits."""
     sh, tc, wire = cs["sheath"], cs["thermocouple"], cs["wire"]
+    keys = list(cs["variants"])
+    labels = [cs["variants"][k]["label"] for k in keys]
+    sums = {k: cs["pulse"][k].summary() for k in keys}
+    models = cs["sds_model"]
     bare, cast = cs["pulse"]["bare"], cs["pulse"]["cast"]
-    b, c = bare.summary(), cast.summary()
-    sb, sc = cs["sds_model"]["bare"], cs["sds_model"]["cast"]
+    b, lr, c = sums["bare"], sums["cast_liang_rogers"], sums["cast"]
+    sb, sc = models["bare"], models["cast"]
     r_w = wire["diameter"] / 2
     r_c = sh["cell_radius_m"]
     rho_c_s = sh["density_kg_per_m3"] * sh["specific_heat_J_per_kgK"]
@@ -451,101 +464,129 @@ def cast_text(cs: Mapping[str, Any]) -> str:
     steady_pct = np.log(r_tc / r_w) / k2pi / r_total * 100
     held_reading = paper.A_F_C - steady_pct / 100 * (paper.A_F_C - wire["ambient_temperature"])
     t0 = wire["ambient_temperature"]
+    area = np.pi * r_w**2
+    wires_per_sds = cast.sets * cs["strands_per_set"]
+    # The tendon's pull on the contracted brinson SDS after the cooling (500 N/m, 0.5 N preload).
+    pull_N = paper.BIAS_SPRING_N_PER_M * max(0.0, c["end_contraction_mm"]) * 1e-3 + 0.5
+    pull_MPa = pull_N / (wires_per_sds * area) / 1e6
+    s_s, s_f = wire["detwin_start_stress"], wire["detwin_finish_stress"]
+    reset_N = s_s * wires_per_sds * area
+    la_stroke_mm = wire["eps_r"] * wire["length"] / (1 + wire["eps_r"]) * 1e3
 
     def state(s: Mapping[str, Any]) -> str:
         left = max(0.0, s["end_contraction_mm"])
         tail = f"reset {s['reset_s']:.2f} s after the pulse" if s["reset"] else "not reset"
+        twin = (
+            f" ({s['end_twinned'] / max(s['end_martensite'], 1e-12):.0%} of it twinned)"
+            if s["end_twinned"]
+            else ""
+        )
         return (
-            f"{s['end_wire_C']:.1f} C, xi {s['end_martensite']:.2f}, {left:.2f} mm still contracted ({tail})"
+            f"{s['end_wire_C']:.1f} C, xi {s['end_martensite']:.2f}{twin}, {left:.2f} mm contracted ({tail})"
         )
 
     def full(s: Mapping[str, Any]) -> str:
         if s["full_stroke_s"] is None:
             return "not within the run"
-        return f"{s['full_stroke_s'] * 1e3:.0f} ms (wires at {s['full_stroke_wire_C']:.0f} C then)"
+        return f"{s['full_stroke_s'] * 1e3:.0f} ms ({s['full_stroke_wire_C']:.0f} C)"
 
+    def row(name: str, cells: list[str], paper_cell: str = "") -> str:
+        return f"| {name} | {' | '.join(cells)} | {paper_cell} |"
+
+    su = [sums[k] for k in keys]
+    ms = [models[k] for k in keys]
     rows = [
-        "| | bare wire | cast | paper |",
-        "|---|---|---|---|",
-        f"| Fig. 2: stroke at {paper.SUPPLY_CURRENT_A:g} A for {sb['heat_s'] * 1e3:.0f} ms (mm) | "
-        f"{sb['stroke_mm']:.2f} | {sc['stroke_mm']:.2f} | about {paper.SDS_CONTRACTION_MM:g} |",
-        f"| {paper.SUPPLY_CURRENT_A:g} A held on: {runs.FULL_STROKE_FRACTION * 100:.0f} % of eps_r L0 = "
-        f"{sb['full_stroke_mm']:.1f} mm after | {full(sb)} | {full(sc)} | |",
-        f"| open-loop pulse: peak wire temperature (C) | {b['peak_wire_C']:.1f} | {c['peak_wire_C']:.1f} | |",
-        f"| open-loop pulse: least martensite fraction | {b['least_martensite']:.3f} | "
-        f"{c['least_martensite']:.3f} | |",
-        f"| open-loop pulse: largest contraction (mm) | {b['stroke_mm']:.2f} | {c['stroke_mm']:.2f} | |",
-        f"| after the {bare.cool_s:g} s of cooling | {state(b)} | {state(c)} | the cycles repeat |",
-        f"| thermocouple reading: peak (C) | | {c['peak_reading_C']:.1f} "
-        f"(band {c['peak_reading_band_C'][0]:.1f}-"
-        f"{c['peak_reading_band_C'][1]:.1f}) | Fig. 15: curves, no numbers |",
-    ]
+        f"| | {' | '.join(labels)} | paper |",
+        "|---" * (len(keys) + 2) + "|",
+        row(f"Fig. 2: stroke at {paper.SUPPLY_CURRENT_A:g} A for {sb['heat_s'] * 1e3:.0f} ms (mm)",
+            [f"{m['stroke_mm']:.2f}" for m in ms], f"about {paper.SDS_CONTRACTION_MM:g}"),
+        row(f"{paper.SUPPLY_CURRENT_A:g} A held on: {runs.FULL_STROKE_FRACTION * 100:.0f} % of the "
+            "recoverable stroke after", [f"{full(m)} of {m['full_stroke_mm']:.2f} mm" for m in ms]),
+        row("open-loop pulse: peak wire temperature (C)", [f"{s['peak_wire_C']:.1f}" for s in su]),
+        row("open-loop pulse: least martensite fraction", [f"{s['least_martensite']:.3f}" for s in su]),
+        row("open-loop pulse: largest contraction (mm)", [f"{s['stroke_mm']:.2f}" for s in su]),
+        row(f"after the {bare.cool_s:g} s of cooling", [state(s) for s in su], "the cycles repeat"),
+        row("thermocouple reading: peak (C)",
+            [_reading(s) for s in su], "Fig. 15: curves, no numbers"),
+    ]  # fmt: skip
     drive = f"{paper.TABLE1_VOLTAGE_V:g} V / {bare.heat_s * 1e3:.0f} ms"
     return "\n".join(
         [
             f"The paper's SDSs are cast in {paper.SDS_SILICONE} ({paper.SDS_TOTAL_LENGTH_MM:g} x "
-            f"{paper.SDS_WIDTH_MM:g} x {paper.SDS_HEIGHT_MM:g} mm, {paper.WIRES_IN_MODEL} strands across); "
-            "its own model (Table A1) and the rest of this report are the bare wire. Here the SDS-level "
-            f"protocols run on both: Table A1's SDS model (Fig. 2) and the open-loop pulse ({drive}, "
-            f"{bare.sets} sets of one of the ankle's SDSs against its tendon) with the paper's "
-            f"{bare.cool_s:g} s of cooling. The cast is `amm.Sheath.ecoflex_00_30()`: a cell of radius "
-            f"{r_c * 1e3:.3f} mm of silicone around each wire, {sh['shells']} shells, k = "
-            f"{sh['conductivity_W_per_mK']:g} W/(m K), rho = {sh['density_kg_per_m3']:g} kg/m3, c = "
-            f"{sh['specific_heat_J_per_kgK']:g} J/(kg K), its free faces "
-            f"({sh['outer_area_ratio']:.3f} of the "
-            f"cell's surface) losing heat at {sh['outer_h_W_per_m2K']:g} W/(m2 K), perfect contact "
-            "(docs/physics.md, 'Silicone sheath'). The bare numbers are the same runs without the cast.",
+            f"{paper.SDS_WIDTH_MM:g} x {paper.SDS_HEIGHT_MM:g} mm, {paper.WIRES_IN_MODEL} strands across), "
+            "and their cold wires detwin when stretched; the paper's own model (Table A1) is a bare wire "
+            "with the Liang-Rogers rate form. Here the SDS-level protocols run on three variants: the "
+            "paper's model, the rate form in the cast (the cast's thermal effect alone), and the paper's "
+            'actuator, the total-form law with two martensites (`constitutive="brinson"`) in the cast: '
+            f"Table A1's SDS model (Fig. 2) and the open-loop pulse ({drive}, {bare.sets} sets of one of the "
+            f"ankle's SDSs against the paper's {paper.BIAS_SPRING_N_PER_M:g} N/m bias spring) with the "
+            f"paper's {bare.cool_s:g} s of cooling. The wires are installed detwinned, as delivered. The "
+            f"cast is `amm.Sheath.ecoflex_00_30()`: a cell of radius {r_c * 1e3:.3f} mm of silicone around "
+            f"each wire, {sh['shells']} shells, k = {sh['conductivity_W_per_mK']:g} W/(m K), rho = "
+            f"{sh['density_kg_per_m3']:g} kg/m3, c = {sh['specific_heat_J_per_kgK']:g} J/(kg K), its free "
+            f"faces ({sh['outer_area_ratio']:.3f} of the cell's surface) losing heat at "
+            f"{sh['outer_h_W_per_m2K']:g} W/(m2 K), perfect contact (docs/physics.md, 'Silicone sheath').",
             "",
             *rows,
             "",
-            "**What moved and why.** The heat capacity next to the wire: the wire holds "
-            f"{c_wire * 1e3:.1f} mJ/(m K); in the {bare.heat_s:g} s pulse heat diffuses about "
-            f"sqrt(alpha t) = {depth * 1e3:.2f} mm into the silicone, whose annulus that thick holds "
-            f"{c_near * 1e3:.0f} mJ/(m K), {c_near / c_wire:.1f} times the wire's. So the same electrical "
-            f"energy ({b['energy_J']:.2f} J per bare wire, {c['energy_J']:.2f} J per cast one) heats the "
-            "cast "
-            f"wire to {c['peak_wire_C']:.0f} C instead of {b['peak_wire_C']:.0f} C, and Table A1's "
+            "**What moved and why: the cast (peak temperature, stroke time, cooling).** The heat capacity "
+            f"next to the wire: the wire holds {c_wire * 1e3:.1f} mJ/(m K); in the {bare.heat_s:g} s pulse "
+            f"heat diffuses about sqrt(alpha t) = {depth * 1e3:.2f} mm into the silicone, whose annulus that "
+            f"thick holds {c_near * 1e3:.0f} mJ/(m K), {c_near / c_wire:.1f} times the wire's. So the same "
+            f"electrical energy ({b['energy_J']:.2f} J per bare wire, {c['energy_J']:.2f} J per cast one) "
+            f"heats the cast wire to {c['peak_wire_C']:.1f} C (rate form {lr['peak_wire_C']:.1f} C: the law "
+            f"hardly matters here) instead of {b['peak_wire_C']:.0f} C, and Table A1's "
             f"{sb['heat_s'] * 1e3:.0f} ms at {paper.SUPPLY_CURRENT_A:g} A, enough for the bare wire's full "
             f"stroke, gives the cast one {sc['stroke_mm']:.2f} mm: the cast SDS needs the current about "
             f"{(sc['full_stroke_s'] or float('nan')) / (sb['full_stroke_s'] or float('nan')):.1f} times as "
             "long. The cooling moves the other way: the bare wire loses its heat only through its own "
-            f"surface (time constant rho c d / (4 h) = {tau_bare:.1f} s at h = {wire['h0']:g} W/(m2 K)) "
-            "and is "
-            f"still {b['end_wire_C'] - t0:.0f} K above ambient after {bare.cool_s:g} s, a "
-            f"{1 - b['end_martensite']:.0%} austenite wire holding {b['end_contraction_mm']:.2f} mm: the "
-            "next pulse would start from a contracted SDS. The cast wire passes its heat into the whole "
-            f"cell ({c_cell / c_wire:.0f} times the wire's heat capacity), which the pulse's energy warms "
-            f"by only {spread_K:.1f} K when spread evenly (the wire ends {c['end_wire_C'] - t0:.1f} K above "
-            f"ambient), so it is back in martensite {c['reset_s']:.2f} s after the pulse: the cycles of "
-            "Table 1 reset, as the paper's repeated measurements need.",
+            f"surface (time constant rho c d / (4 h) = {tau_bare:.1f} s at h = {wire['h0']:g} W/(m2 K)) and "
+            f"is still {b['end_wire_C'] - t0:.0f} K above ambient after {bare.cool_s:g} s, a "
+            f"{1 - b['end_martensite']:.0%} austenite wire holding {b['end_contraction_mm']:.2f} mm. The "
+            f"cast wire passes its heat into the whole cell ({c_cell / c_wire:.0f} times the wire's heat "
+            f"capacity), which the pulse's energy warms by only {spread_K:.1f} K when spread evenly (the "
+            f"wire ends {c['end_wire_C'] - t0:.1f} K above ambient): it is back in martensite within the "
+            f"{bare.cool_s:g} s.",
+            "",
+            "**What moved and why: the law (stroke, the state after the cooling).** In the total form "
+            "the strain is measured from the austenite length `L_A = L0 / (1 + eps_L)` of a wire installed "
+            f"detwinned, so the recoverable stroke is eps_L L_A = {la_stroke_mm:.2f} mm, not eps_r L0 = "
+            f"{wire['eps_r'] * wire['length'] * 1e3:.1f} mm; the pulse's {c['stroke_mm']:.2f} mm is that "
+            "less the elastic strain of the tendon's pull. After the cooling the rate-form SDS is reset "
+            f"({lr['reset_s']:.2f} s after the pulse), because the rate form re-lengthens a cooling wire by "
+            "itself at any stress. The total-form SDS is back in martensite too, but twinned, at its short "
+            f"length: {c['end_contraction_mm']:.2f} mm are left, since the spring pulls only {pull_N:.2f} N "
+            f"({pull_MPa:.0f} MPa per wire) where detwinning starts at {s_s / 1e6:.0f} MPa; resetting this "
+            f"SDS would take at least {reset_N:.1f} N, and finishing it {s_f / s_s * reset_N:.1f} N. Against "
+            f"the paper's spring the SDS therefore does not reset; in the ankle the antagonist, the other "
+            "AMM's cold wires pulled through the joint, does it (Table 1 below).",
             "",
             "**The thermocouple's reading (Fig. 15).** The paper's thermocouple "
-            f"({paper.THERMOCOUPLE_AWG} AWG "
-            f"type {paper.THERMOCOUPLE_TYPE}, spot-welded to the wire and cast in) reads the silicone at its "
-            f"junction. The model reads the cast at {tc['offset_m'] * 1e6:.1f} um beyond the wire's surface "
-            f"(r = {r_tc * 1e3:.4f} mm), the centre of a bead one {paper.THERMOCOUPLE_AWG} AWG conductor "
-            f"({tc['span_m'] * 1e3:.3f} mm) across that touches the wire, the band being the bead's span. "
-            f"During the pulse it lags the wire: it peaks at {c['peak_reading_C']:.1f} C at "
-            f"{c['peak_reading_s']:.2f} s, {c['wire_minus_reading_at_peak_K']:.0f} K below the wire, because "
-            "while the wire heats, the flux into the cast is large and the gradient across the bead's "
-            f"{tc['offset_m'] * 1e6:.0f} um of silicone steep. In a steady hold the gap is "
-            f"small: the conduction resistance out to the bead is {steady_pct:.1f} % of the cell's series "
-            "resistance, so the reading sits that fraction of the wire's rise below it: a wire held at "
+            f"({paper.THERMOCOUPLE_AWG} AWG type {paper.THERMOCOUPLE_TYPE}, spot-welded to the wire and cast "
+            f"in) reads the silicone at its junction. The model reads the cast at {tc['offset_m'] * 1e6:.1f} "
+            f"um beyond the wire's surface (r = {r_tc * 1e3:.4f} mm), the centre of a bead one "
+            f"{paper.THERMOCOUPLE_AWG} AWG conductor ({tc['span_m'] * 1e3:.3f} mm) across that touches the "
+            "wire, the band being the bead's span. During the pulse it lags the wire: on the actuator it "
+            f"peaks at {c['peak_reading_C']:.1f} C at {c['peak_reading_s']:.2f} s, "
+            f"{c['wire_minus_reading_at_peak_K']:.0f} K below the wire, because while the wire heats the "
+            "flux into the cast is large and the gradient across the bead's "
+            f"{tc['offset_m'] * 1e6:.0f} um of silicone steep. In a steady hold the gap is small: the "
+            f"conduction resistance out to the bead is {steady_pct:.1f} % of the cell's series resistance, "
+            "so the reading sits that fraction of the wire's rise below it: a wire held at "
             f"A_f = {paper.A_F_C:g} C reads {held_reading:.1f} C. The paper's Fig. 15 is such a hold and "
-            "gives no numbers beyond its A_f line ('temperature remains relatively stable upon reaching' "
-            f"it): the model's thermocouple would show its plateau {paper.A_F_C - held_reading:.1f} K under "
-            "the wire. Our holds (Fig. 13 and 15 above) run on the bare wire: the hold controller's "
-            "feed-forward and thermal observer model the bare wire's heat balance, and on the cast they "
-            "do not bring the wires into the band (docs/experiments.md).",
+            "gives no numbers beyond its A_f line: the model's thermocouple would show its plateau "
+            f"{paper.A_F_C - held_reading:.1f} K under the wire. Figure cast_fig15_temperature draws the "
+            "open-loop pulse's heating (orange) and cooling (blue) on the paper's model and on the actuator.",
             "",
             "**Anchors and choices.** Nothing of the cast is fitted to the paper: the density is "
             "Smooth-On's, the conductivity and specific heat typical of unfilled silicone (the specific heat "
             f"uncertain by about 15 %), the face coefficient {sh['outer_h_W_per_m2K']:g} W/(m2 K) and the "
-            "perfect contact choices; the pulse's peak depends most on the contact and the conductivity "
-            "(docs/physics.md). Still fitted, as for the bare wire: the moment arm (solved on Table 1's "
-            f"m = {paper.TABLE1_SDS[ANCHOR]} row with the bare wire), the {paper.SET_RESISTANCE_OHM:g} ohm "
-            "set's "
-            "lead resistance and the core's bearing stress (from the paper's "
+            "perfect contact choices. The total form's detwinning stresses "
+            f"({s_s / 1e6:.0f} / {s_f / 1e6:.0f} MPa) are chosen from the vendor's resetting load, not "
+            "fitted (docs/physics.md, 'Parameters and installation'); the installed state is a choice. "
+            "Still fitted, as for the bare wire: the moment arm of each ankle (Table 1's "
+            f"m = {paper.TABLE1_SDS[ANCHOR]} row), the {paper.SET_RESISTANCE_OHM:g} ohm set's lead "
+            f"resistance and, for the rate form, the bearing stress (from the paper's "
             f"{paper.BEARING_CAPACITY_N:g} N).",
         ]
     )

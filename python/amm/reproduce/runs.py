@@ -21,8 +21,10 @@ from ..design.report import PAPER_CAST_DESIGN, PAPER_CYCLE_HZ, cast_sentence
 from ..experiments import ankle as ankle_ex
 from ..experiments import matrix as matrix_ex
 from ..experiments.results import figures_of, to_plain
+from ..matrix import WireLaw
 from . import cast as cast_sds
 from .experiment import Context, Outcome
+from .variants import ACTUATOR, PAPER_MODEL, VARIANTS
 
 #: Heating of the SDS stroke run: 1.2 A (Table A1) for this long, s (ours: the stroke is complete
 #: by about 100 ms; Fig. 2 shows the same pulse).
@@ -85,8 +87,9 @@ MATRIX_FIGURES = (
 MATRIX_BY_FUNCTION = {f.function: f for f in MATRIX_FIGURES}
 
 
-def sds_model_bank(sheath: Sheath | None = None) -> WireBank:
-    """Table A1's SDS model: 8 wires against the 500 N/m bias spring, bare or cast in `sheath`."""
+def sds_model_bank(sheath: Sheath | None = None, law: WireLaw | None = None) -> WireBank:
+    """Table A1's SDS model: 8 wires against the 500 N/m bias spring, bare or cast in `sheath`,
+    following `law` (default the paper's `liang_rogers`)."""
     return WireBank(
         WireParams.table_a1(),
         1,
@@ -95,19 +98,28 @@ def sds_model_bank(sheath: Sheath | None = None) -> WireBank:
         strands_per_channel=1,
         load=Load.bias_spring(paper.BIAS_SPRING_N_PER_M),
         sheath=sheath,
+        **(law or WireLaw()).bank_kwargs(),
     )
 
 
-def sds_stroke(sheath: Sheath | None, quick: bool) -> dict[str, Any]:
+def _sds_solver(law: WireLaw | None, cooling: bool = False) -> dict[str, Any]:
+    """The SDS model's solver: the adaptive one at `advance`'s default tolerances for
+    `liang_rogers`, the law's own step for `brinson`."""
+    return (law or WireLaw()).solver(rtol=1e-6, atol=1e-6, cooling=cooling)
+
+
+def sds_stroke(sheath: Sheath | None, quick: bool, law: WireLaw | None = None) -> dict[str, Any]:
     """Table A1's SDS model (`sds_model_bank`): 1.2 A for `SDS_HEAT_S`, then cooling; the stroke."""
-    bank = sds_model_bank(sheath)
+    bank = sds_model_bank(sheath, law)
+    solver = _sds_solver(law)
     t, x = [0.0], [0.0]
     for _ in range(round(SDS_HEAT_S / 1e-3)):
-        bank.advance(1e-3, current=paper.SUPPLY_CURRENT_A, method="adaptive")
+        bank.advance(1e-3, current=paper.SUPPLY_CURRENT_A, **solver)
         t.append(t[-1] + 1e-3)
         x.append(float(np.asarray(bank.displacement)[0, 0]))
+    cooling = _sds_solver(law, cooling=True)
     for _ in range(60 if quick else 240):
-        bank.advance(2e-2, current=0.0, method="adaptive")
+        bank.advance(2e-2, current=0.0, **cooling)
         t.append(t[-1] + 2e-2)
         x.append(float(np.asarray(bank.displacement)[0, 0]))
     return {
@@ -119,15 +131,18 @@ def sds_stroke(sheath: Sheath | None, quick: bool) -> dict[str, Any]:
     }
 
 
-def sds_heating_held(sheath: Sheath | None) -> dict[str, Any]:
+def sds_heating_held(sheath: Sheath | None, law: WireLaw | None = None) -> dict[str, Any]:
     """Table A1's SDS model with its 1.2 A held on for `SDS_HELD_S`: when the stroke reaches
     `FULL_STROKE_FRACTION` of the wires' recoverable `eps_r L0`, and how hot they are then."""
-    bank = sds_model_bank(sheath)
+    bank = sds_model_bank(sheath, law)
+    solver = _sds_solver(law)
     p = WireParams.table_a1()
-    full = p.eps_r * p.length
+    # The recoverable stroke: eps_r of L0 in the rate form; in the total form eps_L of the
+    # austenite length L_A = L0 / (1 + eps_L) of a wire installed detwinned and unloaded.
+    full = p.eps_r * p.length / (1.0 + p.eps_r if law is not None and law.detwins else 1.0)
     t, x, hot = [0.0], [0.0], [p.ambient_temperature]
     for _ in range(round(SDS_HELD_S / 1e-3)):
-        bank.advance(1e-3, current=paper.SUPPLY_CURRENT_A, method="adaptive")
+        bank.advance(1e-3, current=paper.SUPPLY_CURRENT_A, **solver)
         t.append(t[-1] + 1e-3)
         x.append(float(np.asarray(bank.displacement)[0, 0]))
         hot.append(float(np.asarray(bank.temperature).max()))
@@ -247,23 +262,35 @@ def beyond(ctx: Context) -> Outcome:
 
 
 def cast(ctx: Context) -> Outcome:
-    """The SDS cast in Ecoflex 00-30 (`amm.Sheath.ecoflex_00_30`) beside the bare wire, on the
-    SDS-level protocols: Table A1's SDS model (its 1.2 A pulse, and the current held on until the
+    """The SDS-level protocols on every model variant (`variants.VARIANTS`: the paper's bare
+    `liang_rogers` wire, the rate form in the cast, and the paper's actuator, `brinson` wires cast
+    in Ecoflex 00-30): Table A1's SDS model (its 1.2 A pulse, and the current held on until the
     stroke is complete) and the paper's open-loop pulse on one of the ankle's SDSs (peak
-    temperature, the thermocouple's reading, the state after the 6 s of cooling). Not shortened by
-    `--quick`: the state after the paper's 6 s is the result."""
+    temperature, the thermocouple's reading, the state after the 6 s of cooling). The SDS-level
+    wires are installed detwinned, as delivered. Not shortened by `--quick`: the state after the
+    paper's 6 s is the result."""
     sheath = Sheath.ecoflex_00_30()
-    stroke = {"bare": {**ctx.results["sds"], **sds_heating_held(None)}}
-    ctx.progress(0.1)
-    stroke["cast"] = {**sds_stroke(sheath, ctx.quick), **sds_heating_held(sheath)}
-    ctx.progress(0.4)
-    bare = cast_sds.open_loop_pulse(ctx.geometry, None)
-    ctx.progress(0.5)
-    cast_run = cast_sds.open_loop_pulse(ctx.geometry, sheath)
-    ctx.progress(1.0)
+    stroke: dict[str, Any] = {}
+    pulse: dict[str, Any] = {}
+    shells = None
+    for j, v in enumerate(VARIANTS):
+        law = WireLaw(v.constitutive)
+        if v is PAPER_MODEL:
+            stroke[v.key] = {**ctx.results["sds"], **sds_heating_held(None)}
+        else:
+            stroke[v.key] = {**sds_stroke(v.sheath, ctx.quick, law), **sds_heating_held(v.sheath, law)}
+        ctx.progress((j + 0.5) / len(VARIANTS))
+        run = cast_sds.open_loop_pulse(ctx.geometry.replace(law=law), v.sheath)
+        shells = run.shells if run.shells is not None else shells
+        pulse[v.key] = run
+        ctx.progress((j + 1.0) / len(VARIANTS))
     tc = cast_sds.Thermocouple()
     data = {
         "wire": ctx.geometry.wire.to_dict(),
+        "strands_per_set": ctx.geometry.strands,
+        "variants": {
+            v.key: {"label": v.label, "constitutive": v.constitutive, "cast": v.cast} for v in VARIANTS
+        },
         "sheath": {
             "preset": "ecoflex_00_30",
             "cell_radius_m": sheath.cell_radius,
@@ -272,7 +299,7 @@ def cast(ctx: Context) -> Outcome:
             "specific_heat_J_per_kgK": sheath.specific_heat,
             "outer_h_W_per_m2K": sheath.outer_h,
             "outer_area_ratio": sheath.outer_area_ratio,
-            "shells": cast_run.shells,
+            "shells": shells,
             "contact_conductance_W_per_m2K": sheath.contact_conductance,
         },
         "thermocouple": {
@@ -282,12 +309,13 @@ def cast(ctx: Context) -> Outcome:
             "radius_m": tc.radii(ctx.geometry.wire.diameter)[0],
         },
         "sds_model": stroke,
-        "pulse": {"bare": bare, "cast": cast_run},
+        "pulse": pulse,
     }
+    bare, built = pulse[PAPER_MODEL.key], pulse[ACTUATOR.key]
     figures = {
-        "cast_fig02_sds": cast_sds.stroke_figure(stroke["bare"], stroke["cast"]),
-        "cast_pulse": cast_sds.pulse_figure(bare, cast_run),
-        "cast_fig15_temperature": cast_sds.temperature_figure(bare, cast_run, ctx.geometry.wire.a_f),
+        "cast_fig02_sds": cast_sds.stroke_figure(stroke[PAPER_MODEL.key], stroke[ACTUATOR.key]),
+        "cast_pulse": cast_sds.pulse_figure(bare, built),
+        "cast_fig15_temperature": cast_sds.temperature_figure(bare, built, ctx.geometry.wire.a_f),
     }
     return Outcome(data, figures)
 
