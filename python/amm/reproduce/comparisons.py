@@ -5,6 +5,12 @@ needs and where our number comes from (a dotted path into the results: an experi
 attributes or keys; `geometry`, `paper` and `derived` name the ankle geometry, `amm.paper` and the
 few numbers computed in `derived`). Quantities and notes are format strings over `facts`, so that
 every number in them comes from `amm.paper`, the geometry or the results.
+
+Model variants (`variants`): `ours` is the paper's own model (the bare `liang_rogers` wire of
+Table A1), the column every explanation of the report refers to; `built`, where a row has one, is
+the same protocol on the paper's actuator as built (`variants.ACTUATOR`: cast, `brinson`), shown
+beside it with its own relative difference to the paper. A row without an actuator run (or, under
+`--quick`, an index the actuator did not run) has none.
 """
 
 from __future__ import annotations
@@ -42,20 +48,35 @@ class Comparison:
     kind: str = "result"
     source: str = ""
     note: str = ""
+    built: float | bool | None = None
 
     @property
     def rel_diff(self) -> float:
         """(ours - paper) / paper; 0 or 1 for booleans (match / mismatch)."""
-        if isinstance(self.paper, bool) or isinstance(self.ours, bool):
-            return 0.0 if bool(self.paper) == bool(self.ours) else 1.0
-        p, o = float(self.paper), float(self.ours)
-        return (o - p) / p if p != 0 else (0.0 if o == 0 else math.inf)
+        return _rel(self.paper, self.ours)
+
+    @property
+    def built_rel_diff(self) -> float | None:
+        """(built - paper) / paper for the actuator as built; None without it."""
+        return None if self.built is None else _rel(self.paper, self.built)
 
     def to_dict(self) -> dict[str, Any]:
-        """Plain record with the relative difference."""
+        """Plain record with the relative differences (`built` keys only where the row has one)."""
         d = asdict(self)
         d["rel_diff"] = self.rel_diff
+        if self.built is None:
+            d.pop("built")
+        else:
+            d["built_rel_diff"] = self.built_rel_diff
         return d
+
+
+def _rel(paper_value: float | bool, ours: float | bool) -> float:
+    """(ours - paper) / paper; 0 or 1 for booleans (match / mismatch)."""
+    if isinstance(paper_value, bool) or isinstance(ours, bool):
+        return 0.0 if bool(paper_value) == bool(ours) else 1.0
+    p, o = float(paper_value), float(ours)
+    return (o - p) / p if p != 0 else (0.0 if o == 0 else math.inf)
 
 
 @dataclass(frozen=True)
@@ -65,7 +86,9 @@ class Row:
     `key`: the paper's key (a list expands to `key[i]`, with `{index_name}` in the texts set to
     the paper's `index_of[i]`); `ours`: dotted path to our value (indexed like the key);
     `needs`: the experiment without which the row is left out; `anchor_kind`/`anchor_note`:
-    kind and note of the `ANCHOR` element of a Table 1 list."""
+    kind and note of the `ANCHOR` element of a Table 1 list; `built`: dotted path to the actuator's
+    value (its experiment's name first; left out when that did not run), `built_index` the path to
+    the labels (m or n) a list of it is indexed by."""
 
     key: str
     quantity: str
@@ -78,17 +101,19 @@ class Row:
     index_name: str = ""
     anchor_kind: str | None = None
     anchor_note: str | None = None
+    built: str | None = None
+    built_index: str | None = None
 
 
-_T1 = {"needs": "table1", "index_of": "ankle.table1.sds", "index_name": "m"}
-_TQ = {"needs": "torque", "index_of": "ankle.torque.n", "index_name": "n"}
+_T1 = {"needs": "table1", "index_of": "ankle.table1.sds", "index_name": "m", "built_index": "cast_table1.sds"}
+_TQ = {"needs": "torque", "index_of": "ankle.torque.n", "index_name": "n", "built_index": "cast_torque.n"}
 
 #: The table, in the order the report shows it.
 ROWS: tuple[Row, ...] = (
     Row("sds.effective_length_mm", "effective length of an SDS", "mm", "derived.wire_length_mm", "input",
         note="wire length L0 of the model"),
     Row("sds.contraction_mm", "SDS contraction (model, {supply_current_A:g} A, {sds_heat_ms:.0f} ms)", "mm",
-        "sds.stroke_mm", needs="sds"),
+        "sds.stroke_mm", needs="sds", built="cast.sds_model.cast.stroke_mm"),
     Row("sds.wires_in_model", "wires in the SDS model n1", "", "paper.WIRES_IN_MODEL", "input",
         note="{wires_in_model} wires per SDS also in the ankle: {channels} sets x {strands} strands"),
     Row("sds.bias_spring_N_per_m", "bias spring k", "N/m", "paper.BIAS_SPRING_N_PER_M", "input",
@@ -107,18 +132,21 @@ ROWS: tuple[Row, ...] = (
     Row("ankle.table1.sds", "driven SDSs m", "", "table1.sds", "input", **_T1),
     Row("ankle.table1.simulation_deg", "Table 1 simulated angle, m = {m}", "deg", "table1.simulation_deg",
         note="prediction (dorsiflexion)", anchor_kind="anchor",
-        anchor_note="moment arm solved from this number", **_T1),
+        anchor_note="moment arm solved from this number{built_anchor}", built="cast_table1.simulation_deg",
+        **_T1),
     Row("ankle.table1.dorsiflexion_deg", "Table 1 dorsiflexion (measured), m = {m}", "deg",
         "table1.dorsiflexion_deg",
-        anchor_note="ours is the anchor above ({anchor_deg:g} deg by construction)", **_T1),
+        anchor_note="ours is the anchor above ({anchor_deg:g} deg by construction)",
+        built="cast_table1.dorsiflexion_deg", **_T1),
     Row("ankle.table1.plantarflexion_deg", "Table 1 plantarflexion (measured), m = {m}", "deg",
-        "table1.plantarflexion_deg", **_T1),
+        "table1.plantarflexion_deg", built="cast_table1.plantarflexion_deg", **_T1),
     Row("ankle.torque.n", "wire sets n", "", "torque.n", "input", **_TQ),
     Row("ankle.torque.explosive_Nm", "explosive torque {explosive_drive}, n = {n}", "N m",
         "torque.explosive_Nm",
-        note="cannot follow from a {wire_diameter_mm:g} mm wire: see 'Explosive torque'", **_TQ),
+        note="cannot follow from a {wire_diameter_mm:g} mm wire: see 'Explosive torque'",
+        built="cast_torque.explosive_Nm", **_TQ),
     Row("ankle.torque.non_explosive_Nm", "non-explosive torque {non_explosive_drive}, n = {n}", "N m",
-        "torque.non_explosive_Nm", **_TQ),
+        "torque.non_explosive_Nm", built="cast_torque.non_explosive_Nm", **_TQ),
     Row("ankle.holding.hold_s", "time every held angle stays within +-{hold_tolerance_deg:g} deg", "s",
         "derived.hold_within_s", needs="holding",
         note="{holds} holds, largest error {hold_error_deg:.2f} deg in a {hold_s:g} s window{quick_note}"),
@@ -183,7 +211,15 @@ def facts(res: Mapping[str, Any], g: AnkleGeometry) -> dict[str, Any]:
         "hold_heat_V": d["hold_heat_V"],
         "paper_dorsi": paper.TABLE1_DORSIFLEXION_DEG[ANCHOR],
         "paper_plantar": paper.TABLE1_PLANTARFLEXION_DEG[ANCHOR],
+        "built_anchor": "",
     }
+    if "cast_table1" in res:
+        built_g = res["cast_table1"].geometry
+        f["built_anchor"] = (
+            " (as built: the actuator's own moment arm, solved from it too)"
+            if built_g.moment_arm != g.moment_arm
+            else " (as built: the bare wire's moment arm, so a prediction)"
+        )
     if "holding" in res:
         h = res["holding"].hold
         f |= {
@@ -220,20 +256,26 @@ def compare(res: Mapping[str, Any], g: AnkleGeometry) -> list[Comparison]:
         ref = paper.target(row.key)
         ours = _resolve(row.ours, sources)
         src = paper.source(row.key)
+        has_built = row.built is not None and row.built.split(".")[0] in res
+        built = _resolve(row.built, sources) if has_built and row.built is not None else None
         if not isinstance(ref, list):
             rows.append(
                 Comparison(row.key, row.quantity.format(**names), ref, _plain(ours), row.unit, row.kind, src,
-                           row.note.format(**names))
+                           row.note.format(**names), None if built is None else _plain(built))
             )  # fmt: skip
             continue
+        built_at: dict[Any, Any] = {}
+        if built is not None and row.built_index is not None:
+            built_at = dict(zip(_resolve(row.built_index, sources), built, strict=True))
         labels = paper.target(row.index_of) if row.index_of else ref
         for i, p in enumerate(ref):
             at_anchor = i == ANCHOR
             kind = row.anchor_kind if at_anchor and row.anchor_kind else row.kind
             note = row.anchor_note if at_anchor and row.anchor_note is not None else row.note
             each = {**names, row.index_name: labels[i]}
+            b = built_at.get(labels[i])
             rows.append(
                 Comparison(f"{row.key}[{i}]", row.quantity.format(**each), p, _plain(ours[i]), row.unit, kind,
-                           src, note.format(**each))
+                           src, note.format(**each), None if b is None else _plain(b))
             )  # fmt: skip
     return rows

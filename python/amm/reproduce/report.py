@@ -55,13 +55,20 @@ def _fmt(v: Any) -> str:
     return str(v)
 
 
-def _pct(c: Comparison) -> str:
-    r = c.rel_diff
+def _pct(c: Comparison, r: float | None = None) -> str:
+    r = c.rel_diff if r is None else r
     if isinstance(c.paper, bool):
         return "match" if r == 0 else "differs"
     if not math.isfinite(r):
         return "n/a"
     return f"{r * 100:+.1f} %"
+
+
+def _built(c: Comparison) -> tuple[str, str]:
+    """The actuator's value and its relative difference, or blanks where it did not run."""
+    if c.built is None or c.built_rel_diff is None:
+        return "", ""
+    return _fmt(c.built), _pct(c, c.built_rel_diff)
 
 
 def write_markdown(rep: Report, argv: Sequence[str]) -> None:
@@ -78,15 +85,25 @@ def write_markdown(rep: Report, argv: Sequence[str]) -> None:
         "Kinds: *result* = simulated by amm and compared; *anchor* = used to derive a parameter "
         "(equal by construction); *input* = a condition or parameter taken from the paper.",
         "",
+        "Model variants: *amm* is the paper's own model (Table A1: a bare wire in air with the "
+        "Liang-Rogers rate form, `constitutive=\"liang_rogers\"`), the one the paper simulated and the "
+        "rest of this report explains; *amm, as built* is the paper's actuator, each wire cast in "
+        f"{paper.SDS_SILICONE} with the total-form law of two martensites (`constitutive=\"brinson\"`), "
+        "the ankle's antagonist its real wires (see 'The SDS cast in' below). Each has its own "
+        "relative difference to the paper; a blank *as built* cell is a protocol the actuator did not "
+        "run (or, under --quick, a row it skipped).",
+        "",
         "## Every published number beside ours",
         "",
-        "| key | quantity | paper | amm | unit | rel. diff. | kind | source | note |",
-        "|---|---|---|---|---|---|---|---|---|",
+        "| key | quantity | paper | amm | amm, as built | unit | rel. diff. | as built: rel. diff. | kind | "
+        "source | note |",
+        "|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for c in rep.comparisons:
+        built, built_pct = _built(c)
         lines.append(
-            f"| `{c.key}` | {c.quantity} | {_fmt(c.paper)} | {_fmt(c.ours)} | {c.unit} | {_pct(c)} | "
-            f"{c.kind} | {c.source} | {c.note} |"
+            f"| `{c.key}` | {c.quantity} | {_fmt(c.paper)} | {_fmt(c.ours)} | {built} | {c.unit} | "
+            f"{_pct(c)} | {built_pct} | {c.kind} | {c.source} | {c.note} |"
         )
     res = rep.results
     if res.get("matrix"):
