@@ -151,27 +151,48 @@ def test_beyond_the_paper_section_states_the_runs_bandwidths(report_dir):
 
 
 def test_cast_sds_resets_where_the_bare_wire_does_not(report_dir):
-    """The paper's open-loop pulse and its 6 s of cooling: the cast SDS is back in martensite and
-    uncontracted, the bare one still holds a large part of its stroke; the cast wire peaks far below
-    the bare one and still transforms; the same electrical energy goes into both to a few %."""
+    """The paper's open-loop pulse and its 6 s of cooling on the three variants. The cast wires
+    peak far below the bare one and still transform, on the same electrical energy to a few %. The
+    rate form in the cast is back in martensite and uncontracted; the bare one still holds a large
+    part of its stroke. The actuator (brinson, cast) is back in martensite too, but twinned at its
+    short length: the 500 N/m spring pulls far below the detwinning stress, so it stays contracted."""
     data = json.loads((report_dir / "results.json").read_text())
-    pulse = data["experiments"]["cast"]["pulse"]
-    bare, cast = pulse["bare"], pulse["cast"]
-    assert bare["cool_s"] == cast["cool_s"] == paper.TABLE1_COOL_S  # not shortened by --quick
-    assert cast["reset"] and cast["end_martensite"] > 0.99
-    assert cast["end_contraction_mm"] < 0.01 * cast["stroke_mm"]
-    assert 0.0 < cast["reset_s"] < paper.TABLE1_COOL_S
+    cs = data["experiments"]["cast"]
+    pulse = cs["pulse"]
+    assert list(pulse) == list(cs["variants"]) == ["bare", "cast_liang_rogers", "cast"]
+    assert cs["variants"]["cast"]["constitutive"] == "brinson" and cs["variants"]["cast"]["cast"]
+    bare, rate, cast = pulse["bare"], pulse["cast_liang_rogers"], pulse["cast"]
+    assert bare["cool_s"] == cast["cool_s"] == rate["cool_s"] == paper.TABLE1_COOL_S  # not shortened
+    assert rate["reset"] and rate["end_martensite"] > 0.99
+    assert rate["end_contraction_mm"] < 0.01 * rate["stroke_mm"]
+    assert 0.0 < rate["reset_s"] < paper.TABLE1_COOL_S
     assert not bare["reset"] and bare["reset_s"] is None
     assert bare["end_contraction_mm"] > 0.2 * bare["stroke_mm"] and bare["end_martensite"] < 0.9
-    assert cast["peak_wire_C"] < bare["peak_wire_C"] - 100.0
-    assert cast["least_martensite"] < 0.5 and cast["stroke_mm"] > 0.5 * bare["stroke_mm"]
-    assert cast["energy_J"] == pytest.approx(bare["energy_J"], rel=0.1)
-    # Table A1's SDS model: the bare stroke is the `sds` experiment's; the cast one is shorter in the
-    # same 150 ms and complete later with the current held on.
-    model = data["experiments"]["cast"]["sds_model"]
+    assert bare["end_twinned"] == rate["end_twinned"] == 0.0  # the rate form has one martensite
+    # The actuator: in martensite, nearly all twinned, and the stroke kept.
+    assert cast["end_martensite"] > 0.99 and cast["end_twinned"] > 0.95 * cast["end_martensite"]
+    assert not cast["reset"] and cast["end_contraction_mm"] > 0.95 * cast["stroke_mm"]
+    wire = cs["wire"]
+    area = np.pi * wire["diameter"] ** 2 / 4
+    pull = paper.BIAS_SPRING_N_PER_M * cast["end_contraction_mm"] * 1e-3 + 0.5
+    assert pull / (cast["sets"] * cs["strands_per_set"] * area) < wire["detwin_start_stress"]
+    for run in (rate, cast):
+        assert run["peak_wire_C"] < bare["peak_wire_C"] - 100.0
+        assert run["least_martensite"] < 0.5 and run["stroke_mm"] > 0.5 * bare["stroke_mm"]
+        assert run["energy_J"] == pytest.approx(bare["energy_J"], rel=0.1)
+    # The law barely moves the temperatures: the cast does.
+    assert cast["peak_wire_C"] == pytest.approx(rate["peak_wire_C"], abs=1.0)
+    # The total form's stroke is eps_L of the austenite length L0 / (1 + eps_L), less elasticity.
+    la_stroke_mm = wire["eps_r"] * wire["length"] / (1 + wire["eps_r"]) * 1e3
+    assert 0.97 * la_stroke_mm < cast["stroke_mm"] < la_stroke_mm < rate["stroke_mm"]
+    # Table A1's SDS model: the bare stroke is the `sds` experiment's; the cast ones are shorter in
+    # the same 150 ms and complete later with the current held on.
+    model = cs["sds_model"]
     assert model["bare"]["stroke_mm"] == data["experiments"]["sds"]["stroke_mm"]
-    assert model["cast"]["stroke_mm"] < 0.5 * model["bare"]["stroke_mm"]
-    assert model["bare"]["full_stroke_s"] < model["cast"]["full_stroke_s"]
+    for key in ("cast_liang_rogers", "cast"):
+        assert model[key]["stroke_mm"] < 0.5 * model["bare"]["stroke_mm"]
+        assert model["bare"]["full_stroke_s"] < model[key]["full_stroke_s"]
+    assert model["cast"]["full_stroke_mm"] == pytest.approx(la_stroke_mm)
 
 
 def test_cast_thermocouple_reads_between_the_wire_and_ambient(report_dir):
@@ -263,3 +284,30 @@ def test_cast_ankle_beside_the_bare(report_dir):
     section = text.split("## The SDS cast in", 1)[1].split("\n## ", 1)[0]
     assert "**Table 1 and Fig. 7 on the cast ankle**" in section and "**Fig. 8 on the cast ankle**" in section
     assert f"{t1c['dorsiflexion_deg'][0]:.1f} deg instead of" in section
+
+
+def test_the_table_sets_the_actuator_as_built_beside_the_paper_model(report_dir):
+    """The comparison keeps the paper's model in `ours` and adds the actuator as built where it ran:
+    the SDS stroke is the actuator's Table A1 SDS model, Table 1 and Fig. 8 rows are the cast
+    ankle's for the m and n it ran, each with its own relative difference."""
+    data = json.loads((report_dir / "results.json").read_text())
+    ex = data["experiments"]
+    rows = {c["key"]: c for c in data["comparisons"]}
+    sds = rows["sds.contraction_mm"]
+    assert sds["ours"] == ex["sds"]["stroke_mm"]
+    assert sds["built"] == ex["cast"]["sds_model"]["cast"]["stroke_mm"]
+    assert sds["built_rel_diff"] == pytest.approx((sds["built"] - sds["paper"]) / sds["paper"])
+    t1c = ex["cast_table1"]
+    for i, m in enumerate(paper.TABLE1_SDS):
+        row = rows[f"ankle.table1.dorsiflexion_deg[{i}]"]
+        if m in t1c["sds"]:
+            assert row["built"] == t1c["dorsiflexion_deg"][t1c["sds"].index(m)]
+        else:
+            assert "built" not in row  # --quick: the actuator ran m = 4 only
+    tqc = ex["cast_torque"]
+    row = rows[f"ankle.torque.non_explosive_Nm[{paper.TORQUE_N.index(tqc['n'][0])}]"]
+    assert row["built"] == tqc["non_explosive_Nm"][0]
+    assert "built" not in rows["ankle.encoder_pulses_per_rev"]
+    text = (report_dir / "report.md").read_text()
+    header = "| key | quantity | paper | amm | amm, as built | unit | rel. diff. | as built: rel. diff. |"
+    assert header in text

@@ -24,7 +24,7 @@ from ..experiments.results import figures_of, to_plain
 from ..matrix import WireLaw
 from . import cast as cast_sds
 from .experiment import Context, Outcome
-from .variants import ACTUATOR, PAPER_MODEL, VARIANTS
+from .variants import ACTUATOR, BUILT, PAPER_MODEL, VARIANTS
 
 #: Heating of the SDS stroke run: 1.2 A (Table A1) for this long, s (ours: the stroke is complete
 #: by about 100 ms; Fig. 2 shows the same pulse).
@@ -320,9 +320,9 @@ def cast(ctx: Context) -> Outcome:
     return Outcome(data, figures)
 
 
-def _cast_geometry(ctx: Context) -> AnkleGeometry:
-    """The run's ankle with every wire cast in the paper's SDS silicone."""
-    return ctx.geometry.replace(sheath=Sheath.ecoflex_00_30())
+def _built_geometry(ctx: Context) -> AnkleGeometry:
+    """The ankle as built: the run's ankle with the paper's actuator variant (`variants`)."""
+    return BUILT.geometry(ctx.geometry)
 
 
 def cast_table1(ctx: Context) -> Outcome:
@@ -330,7 +330,7 @@ def cast_table1(ctx: Context) -> Outcome:
     bare wire's `table1`; the moment arm stays the one solved on the bare wire."""
     sds = CAST_QUICK_SDS if ctx.quick else paper.TABLE1_SDS
     r = ankle_ex.table1(
-        _cast_geometry(ctx), sds=sds, quick=ctx.quick, gravity_check=False, progress=ctx.progress
+        _built_geometry(ctx), sds=sds, quick=ctx.quick, gravity_check=False, progress=ctx.progress
     )
     return Outcome(r, {"cast_fig07_angle": cast_sds.table1_figure(ctx.results["table1"], r)})
 
@@ -339,5 +339,5 @@ def cast_torque(ctx: Context) -> Outcome:
     """Fig. 8 on the cast ankle (`--quick`: the largest n only), beside the bare wire's
     `torque`; the line-stiffness sensitivity is the bare wire's only."""
     n = CAST_QUICK_N if ctx.quick else paper.TORQUE_N
-    r = ankle_ex.torque(_cast_geometry(ctx), n=n, sensitivity=(), quick=ctx.quick, progress=ctx.progress)
+    r = ankle_ex.torque(_built_geometry(ctx), n=n, sensitivity=(), quick=ctx.quick, progress=ctx.progress)
     return Outcome(r, {"cast_fig08_torque": cast_sds.torque_figure(ctx.results["torque"], r)})

@@ -50,3 +50,5 @@ CAST_RATE_FORM = Variant("cast_liang_rogers", "cast, liang_rogers", "liang_roger
 ACTUATOR = Variant("cast", "cast, brinson (the paper's actuator)", "brinson", True)
 #: Every variant, in the order the report's columns show them.
 VARIANTS = (PAPER_MODEL, CAST_RATE_FORM, ACTUATOR)
+#: The variant the ankle experiments (`cast_table1`, `cast_torque`) run as built.
+BUILT = CAST_RATE_FORM
