@@ -136,9 +136,8 @@ def pulse_response(
     for i in range(1, len(times)):
         t0, t1 = times[i - 1], times[i]
         on = (heat_end > t0 + 1e-12)[:, None]
-        bank.advance(
-            float(t1 - t0), voltage=volts * on, threads=threads, **geometry.law.solver(rtol, atol)
-        )
+        solver = geometry.law.solver(rtol, atol, cooling=not on.any())
+        bank.advance(float(t1 - t0), voltage=volts * on, threads=threads, **solver)
         rows.append(record())
         if progress is not None:
             progress(i / (len(times) - 1))
