@@ -37,7 +37,6 @@ use crate::integrate::{
     factors, next_break, tiny, Job, Method, Outcome, Run, Status, SysDrive, BREAKING_STRESS,
     CANCEL_EVERY,
 };
-use crate::load::Load;
 use crate::params::{WireParams, P};
 use crate::physics::brinson::{BrinsonLaw, BrinsonParams, BrinsonState, ModulusRule};
 use crate::system::{DriveKind, SystemCtx};
@@ -75,13 +74,6 @@ pub(super) fn law_of(p: &WireParams, modulus: ModulusRule) -> Result<BrinsonLaw>
 /// Check what the law adds to a bank spec: a load it can run with, the installation, and every
 /// wire's parameters against the law's own conditions (`m_s <= a_s`).
 pub(super) fn validate(spec: &BankSpec, setup: &BrinsonSetup) -> Result<()> {
-    if matches!(spec.load, Load::Joint(_)) {
-        return Err(SmaError::arg(
-            "load",
-            "Load.joint",
-            "a constant, spring, tabulated, blocked or prescribed load with constitutive='brinson' (the joint runs the liang_rogers law only, for now)",
-        ));
-    }
     if let Some(e) = setup.pre_strain {
         if !(e.is_finite() && (0.0..=0.2).contains(&e)) {
             return Err(SmaError::arg(

@@ -4,10 +4,10 @@
 
 use super::BrinsonWire;
 use crate::integrate::SysDrive;
-use crate::load::{interp_hold, Load};
+use crate::load::{interp_hold, Joint, Load};
 use crate::params::WireConsts;
 use crate::physics::brinson::{BrinsonState, Mechanism, Phases};
-use crate::system::{thermal, Scratch, StepDrive, SystemCtx, K_FLOOR};
+use crate::system::{joint_pretension, thermal, Scratch, StepDrive, SystemCtx, K_FLOOR};
 use crate::topology::{wd, wv};
 
 /// Tolerance of a wire's temperature in the enthalpy solve, K.
@@ -16,6 +16,10 @@ const T_TOL: f64 = 1e-10;
 const X_TOL: f64 = 1e-13;
 /// Tolerance of a chain's tension, N.
 const F_TOL: f64 = 1e-10;
+/// Tolerance of the joint's rate at a step's end, rad/s (its angle then to `h/2` of that), and of
+/// its angle in a static balance, rad (0.01 nm of tendon travel on a 10 mm arm).
+const OMEGA_TOL: f64 = 1e-12;
+const THETA_TOL: f64 = 1e-12;
 /// Iterations of one root at most (Newton in a bracket converges in a few; bisection on a
 /// bracket of any float64 width in about 2100, never reached with the expanding start).
 const MAX_ROOT_ITER: u32 = 300;
@@ -54,6 +58,11 @@ pub(super) struct System<'a> {
     evals: Vec<Eval>,
     x_sds: Vec<f64>,
     force: Vec<f64>,
+    /// Compliance `-dX/dF` of every chain at its last evaluation, m/N.
+    compliance: Vec<f64>,
+    /// The joint at the step's start (angle, rate, torque) and at its end (angle, rate).
+    joint_start: [f64; 3],
+    joint_end: [f64; 2],
     p0: Vec<f64>,
     l0: Vec<f64>,
     p1: Vec<f64>,
@@ -93,6 +102,9 @@ impl<'a> System<'a> {
             ],
             x_sds: vec![0.0; topo.sds()],
             force: vec![0.0; topo.chains],
+            compliance: vec![0.0; topo.chains],
+            joint_start: [0.0; 3],
+            joint_end: [0.0; 2],
             p0: vec![0.0; nw],
             l0: vec![0.0; nw],
             p1: vec![0.0; nw],
@@ -144,13 +156,25 @@ impl<'a> System<'a> {
         self.x_sds.copy_from_slice(&y[so..so + topo.sds()]);
         self.force.copy_from_slice(&y[co..co + topo.chains]);
         self.trial.copy_from_slice(y);
+        let jo = topo.joint_offset();
+        if let Load::Joint(j) = ctx.load {
+            let (theta, omega) = (y[jo], y[jo + 1]);
+            let tau = joint_torque(j, ctx.load_scale, &self.force, theta, omega);
+            self.joint_start = [theta, omega, tau];
+        }
         for pass in 0..2 {
             for w in 0..nw {
                 self.start[w].q = hh * (self.p0[w] + self.p1[w] - self.l0[w]);
             }
-            for ch in 0..topo.chains {
-                if !self.chain(ch, span.1, phases) {
+            if let Load::Joint(j) = ctx.load {
+                if !self.joint(j, span.1, phases, pass) {
                     return false;
+                }
+            } else {
+                for ch in 0..topo.chains {
+                    if !self.chain(ch, span.1, phases, 0.0) {
+                        return false;
+                    }
                 }
             }
             if pass == 0 {
@@ -172,7 +196,8 @@ impl<'a> System<'a> {
             .evals
             .iter()
             .all(|e| e.t.is_finite() && e.sigma.is_finite() && e.length.is_finite())
-            && self.x_sds.iter().chain(&self.force).all(|v| v.is_finite());
+            && self.x_sds.iter().chain(&self.force).all(|v| v.is_finite())
+            && self.joint_end.iter().all(|v| v.is_finite());
         if !finite {
             return false;
         }
@@ -209,6 +234,9 @@ impl<'a> System<'a> {
         for ch in 0..topo.chains {
             y[co + ch] = self.force[ch];
             disc[nw * wd::N + ch] = if self.force[ch] > 0.0 { 1.0 } else { 0.0 };
+        }
+        if matches!(ctx.load, Load::Joint(_)) {
+            y[jo..jo + 2].copy_from_slice(&self.joint_end);
         }
         true
     }
@@ -333,12 +361,15 @@ impl<'a> System<'a> {
             x += self.x_sds[s];
             compliance += 1.0 / k.max(K_FLOOR);
         }
+        self.compliance[ch] = compliance;
         (x, compliance)
     }
 
     /// Chain `ch` in balance with its load at time `t`: its tension (into `force[ch]`) and
-    /// every SDS and wire. Returns false if the balance is not finite.
-    fn chain(&mut self, ch: usize, t: f64, phases: &[BrinsonState]) -> bool {
+    /// every SDS and wire. On a joint the chain pulls through its tendon, whose far end the
+    /// joint's angle has moved by `geo` (m, towards the chain). Returns false if the balance is
+    /// not finite.
+    fn chain(&mut self, ch: usize, t: f64, phases: &[BrinsonState], geo: f64) -> bool {
         let load = self.ctx.load;
         let scale = self.ctx.load_scale;
         let f0 = self.force[ch].max(0.0);
@@ -369,7 +400,14 @@ impl<'a> System<'a> {
             law => increasing_root(
                 |f| {
                     let (x, comp) = self.chain_at(ch, f.max(0.0), phases);
-                    let (lf, lk) = law.law(x, scale).unwrap_or((0.0, 0.0));
+                    let (lf, lk) = match law {
+                        // The tendon: `F = F0 + k_t (X - X_geo)`, slack below zero.
+                        Load::Joint(j) => (
+                            joint_pretension(j, scale, ch) + j.tendon_stiffness * (x - geo),
+                            j.tendon_stiffness,
+                        ),
+                        _ => law.law(x, scale).unwrap_or((0.0, 0.0)),
+                    };
                     let taut = f > 0.0 && lf > 0.0;
                     (f - lf.max(0.0), 1.0 + if taut { lk * comp } else { 0.0 })
                 },
@@ -393,6 +431,83 @@ impl<'a> System<'a> {
     }
 }
 
+impl System<'_> {
+    /// The joint at the step's end: its angle `theta_1` and rate from the trapezoidal rule
+    ///
+    /// ```text
+    /// theta_1 = theta_0 + h/2 (omega_0 + omega_1),   J (omega_1 - omega_0) = h/2 (tau_0 + tau_1)
+    /// ```
+    ///
+    /// with both chains in balance with their tendons at `theta_1`: an increasing root in
+    /// `omega_1` (the tendons, the damping and the inertia all resist it; the rate is the unknown
+    /// because the angle's error reaches it magnified by `2/h`). A step of zero length
+    /// (the installation) finds the static balance `tau(theta) = 0` at rest instead. The
+    /// trapezoidal rule is A-stable and books the joint's work exactly: the mean torque of each
+    /// step times its turn is its change of kinetic energy. Into `joint_end`; false if not finite.
+    fn joint(&mut self, j: &Joint, t: f64, phases: &[BrinsonState], pass: usize) -> bool {
+        let [theta0, omega0, tau0] = self.joint_start;
+        let h = 2.0 * self.half;
+        let scale = self.ctx.load_scale;
+        let (r, kt) = (j.moment_arm, j.tendon_stiffness);
+        let static_balance = h <= 0.0;
+        // The first pass from the start's rate (or angle), the second from the first's end.
+        let guess = match (static_balance, pass) {
+            (true, 0) => theta0,
+            (true, _) => self.joint_end[0],
+            (false, 0) => omega0,
+            (false, _) => self.joint_end[1],
+        };
+        let mut finite = true;
+        let root = increasing_root(
+            |u| {
+                let (theta, omega) = if static_balance {
+                    (u, 0.0)
+                } else {
+                    (theta0 + self.half * (omega0 + u), u)
+                };
+                for ch in 0..2 {
+                    let geo = if ch == 0 { r * theta } else { -r * theta };
+                    if !self.chain(ch, t, phases, geo) {
+                        finite = false;
+                        return (f64::NAN, f64::NAN);
+                    }
+                }
+                let tau = joint_torque(j, scale, &self.force, theta, omega);
+                // The tendons' joint stiffness r^2 k_t / (1 + k_t S) of each taut chain.
+                let tendons: f64 = (0..2)
+                    .filter(|&ch| self.force[ch] > 0.0)
+                    .map(|ch| r * r * kt / (1.0 + kt * self.compliance[ch]))
+                    .sum();
+                let stiffness =
+                    tendons - j.gravity_torque * theta.sin() + scale * j.load_torque_slope;
+                self.joint_end = [theta, omega];
+                if static_balance {
+                    (-tau, stiffness)
+                } else {
+                    (
+                        j.inertia * (omega - omega0) - self.half * (tau0 + tau),
+                        j.inertia + self.half * (j.damping + self.half * stiffness),
+                    )
+                }
+            },
+            guess,
+            if static_balance { 1e-3 } else { 1e-2 },
+            if static_balance { THETA_TOL } else { OMEGA_TOL },
+        );
+        finite && root.is_finite()
+    }
+}
+
+/// Torque on the joint, N m: the chains' pull `r (F_0 - F_1)` (chain 0 dorsiflexes), the
+/// damping, the foot plate's gravity and the external load (docs/model.md, Ankle joint; the
+/// same law as the rate form's).
+fn joint_torque(j: &Joint, load_scale: f64, force: &[f64], theta: f64, omega: f64) -> f64 {
+    j.moment_arm * (force[0] - force[1])
+        - j.damping * omega
+        - j.gravity_torque * theta.cos()
+        - load_scale * (j.load_torque + j.load_torque_slope * theta)
+}
+
 /// Heat loss to the surroundings `h(T) S (T - T_0)` and its slope in `T`, W and W/K.
 #[inline]
 fn loss(c: &WireConsts, t: f64) -> (f64, f64) {
@@ -402,13 +517,19 @@ fn loss(c: &WireConsts, t: f64) -> (f64, f64) {
 }
 
 /// The root of an increasing function `f` (value and slope) from `x0`: Newton steps kept inside
-/// the bracket found so far (bisection when a step leaves it), an expanding search while one
-/// side is open. A Newton step below `tol` is confirmed by a step of `2 tol` that must close the
-/// bracket; if it does not (the slope was overestimated, as at a wire's slack edge), Newton is
-/// dropped for bisection. Returns the last point evaluated, within `tol` of the root (so that
+/// the bracket found so far (false position when a step leaves it), an expanding search while
+/// one side is open. A Newton step below `tol` is confirmed by a step of `2 tol` that must close
+/// the bracket; if it does not (the slope was overestimated, as at a wire's slack edge or a
+/// branch's frontier, where the slope jumps), Newton is dropped for false position. False
+/// position is the Illinois variant (the end kept twice has its value halved), superlinear on a
+/// kinked function where bisection needs a step per bit, with bisection when a point falls
+/// outside the bracket. Returns the last point evaluated, within `tol` of the root (so that
 /// whatever `f` records there is the solution); NaN if `f` is not finite.
 fn increasing_root(mut f: impl FnMut(f64) -> (f64, f64), x0: f64, scale: f64, tol: f64) -> f64 {
     let (mut lo, mut hi) = (f64::NEG_INFINITY, f64::INFINITY);
+    // Values at the bracket's ends (Illinois-weighted) and the end the last point replaced.
+    let (mut v_lo, mut v_hi) = (f64::NAN, f64::NAN);
+    let mut last_low = None;
     let mut x = x0;
     let mut reach = scale;
     let mut trust = true;
@@ -421,11 +542,22 @@ fn increasing_root(mut f: impl FnMut(f64) -> (f64, f64), x0: f64, scale: f64, to
         if v == 0.0 {
             return x;
         }
-        if v < 0.0 {
+        let low = v < 0.0;
+        if low {
             lo = x;
+            v_lo = v;
         } else {
             hi = x;
+            v_hi = v;
         }
+        if last_low == Some(low) {
+            if low {
+                v_hi *= 0.5;
+            } else {
+                v_lo *= 0.5;
+            }
+        }
+        last_low = Some(low);
         if hi - lo <= tol {
             return x;
         }
@@ -451,7 +583,12 @@ fn increasing_root(mut f: impl FnMut(f64) -> (f64, f64), x0: f64, scale: f64, to
                 n
             } else {
                 confirming = false;
-                0.5 * (lo + hi)
+                let fp = (lo * v_hi - hi * v_lo) / (v_hi - v_lo);
+                if fp > lo && fp < hi {
+                    fp
+                } else {
+                    0.5 * (lo + hi)
+                }
             }
         } else {
             // One side open: Newton within a growing reach, or a step of that reach.
