@@ -593,8 +593,9 @@ def cast_text(cs: Mapping[str, Any]) -> str:
 
 
 def cast_ankle_text(res: Mapping[str, Any], quick: bool = False) -> str:
-    """Table 1 and Fig. 8 on the cast ankle beside the bare wire (whichever of `cast_table1` and
-    `cast_torque` ran): what moved and why."""
+    """Table 1 and Fig. 8 on the ankle as built (cast `brinson` wires, the antagonist its real
+    wires, the tendons the line) beside the paper's model (whichever of `cast_table1` and
+    `cast_torque` ran): what moved and why, and what is still fitted."""
     out: list[str] = []
     short = " (--quick: only these rows; the full run has them all)" if quick else ""
     t1c, t1b = res.get("cast_table1"), res.get("table1")
@@ -604,9 +605,9 @@ def cast_ankle_text(res: Mapping[str, Any], quick: bool = False) -> str:
         area = np.pi * w.diameter**2 / 4
         k = len(t1c.sds)
         rows = [
-            "| m | paper: simulation | paper: dorsi / plantar | amm bare: dorsi / plantar | "
-            "amm cast: dorsi / plantar | cast peak wire T (C) |",
-            "|---|---|---|---|---|---|",
+            "| m | paper: simulation | paper: dorsi / plantar | amm: dorsi / plantar | "
+            "amm as built: dorsi / plantar | as built: after the cooling (deg) | as built: peak wire T (C) |",
+            "|---|---|---|---|---|---|---|",
         ]
         for j, m in enumerate(t1c.sds):
             i = t1b.sds.index(m)
@@ -615,40 +616,56 @@ def cast_ankle_text(res: Mapping[str, Any], quick: bool = False) -> str:
                 f"| {m} | {paper.TABLE1_SIMULATION_DEG[p]:g} | {paper.TABLE1_DORSIFLEXION_DEG[p]:g} / "
                 f"{paper.TABLE1_PLANTARFLEXION_DEG[p]:g} | {t1b.dorsiflexion_deg[i]:.1f} / "
                 f"{t1b.plantarflexion_deg[i]:.1f} | {t1c.dorsiflexion_deg[j]:.1f} / "
-                f"{t1c.plantarflexion_deg[j]:.1f} | {t1c.trace.peak_temperature[j]:.1f} |"
+                f"{t1c.plantarflexion_deg[j]:.1f} | {np.degrees(t1c.trace.angle[j, -1]):+.1f} / "
+                f"{np.degrees(t1c.trace.angle[k + j, -1]):+.1f} | {t1c.trace.peak_temperature[j]:.1f} |"
             )
         a = t1c.sds.index(paper.TABLE1_SDS[ANCHOR]) if paper.TABLE1_SDS[ANCHOR] in t1c.sds else k - 1
         m_a = t1c.sds[a]
         force = float(np.max(t1c.trace.force[a, :, 0]))
-        sigma = force / (paper.AMM_CHANNELS * g.strands * area)
+        wires = paper.AMM_CHANNELS * g.strands
+        sigma = force / (wires * area)
         shift = sigma / w.c_a
-        theta_c = float(t1c.dorsiflexion_deg[a])
-        i_b = t1b.sds.index(m_a)
-        theta_b = float(t1b.dorsiflexion_deg[i_b])
         peak = float(t1c.trace.peak_temperature[a])
-        back_c = float(np.degrees(t1c.trace.angle[a, -1]))
-        back_b = float(np.degrees(t1b.trace.angle[i_b, -1]))
+        theta = np.radians(float(t1c.dorsiflexion_deg[a]))
+        per_sds_mm = g.moment_arm * theta / m_a * 1e3
+        law = g.law
+        xs0 = 0.5 if law.pre_strain is not None else 1.0
+        avail_mm = xs0 * w.eps_r * w.length * 1e3
+        back = float(np.degrees(t1c.trace.angle[a, -1]))
         t_end = float(t1c.trace.time[-1])
+        bare_r = t1b.geometry.moment_arm
+        anchor_row = m_a == paper.TABLE1_SDS[ANCHOR]
         out += [
-            f"**Table 1 and Fig. 7 on the cast ankle**{short}:",
+            f"**Table 1 and Fig. 7 on the ankle as built**{short}:",
             "",
             *rows,
             "",
-            f"The same {TABLE1_DRIVE} pulse, the same moment arm (r = {g.moment_arm * 1e3:.2f} mm, solved "
-            f"on the bare wire's m = {paper.TABLE1_SDS[ANCHOR]} row) and the same tendons; only the cast "
-            f"differs. The cast wires peak at {peak:.1f} C for m = {m_a} ({peak - w.a_f:+.1f} K from A_f = "
-            f"{w.a_f:g} C), while the tendons' pull ({force:.1f} N on the chain, {sigma / 1e6:.0f} MPa per "
-            f"strand) moves the end of the band up by sigma / C_A = {shift:.1f} K: the transformation stays "
-            f"incomplete and m = {m_a} gives {theta_c:.1f} deg instead of {theta_b:.1f} deg. The cast cools "
-            f"in about a second: at the end of the {t_end:g} s the joint is at {back_c:.1f} deg, the bare "
-            f"one still at {back_b:.1f} deg (Fig. 7 beside)."
+            f"The same {TABLE1_DRIVE} pulse on the actuator: {law.describe()}, every wire cast, the "
+            f"antagonist the other AMM's real wires and the tendons only the line "
+            f"({g.free_tendon_stiffness:.0f} N/m). Its moment arm is solved, like the bare wire's, on "
+            f"Table 1's m = {paper.TABLE1_SDS[ANCHOR]} row: r = {g.moment_arm * 1e3:.2f} mm against "
+            f"{bare_r * 1e3:.2f} mm bare, so that row is an anchor here too and the others are "
+            f"predictions. Why r is {bare_r / g.moment_arm:.1f} times smaller: as built, an SDS of "
+            f"m = {m_a} contracts only r theta / m = {per_sds_mm:.2f} mm at the peak. The agonist can "
+            f"recover only the detwinned part of its martensite ({xs0:.1f} of eps_L L0 = "
+            f"{avail_mm:.1f} mm per SDS, the installed state), and it has to stretch the antagonist by "
+            "detwinning it, which takes the detwinning stress: the chain pulls "
+            f"{force:.1f} N ({sigma / 1e6:.0f} MPa per strand), which moves the end of the agonist's "
+            f"band up by sigma / C_A = {shift:.1f} K, to {w.a_f + shift:.1f} C, while the cast wires peak "
+            f"at {peak:.1f} C: the transformation stays incomplete. The bare model's lump (500 N/m) "
+            "asks for a few MPa instead, and its cold antagonist gives without detwinning.",
+            "",
+            f"**After the cooling the ankle as built stays where the pulse left it**: at the end of the "
+            f"{t_end:g} s the joint is at {back:+.1f} deg (peak {np.degrees(theta):.1f} deg). The agonist "
+            "re-forms martensite at its short length, twinned below the detwinning band, and the "
+            "antagonist, stretched by detwinning, keeps its length: only the elastic part of the "
+            "stretch returns. The joint latches, and the next pulse of the other AMM brings it back by "
+            "detwinning the first. The rate form cannot show this (its cooled wire re-lengthens by "
+            "itself); the paper's Fig. 7 does not say whether its joint returned between cycles."
             + (
-                " Solved on the cast instead, the moment arm would be about "
-                f"{g.moment_arm * theta_c / paper.TABLE1_SIMULATION_DEG[ANCHOR] * 1e3:.1f} mm "
-                "(theta = X / (2 r) at the same stroke; not run): Table 1's one fitted anchor depends on the "
-                "cast."
-                if m_a == paper.TABLE1_SDS[ANCHOR]
-                else ""
+                ""
+                if anchor_row
+                else " (The anchor row did not run here, so the moment arm is the stored one.)"
             ),
         ]
     tqc, tqb = res.get("cast_torque"), res.get("torque")
@@ -659,21 +676,25 @@ def cast_ankle_text(res: Mapping[str, Any], quick: bool = False) -> str:
         sh = tqc.geometry.sheath
         if sh is not None:
             depth = float(np.sqrt(sh.conductivity / (sh.density * sh.specific_heat) * paper.EXPLOSIVE_HEAT_S))
+        r_b, r_c = tqb.geometry.moment_arm, tqc.geometry.moment_arm
         out += [
             "",
-            f"**Fig. 8 on the cast ankle**{short}: explosive ({EXPLOSIVE}) "
+            f"**Fig. 8 on the ankle as built**{short}: explosive ({EXPLOSIVE}) "
             f"{_list(tqc.explosive_Nm, '.2f')} N m against the bare wire's "
             f"{_list(tqb.explosive_Nm[idx], '.2f')} N m for n = {ns}; non-explosive ({NON_EXPLOSIVE}) "
             f"{_list(tqc.non_explosive_Nm, '.2f')} N m against {_list(tqb.non_explosive_Nm[idx], '.2f')} N m "
             f"(paper: {_list([paper.NON_EXPLOSIVE_TORQUE_NM[paper.TORQUE_N.index(n)] for n in tqc.n], 'g')} "
-            f"N m). The explosive pulse is over before its heat has gone {depth * 1e3:.2f} mm into the "
-            f"silicone: the cast wires still reach {_list(tqc.peak_temperature_explosive, '.0f')} C (bare "
-            f"{_list(tqb.peak_temperature_explosive[idx], '.0f')} C), far past the band, where the wires' "
-            "stress limit (plastic flow above the bearing capacity, see 'Explosive torque') caps the torque "
-            "either way. The non-explosive pulse is not: the cast wires reach "
-            f"{_list(tqc.peak_temperature_non_explosive, '.0f')} C against "
+            f"N m). The blocked joint does not stretch the antagonist, so the line is in series with the "
+            "wires either way; what differs is the moment arm the torque is taken on "
+            f"({r_c * 1e3:.2f} mm as built, {r_b * 1e3:.2f} mm bare: the same chain force gives "
+            f"{r_c / r_b:.2f} times the torque) and the heat. The explosive pulse is over before its heat "
+            f"has gone {depth * 1e3:.2f} mm into the silicone: the cast wires still reach "
+            f"{_list(tqc.peak_temperature_explosive, '.0f')} C (bare "
+            f"{_list(tqb.peak_temperature_explosive[idx], '.0f')} C). The non-explosive pulse is not: the "
+            f"cast wires reach {_list(tqc.peak_temperature_non_explosive, '.0f')} C against "
             f"{_list(tqb.peak_temperature_non_explosive[idx], '.0f')} C bare, and a blocked wire's stress "
             "grows only with the kelvins it is heated past the band (C_A per kelvin), so the blocked torque "
-            "falls with the peak temperature.",
+            "falls with the peak temperature. The total form has no plastic limit (the bearing stress "
+            "applies to the rate form only), so the explosive torque as built is not capped by it.",
         ]
     return "\n".join(out)

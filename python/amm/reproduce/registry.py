@@ -47,22 +47,24 @@ REGISTRY: tuple[Experiment, ...] = (
         runs.cast,
         figures=("cast_fig02_sds", "cast_pulse", "cast_fig15_temperature"),
         needs=("sds",),
-        summary="the SDS cast in Ecoflex 00-30 beside the bare wire: Fig. 2, the 14 V / 300 ms pulse and "
-        "its 6 s of cooling, the thermocouple of Fig. 15",
+        summary="the SDS-level protocols on the paper's model, the rate form in the cast and the paper's "
+        "actuator (brinson, cast in Ecoflex 00-30): Fig. 2, the 14 V / 300 ms pulse and its 6 s of "
+        "cooling, the thermocouple of Fig. 15",
     ),
     Experiment(
         "cast_table1",
         runs.cast_table1,
         figures=("cast_fig07_angle",),
         needs=("table1",),
-        summary="Table 1, Fig. 7 on the cast ankle beside the bare (--quick: m = 4 only)",
+        summary="Table 1, Fig. 7 on the ankle as built (cast brinson wires, real antagonist) beside the "
+        "bare (--quick: m = 4 only)",
     ),
     Experiment(
         "cast_torque",
         runs.cast_torque,
         figures=("cast_fig08_torque",),
         needs=("torque",),
-        summary="Fig. 8 on the cast ankle beside the bare (--quick: n = 4 only)",
+        summary="Fig. 8 on the ankle as built beside the bare (--quick: n = 4 only)",
     ),
 )
 #: The experiments by name.

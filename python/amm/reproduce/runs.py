@@ -33,8 +33,8 @@ SDS_HEAT_S = 0.15
 #: this fraction of the wires' recoverable `eps_r L0` (ours).
 SDS_HELD_S = 0.6
 FULL_STROKE_FRACTION = 0.95
-#: What `--quick` runs of the cast ankle (a sheathed bank runs the core's scalar path, several
-#: times slower than the bare lanes): Table 1's anchor row and Fig. 8's largest n.
+#: What `--quick` runs of the ankle as built (a sheathed `brinson` bank runs the core's scalar
+#: path, many times slower than the bare lanes): Table 1's anchor row and Fig. 8's largest n.
 CAST_QUICK_SDS = (paper.AMM_SDS,)
 CAST_QUICK_N = (paper.TORQUE_N[-1],)
 #: A constant-load cycle is recoverable while it leaves less unrecoverable strain than this (ours;
@@ -326,8 +326,9 @@ def _built_geometry(ctx: Context) -> AnkleGeometry:
 
 
 def cast_table1(ctx: Context) -> Outcome:
-    """Table 1 and Fig. 7 on the cast ankle (`--quick`: the anchor row m = 4 only), beside the
-    bare wire's `table1`; the moment arm stays the one solved on the bare wire."""
+    """Table 1 and Fig. 7 on the ankle as built (`variants.BUILT`: cast `brinson` wires, the
+    antagonist its real wires, the moment arm solved on this ankle; `--quick`: the anchor row
+    m = 4 only), beside the bare wire's `table1`."""
     sds = CAST_QUICK_SDS if ctx.quick else paper.TABLE1_SDS
     r = ankle_ex.table1(
         _built_geometry(ctx), sds=sds, quick=ctx.quick, gravity_check=False, progress=ctx.progress
@@ -336,7 +337,7 @@ def cast_table1(ctx: Context) -> Outcome:
 
 
 def cast_torque(ctx: Context) -> Outcome:
-    """Fig. 8 on the cast ankle (`--quick`: the largest n only), beside the bare wire's
+    """Fig. 8 on the ankle as built (`--quick`: the largest n only), beside the bare wire's
     `torque`; the line-stiffness sensitivity is the bare wire's only."""
     n = CAST_QUICK_N if ctx.quick else paper.TORQUE_N
     r = ankle_ex.torque(_built_geometry(ctx), n=n, sensitivity=(), quick=ctx.quick, progress=ctx.progress)

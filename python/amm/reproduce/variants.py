@@ -51,4 +51,4 @@ ACTUATOR = Variant("cast", "cast, brinson (the paper's actuator)", "brinson", Tr
 #: Every variant, in the order the report's columns show them.
 VARIANTS = (PAPER_MODEL, CAST_RATE_FORM, ACTUATOR)
 #: The variant the ankle experiments (`cast_table1`, `cast_torque`) run as built.
-BUILT = CAST_RATE_FORM
+BUILT = ACTUATOR
