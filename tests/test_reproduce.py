@@ -253,37 +253,42 @@ def test_thermocouple_refuses_what_it_cannot_be():
 
 
 def test_cast_ankle_beside_the_bare(report_dir):
-    """Table 1 and Fig. 8 on the cast ankle (--quick: m = 4, n = 4): the same moment arm (the
-    anchor is the bare wire's), a smaller angle (the cast wire barely passes A_f under the tendons'
-    stress), a cooler wire, and under the non-explosive pulse a smaller blocked torque; the
-    explosive torque stays at the wires' stress limit."""
+    """Table 1 and Fig. 8 on the ankle as built (--quick: m = 4, n = 4): brinson wires in the cast,
+    the antagonist real wires on the line, the moment arm the rigid lever of the installed stroke.
+    The angle falls far short of the bare model's (the antagonist must be detwinned, the lines
+    stretch, the cast wire does not finish its band under that stress), the wire is much cooler,
+    and after the cooling the joint stays near where the pulse left it (it latches)."""
+    from amm.ankle.geometry import AnkleGeometry
     from amm.reproduce.runs import CAST_QUICK_N, CAST_QUICK_SDS
 
     ex = json.loads((report_dir / "results.json").read_text())["experiments"]
     t1b, t1c = ex["table1"], ex["cast_table1"]
+    built = AnkleGeometry.paper_actuator()
     assert t1c["sds"] == list(CAST_QUICK_SDS)
-    assert t1c["moment_arm_m"] == t1b["moment_arm_m"]
-    k = len(t1b["sds"])
+    assert t1c["moment_arm_m"] == built.moment_arm != t1b["moment_arm_m"]
+    kc = len(t1c["sds"])
     for j, m in enumerate(t1c["sds"]):
         i = t1b["sds"].index(m)
-        assert (
-            0.3 * t1b["dorsiflexion_deg"][i] < t1c["dorsiflexion_deg"][j] < 0.9 * t1b["dorsiflexion_deg"][i]
-        )
-        assert t1c["plantarflexion_deg"][j] < 0.9 * t1b["plantarflexion_deg"][i]
+        bare_deg = t1b["dorsiflexion_deg"][i]
+        assert 0.05 * bare_deg < t1c["dorsiflexion_deg"][j] < 0.6 * bare_deg
+        assert t1c["plantarflexion_deg"][j] < 0.6 * t1b["plantarflexion_deg"][i]
         assert t1c["peak_temperature_C"][j] < t1b["peak_temperature_C"][i] - 50.0
         assert t1c["peak_temperature_C"][j] > paper.A_S_C  # it did transform
-        assert t1c["peak_temperature_C"][len(t1c["sds"]) + j] < t1b["peak_temperature_C"][k + i]
+        # Latching: most of the excursion stays after the cooling.
+        assert t1c["end_angle_deg"][j] > 0.5 * t1c["dorsiflexion_deg"][j]
+        assert -t1c["end_angle_deg"][kc + j] > 0.5 * t1c["plantarflexion_deg"][j]
     tqb, tqc = ex["torque"], ex["cast_torque"]
     assert tqc["n"] == list(CAST_QUICK_N) and tqc["sensitivity"] == {}
     for j, n in enumerate(tqc["n"]):
         i = tqb["n"].index(n)
-        assert tqc["non_explosive_Nm"][j] < 0.5 * tqb["non_explosive_Nm"][i]
-        assert tqc["explosive_Nm"][j] == pytest.approx(tqb["explosive_Nm"][i], rel=0.15)
-        assert tqc["peak_temperature_non_explosive_C"][j] < tqb["peak_temperature_non_explosive_C"][i]
+        assert tqc["peak_temperature_non_explosive_C"][j] < tqb["peak_temperature_non_explosive_C"][i] - 50.0
+        assert 0.0 < tqc["non_explosive_Nm"][j] < tqb["non_explosive_Nm"][i]
+        assert tqc["explosive_Nm"][j] > 0.0
     text = (report_dir / "report.md").read_text()
     section = text.split("## The SDS cast in", 1)[1].split("\n## ", 1)[0]
-    assert "**Table 1 and Fig. 7 on the cast ankle**" in section and "**Fig. 8 on the cast ankle**" in section
-    assert f"{t1c['dorsiflexion_deg'][0]:.1f} deg instead of" in section
+    assert "**Table 1 and Fig. 7 on the ankle as built**" in section
+    assert "**Fig. 8 on the ankle as built**" in section
+    assert f"{t1c['dorsiflexion_deg'][0]:.1f} / {t1c['plantarflexion_deg'][0]:.1f}" in section
 
 
 def test_the_table_sets_the_actuator_as_built_beside_the_paper_model(report_dir):

@@ -19,6 +19,7 @@ from .geometry import (
     PLANTARFLEXION,
     AnkleGeometry,
     assumptions,
+    rigid_lever_moment_arm,
 )
 from .joint import Pulse, PulseResult, calibrate_moment_arm, peak_angles, pulse_response
 from .selection import AnkleEnvelope, HoldSettings, select_nm
@@ -46,6 +47,7 @@ __all__ = [
     "hold_calibrated",
     "peak_angles",
     "pulse_response",
+    "rigid_lever_moment_arm",
     "select_holds",
     "select_nm",
 ]

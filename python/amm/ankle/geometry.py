@@ -45,9 +45,6 @@ from ..matrix._topology import check_sheath
 
 #: Moment arm derived from Table 1 (4 SDSs -> 32.1 deg), m; see `calibrate_moment_arm`.
 DERIVED_MOMENT_ARM = 0.01482
-#: The same for the paper's actuator (`AnkleGeometry.paper_actuator`): cast `brinson` wires on the
-#: line, the antagonist its real wires; m.
-DERIVED_MOMENT_ARM_ACTUATOR = 0.0143
 
 #: Chains of the joint: chain 0 dorsiflexes (positive angle), chain 1 plantarflexes.
 DORSIFLEXION = 0
@@ -116,13 +113,14 @@ class AnkleGeometry:
     def paper_actuator(cls, **changes: Any) -> AnkleGeometry:
         """The paper's actuator as built: every wire cast in Ecoflex 00-30
         (`Sheath.ecoflex_00_30()`), the total-form law with the antagonist's real wires
-        (`WireLaw.antagonist`), tendons that are only the line, and the moment arm solved on this
-        ankle (`DERIVED_MOMENT_ARM_ACTUATOR`); `changes` replace any field."""
+        (`WireLaw.antagonist`), tendons that are only the line, and the moment arm of a rigid
+        lever on the installed stroke (`rigid_lever_moment_arm`); `changes` replace any field."""
         wire = changes.get("wire", _wire_default())
+        law = changes.get("law", WireLaw.antagonist(wire))
         base = {
             "sheath": Sheath.ecoflex_00_30(),
-            "law": WireLaw.antagonist(wire),
-            "moment_arm": DERIVED_MOMENT_ARM_ACTUATOR,
+            "law": law,
+            "moment_arm": rigid_lever_moment_arm(wire, law),
         }
         return cls(**(base | changes))
 
@@ -274,10 +272,26 @@ def _heat_transfer(g: AnkleGeometry) -> str:
     )
 
 
-def _installed_detwinned(g: AnkleGeometry) -> float:
-    """The detwinned fraction the ankle's wires are installed with."""
-    bank = WireBank(g.wire, 1, load=Load.constant(0.0), **g.law.bank_kwargs())
+def installed_detwinned(wire: WireParams, law: WireLaw) -> float:
+    """The detwinned fraction a wire of `law` is installed with (unloaded)."""
+    bank = WireBank(wire, 1, load=Load.constant(0.0), **law.bank_kwargs())
     return float(np.asarray(bank.detwinned_fraction)[0, 0])
+
+
+def rigid_lever_moment_arm(
+    wire: WireParams,
+    law: WireLaw,
+    *,
+    target_deg: float = paper.TABLE1_SIMULATION_DEG[-1],
+    m: int = paper.TABLE1_SDS[-1],
+) -> float:
+    """The moment arm, m, at which `m` SDSs recovering their installed stroke (the installed
+    detwinned fraction of `eps_L L0` each) turn a rigid lever by `target_deg` (Table 1's
+    simulated 32.1 deg for 4 SDSs): `r = m xi_S0 eps_L L0 / theta`. The derivation for detwinning
+    wires, whose antagonist takes the agonist's contraction up instead of a lumped tendon; not
+    solved on a simulation (that does not reach the target: docs/experiments.md)."""
+    stroke = installed_detwinned(wire, law) * wire.eps_r * wire.length
+    return float(m * stroke / np.radians(target_deg))
 
 
 def assumptions(g: AnkleGeometry) -> dict[str, str]:
@@ -307,17 +321,17 @@ def assumptions(g: AnkleGeometry) -> dict[str, str]:
         )
     else:
         law = g.law
-        xs = _installed_detwinned(g)
+        xs = installed_detwinned(g.wire, law)
         stroke_mm = xs * g.wire.eps_r * g.wire.length * 1e3
         arm = (
-            f"Not given in the paper. Solved, as on the bare wire, from Table 1's simulated "
-            f"{target_deg:g} deg for {m} driven SDSs, here on this ankle itself: r = "
-            f"{g.moment_arm * 1e3:.2f} mm. The tendons are only the line ({g.line_stiffness:.0f} N/m), "
-            "so the joint turns nearly as a rigid lever on the agonist's contraction, which the "
-            "antagonist takes up by detwinning. What bounds that contraction is the installed "
-            f"detwinned fraction ({xs:.2f}): at most {stroke_mm:.2f} mm of transformation strain per "
-            f"SDS, {m} x {stroke_mm:.2f} mm / {np.radians(target_deg):.3f} rad = "
-            f"{m * stroke_mm / np.radians(target_deg):.1f} mm for a rigid lever that recovers it all."
+            f"Not given in the paper. Derived from Table 1's simulated {target_deg:g} deg for {m} "
+            "driven SDSs and the installed state, not from a lump: the antagonist takes the agonist's "
+            "contraction up by detwinning, so the joint is a lever on that contraction, which the "
+            f"installed detwinned fraction ({xs:.2f}) bounds to {stroke_mm:.2f} mm of transformation "
+            f"strain per SDS: r = {m} x {stroke_mm:.2f} mm / {np.radians(target_deg):.3f} rad = "
+            f"{g.moment_arm * 1e3:.2f} mm, the rigid lever that recovers it all. Every Table 1 row of "
+            "the ankle as built is then a prediction (solving its simulated angle for r as on the bare "
+            "wire does not reach the target; docs/experiments.md)."
         )
         antagonist = (
             f"The antagonist is the other AMM's real wires ({law.describe()}; the paper does not say "

@@ -161,6 +161,7 @@ class Table1Result:
             "dorsiflexion_deg": self.dorsiflexion_deg.tolist(),
             "plantarflexion_deg": self.plantarflexion_deg.tolist(),
             "peak_temperature_C": self.trace.peak_temperature.tolist(),
+            "end_angle_deg": np.degrees(self.trace.angle[:, -1]).tolist(),
             "moment_arm_m": self.geometry.moment_arm,
             "gravity": self.gravity_asymmetry(),
         }

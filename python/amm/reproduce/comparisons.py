@@ -216,8 +216,9 @@ def facts(res: Mapping[str, Any], g: AnkleGeometry) -> dict[str, Any]:
     if "cast_table1" in res:
         built_g = res["cast_table1"].geometry
         f["built_anchor"] = (
-            " (as built: the actuator's own moment arm, solved from it too)"
-            if built_g.moment_arm != g.moment_arm
+            " (as built: a prediction; the actuator's moment arm is the rigid lever of its installed "
+            "stroke on this number, not solved on its simulation)"
+            if built_g.law.detwins
             else " (as built: the bare wire's moment arm, so a prediction)"
         )
     if "holding" in res:

@@ -634,7 +634,6 @@ def cast_ankle_text(res: Mapping[str, Any], quick: bool = False) -> str:
         back = float(np.degrees(t1c.trace.angle[a, -1]))
         t_end = float(t1c.trace.time[-1])
         bare_r = t1b.geometry.moment_arm
-        anchor_row = m_a == paper.TABLE1_SDS[ANCHOR]
         out += [
             f"**Table 1 and Fig. 7 on the ankle as built**{short}:",
             "",
@@ -642,18 +641,24 @@ def cast_ankle_text(res: Mapping[str, Any], quick: bool = False) -> str:
             "",
             f"The same {TABLE1_DRIVE} pulse on the actuator: {law.describe()}, every wire cast, the "
             f"antagonist the other AMM's real wires and the tendons only the line "
-            f"({g.free_tendon_stiffness:.0f} N/m). Its moment arm is solved, like the bare wire's, on "
-            f"Table 1's m = {paper.TABLE1_SDS[ANCHOR]} row: r = {g.moment_arm * 1e3:.2f} mm against "
-            f"{bare_r * 1e3:.2f} mm bare, so that row is an anchor here too and the others are "
-            f"predictions. Why r is {bare_r / g.moment_arm:.1f} times smaller: as built, an SDS of "
-            f"m = {m_a} contracts only r theta / m = {per_sds_mm:.2f} mm at the peak. The agonist can "
+            f"({g.free_tendon_stiffness:.0f} N/m). Its moment arm is not solved on the simulation but "
+            f"derived from Table 1's m = {paper.TABLE1_SDS[ANCHOR]} row and the installed state (the "
+            f"rigid lever that turns {paper.TABLE1_SDS[ANCHOR]} SDSs' installed stroke into "
+            f"{paper.TABLE1_SIMULATION_DEG[ANCHOR]:g} deg): r = {g.moment_arm * 1e3:.2f} mm against "
+            f"{bare_r * 1e3:.2f} mm bare, so every row here is a prediction. It falls short: an SDS of "
+            f"m = {m_a} contracts only r theta / m = {per_sds_mm:.2f} mm at the joint. The agonist can "
             f"recover only the detwinned part of its martensite ({xs0:.1f} of eps_L L0 = "
             f"{avail_mm:.1f} mm per SDS, the installed state), and it has to stretch the antagonist by "
             "detwinning it, which takes the detwinning stress: the chain pulls "
-            f"{force:.1f} N ({sigma / 1e6:.0f} MPa per strand), which moves the end of the agonist's "
-            f"band up by sigma / C_A = {shift:.1f} K, to {w.a_f + shift:.1f} C, while the cast wires peak "
-            f"at {peak:.1f} C: the transformation stays incomplete. The bare model's lump (500 N/m) "
-            "asks for a few MPa instead, and its cold antagonist gives without detwinning.",
+            f"{force:.1f} N ({sigma / 1e6:.0f} MPa per strand), which stretches each line by "
+            f"{force / g.free_tendon_stiffness * 1e3:.2f} mm (two lines: "
+            f"{2 * force / g.free_tendon_stiffness / (g.moment_arm * theta):.1f} times what reaches the "
+            f"joint) and moves the end of the agonist's band up by sigma / C_A = {shift:.1f} K, to "
+            f"{w.a_f + shift:.1f} C, while the cast wires peak at {peak:.1f} C: the transformation stays "
+            "incomplete. The bare model's lump (500 N/m) "
+            "asks for a few MPa instead, and its cold antagonist gives without detwinning. A smaller "
+            "moment arm does not make up for it: the plate's gravity G / r and the force in the lines "
+            "grow as r shrinks (docs/experiments.md).",
             "",
             f"**After the cooling the ankle as built stays where the pulse left it**: at the end of the "
             f"{t_end:g} s the joint is at {back:+.1f} deg (peak {np.degrees(theta):.1f} deg). The agonist "
@@ -662,11 +667,6 @@ def cast_ankle_text(res: Mapping[str, Any], quick: bool = False) -> str:
             "stretch returns. The joint latches, and the next pulse of the other AMM brings it back by "
             "detwinning the first. The rate form cannot show this (its cooled wire re-lengthens by "
             "itself); the paper's Fig. 7 does not say whether its joint returned between cycles."
-            + (
-                ""
-                if anchor_row
-                else " (The anchor row did not run here, so the moment arm is the stored one.)"
-            ),
         ]
     tqc, tqb = res.get("cast_torque"), res.get("torque")
     if tqc is not None and tqb is not None:
