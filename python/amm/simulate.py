@@ -292,7 +292,7 @@ def snapshot(bank: WireBank) -> Any:
     for name in names:
         dim, unit, meaning = QUANTITIES[name]
         arr = np.array(getattr(bank, name), dtype=np.float64)
-        dims = ("system",) if dim is None else ("system", dim)
+        dims: tuple[str, ...] = ("system",) if dim is None else ("system", dim)
         if arr.ndim == 3:
             dims += (SHELL_DIM,)
         variables[name] = (dims, arr, {"units": unit, "long_name": meaning})
@@ -375,7 +375,7 @@ def _sheathed(bank: WireBank) -> bool:
 
 def _record(bank: WireBank, drive: Mapping[str, Any] | None) -> dict[str, NDArray[np.float64]]:
     """One sample: the state now, and the drive of the interval that ends now."""
-    names = (*WIRE_FIELDS, "sds_contraction", *CHAIN_FIELDS, "channel_resistance")
+    names: tuple[str, ...] = (*WIRE_FIELDS, "sds_contraction", *CHAIN_FIELDS, "channel_resistance")
     if _sheathed(bank):
         names += SHEATH_FIELDS
     row = {name: np.array(getattr(bank, name), dtype=np.float64)[0] for name in names}
