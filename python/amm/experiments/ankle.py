@@ -284,11 +284,13 @@ class TorqueResult:
         }
 
 
-def _torque_run(g: AnkleGeometry, n_values: list[int], m: int, progress: Progress) -> PulseResult:
+def _torque_run(
+    g: AnkleGeometry, n_values: list[int], m: int, progress: Progress, cool_s: float = 0.5
+) -> PulseResult:
     cases = [Pulse(n, m, 0, paper.EXPLOSIVE_VOLTAGE_V, paper.EXPLOSIVE_HEAT_S) for n in n_values]
     cases += [Pulse(n, m, 0, paper.NON_EXPLOSIVE_VOLTAGE_V, paper.NON_EXPLOSIVE_HEAT_S) for n in n_values]
     return pulse_response(
-        g, cases, blocked=True, cool_s=0.5, heat_record=1e-3, cool_record=1e-2, progress=progress
+        g, cases, blocked=True, cool_s=cool_s, heat_record=1e-3, cool_record=1e-2, progress=progress
     )
 
 
@@ -299,21 +301,23 @@ def torque(
     m: int = paper.AMM_SDS,
     sensitivity: Sequence[float] = (5.0e3, 2.0e4),
     quick: bool = False,
+    cool_s: float = 0.5,
     progress: Progress = None,
 ) -> TorqueResult:
     """Fig. 8: the joint is held by the torque sensor; `n` sets of `m` SDSs of the dorsiflexion
     AMM are heated at 40 V for 50 ms (explosive) or 14 V for 300 ms (non-explosive), one bank of
     `2 len(n)` ankles; the torque is the peak sensor reading. `sensitivity`: the same at other
-    line stiffnesses (skipped when `quick`)."""
+    line stiffnesses (skipped when `quick`). The peak is read over the heating and `cool_s` s of
+    cooling after it."""
     g = geometry or AnkleGeometry()
     nv = list(n)
-    res = _torque_run(g, nv, m, progress)
+    res = _torque_run(g, nv, m, progress, cool_s)
     peaks = res.peak_torque()
     k = len(nv)
     sens: dict[float, tuple[list[float], list[float]]] = {}
     if not quick:
         for ks in sensitivity:
-            p = _torque_run(g.replace(line_stiffness=float(ks)), nv, m, None).peak_torque()
+            p = _torque_run(g.replace(line_stiffness=float(ks)), nv, m, None, cool_s).peak_torque()
             sens[float(ks)] = (p[:k].tolist(), p[k:].tolist())
     return TorqueResult(
         geometry=g,

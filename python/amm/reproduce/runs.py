@@ -37,6 +37,10 @@ FULL_STROKE_FRACTION = 0.95
 #: path, many times slower than the bare lanes): Table 1's anchor row and Fig. 8's largest n.
 CAST_QUICK_SDS = (paper.AMM_SDS,)
 CAST_QUICK_N = (paper.TORQUE_N[-1],)
+#: Their cooling under `--quick`, s: Table 1's peak comes about 0.1 s after the pulse and the
+#: joint as built has latched within 1 s; a blocked wire's stress peaks when its heating ends.
+CAST_QUICK_COOL_S = 1.0
+CAST_QUICK_TORQUE_COOL_S = 0.1
 #: A constant-load cycle is recoverable while it leaves less unrecoverable strain than this (ours;
 #: the criterion of the bearing capacity, for Fig. 4 and the comparison row).
 RECOVERABLE_STRAIN = 5e-4
@@ -330,9 +334,9 @@ def cast_table1(ctx: Context) -> Outcome:
     antagonist its real wires, the moment arm solved on this ankle; `--quick`: the anchor row
     m = 4 only), beside the bare wire's `table1`."""
     sds = CAST_QUICK_SDS if ctx.quick else paper.TABLE1_SDS
-    r = ankle_ex.table1(
-        _built_geometry(ctx), sds=sds, quick=ctx.quick, gravity_check=False, progress=ctx.progress
-    )
+    cool = CAST_QUICK_COOL_S if ctx.quick else paper.TABLE1_COOL_S
+    g = _built_geometry(ctx)
+    r = ankle_ex.table1(g, sds=sds, cool_s=cool, gravity_check=False, progress=ctx.progress)
     return Outcome(r, {"cast_fig07_angle": cast_sds.table1_figure(ctx.results["table1"], r)})
 
 
@@ -340,5 +344,8 @@ def cast_torque(ctx: Context) -> Outcome:
     """Fig. 8 on the ankle as built (`--quick`: the largest n only), beside the bare wire's
     `torque`; the line-stiffness sensitivity is the bare wire's only."""
     n = CAST_QUICK_N if ctx.quick else paper.TORQUE_N
-    r = ankle_ex.torque(_built_geometry(ctx), n=n, sensitivity=(), quick=ctx.quick, progress=ctx.progress)
+    cool = CAST_QUICK_TORQUE_COOL_S if ctx.quick else 0.5
+    r = ankle_ex.torque(
+        _built_geometry(ctx), n=n, sensitivity=(), quick=ctx.quick, cool_s=cool, progress=ctx.progress
+    )
     return Outcome(r, {"cast_fig08_torque": cast_sds.torque_figure(ctx.results["torque"], r)})
