@@ -13,6 +13,7 @@ import numpy as np
 
 from .. import paper
 from ..ankle.control import HoldSettings
+from ..ankle.geometry import installed_detwinned
 from ..control import BIAS_BELOW_AS
 from ..experiments import matrix as matrix_ex
 from ..experiments.ankle import (
@@ -629,7 +630,7 @@ def cast_ankle_text(res: Mapping[str, Any], quick: bool = False) -> str:
         theta = np.radians(float(t1c.dorsiflexion_deg[a]))
         per_sds_mm = g.moment_arm * theta / m_a * 1e3
         law = g.law
-        xs0 = 0.5 if law.pre_strain is not None else 1.0
+        xs0 = installed_detwinned(w, law)
         avail_mm = xs0 * w.eps_r * w.length * 1e3
         back = float(np.degrees(t1c.trace.angle[a, -1]))
         t_end = float(t1c.trace.time[-1])
@@ -647,7 +648,7 @@ def cast_ankle_text(res: Mapping[str, Any], quick: bool = False) -> str:
             f"{paper.TABLE1_SIMULATION_DEG[ANCHOR]:g} deg): r = {g.moment_arm * 1e3:.2f} mm against "
             f"{bare_r * 1e3:.2f} mm bare, so every row here is a prediction. It falls short: an SDS of "
             f"m = {m_a} contracts only r theta / m = {per_sds_mm:.2f} mm at the joint. The agonist can "
-            f"recover only the detwinned part of its martensite ({xs0:.1f} of eps_L L0 = "
+            f"recover only the detwinned part of its martensite ({xs0:.2f} of eps_L L0 = "
             f"{avail_mm:.1f} mm per SDS, the installed state), and it has to stretch the antagonist by "
             "detwinning it, which takes the detwinning stress: the chain pulls "
             f"{force:.1f} N ({sigma / 1e6:.0f} MPa per strand), which stretches each line by "
