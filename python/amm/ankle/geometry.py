@@ -289,7 +289,7 @@ def rigid_lever_moment_arm(
     detwinned fraction of `eps_L L0` each) turn a rigid lever by `target_deg` (Table 1's
     simulated 32.1 deg for 4 SDSs): `r = m xi_S0 eps_L L0 / theta`. The derivation for detwinning
     wires, whose antagonist takes the agonist's contraction up instead of a lumped tendon; not
-    solved on a simulation (that does not reach the target: docs/experiments.md)."""
+    solved on a simulation (the steps we ran did not reach the target: docs/experiments.md)."""
     stroke = installed_detwinned(wire, law) * wire.eps_r * wire.length
     return float(m * stroke / np.radians(target_deg))
 
@@ -331,7 +331,7 @@ def assumptions(g: AnkleGeometry) -> dict[str, str]:
             f"strain per SDS: r = {m} x {stroke_mm:.2f} mm / {np.radians(target_deg):.3f} rad = "
             f"{g.moment_arm * 1e3:.2f} mm, the rigid lever that recovers it all. Every Table 1 row of "
             "the ankle as built is then a prediction (solving its simulated angle for r as on the bare "
-            "wire does not reach the target; docs/experiments.md)."
+            "wire did not reach the target in the steps we ran; docs/experiments.md)."
         )
         antagonist = (
             f"The antagonist is the other AMM's real wires ({law.describe()}; the paper does not say "

@@ -658,8 +658,8 @@ def cast_ankle_text(res: Mapping[str, Any], quick: bool = False) -> str:
             f"{w.a_f + shift:.1f} C, while the cast wires peak at {peak:.1f} C: the transformation stays "
             "incomplete. The bare model's lump (500 N/m) "
             "asks for a few MPa instead, and its cold antagonist gives without detwinning. A smaller "
-            "moment arm does not make up for it: the plate's gravity G / r and the force in the lines "
-            "grow as r shrinks (docs/experiments.md).",
+            "moment arm makes up only part of it (4.1 mm gave 17.9 deg, measured once): the plate's "
+            "gravity G / r and the force in the lines grow as r shrinks (docs/experiments.md).",
             "",
             f"**After the cooling the ankle as built stays where the pulse left it**: at the end of the "
             f"{t_end:g} s the joint is at {back:+.1f} deg (peak {np.degrees(theta):.1f} deg). The agonist "
