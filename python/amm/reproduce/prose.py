@@ -667,7 +667,7 @@ def cast_ankle_text(res: Mapping[str, Any], quick: bool = False) -> str:
             "antagonist, stretched by detwinning, keeps its length: only the elastic part of the "
             "stretch returns. The joint latches, and the next pulse of the other AMM brings it back by "
             "detwinning the first. The rate form cannot show this (its cooled wire re-lengthens by "
-            "itself); the paper's Fig. 7 does not say whether its joint returned between cycles."
+            "itself); the paper's Fig. 7 does not say whether its joint returned between cycles.",
         ]
     tqc, tqb = res.get("cast_torque"), res.get("torque")
     if tqc is not None and tqb is not None:

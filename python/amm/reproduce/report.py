@@ -86,9 +86,9 @@ def write_markdown(rep: Report, argv: Sequence[str]) -> None:
         "(equal by construction); *input* = a condition or parameter taken from the paper.",
         "",
         "Model variants: *amm* is the paper's own model (Table A1: a bare wire in air with the "
-        "Liang-Rogers rate form, `constitutive=\"liang_rogers\"`), the one the paper simulated and the "
+        'Liang-Rogers rate form, `constitutive="liang_rogers"`), the one the paper simulated and the '
         "rest of this report explains; *amm, as built* is the paper's actuator, each wire cast in "
-        f"{paper.SDS_SILICONE} with the total-form law of two martensites (`constitutive=\"brinson\"`), "
+        f'{paper.SDS_SILICONE} with the total-form law of two martensites (`constitutive="brinson"`), '
         "the ankle's antagonist its real wires (see 'The SDS cast in' below). Each has its own "
         "relative difference to the paper; a blank *as built* cell is a protocol the actuator did not "
         "run (or, under --quick, a row it skipped).",
