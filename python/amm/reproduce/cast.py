@@ -127,7 +127,7 @@ class PulseRun:
     martensite fraction of the driven wires and `twinned` its twinned part (0 for `liang_rogers`),
     `contraction_mm` the SDS's contraction.
     `peak_wire_C`: the core's peak over the run (between records too); `energy_J` the electrical
-    energy per driven wire; `shells` the cast's shell count."""
+    energy per driven wire; `shells` the cast's shell count; `constitutive` the wires' law."""
 
     cast: bool
     voltage: float
@@ -141,6 +141,7 @@ class PulseRun:
     peak_wire_C: float
     energy_J: float
     shells: int | None = None
+    constitutive: str = "liang_rogers"
     reading_C: NDArray[np.float64] | None = None
     reading_inner_C: NDArray[np.float64] | None = None
     reading_outer_C: NDArray[np.float64] | None = None
@@ -296,6 +297,7 @@ def open_loop_pulse(
     a = np.array(rows)
     return PulseRun(
         cast=sheath is not None,
+        constitutive=geometry.law.constitutive,
         voltage=voltage,
         heat_s=heat_s,
         cool_s=cool_s,
@@ -330,7 +332,10 @@ def temperature_figure(bare: PulseRun, cast: PulseRun, a_f: float) -> Any:
     with rc_context(paper_style()):
         fig, axes = new_figure(2, 3.6, 3.0, sharey=True)
         for ax, run, name in zip(
-            axes, (bare, cast), ("(a) bare wire", "(b) cast in Ecoflex 00-30"), strict=True
+            axes,
+            (bare, cast),
+            (f"(a) bare wire, {bare.constitutive}", f"(b) cast in Ecoflex 00-30, {cast.constitutive}"),
+            strict=True,
         ):
             if run.reading_C is None:
                 _heat_cool(ax, run.time, run.wire_C, run.heat_s, lw=1.6)
@@ -376,7 +381,8 @@ def pulse_figure(bare: PulseRun, cast: PulseRun) -> Any:
     with rc_context(paper_style()):
         fig, axes = new_figure(2, 3.6, 3.0, sharey=True)
         top = 1.2 * max(bare.stroke_mm, cast.stroke_mm)
-        for ax, run, name in zip(axes, (bare, cast), ("(a) bare wire", "(b) cast"), strict=True):
+        names = (f"(a) bare wire, {bare.constitutive}", f"(b) cast, {cast.constitutive}")
+        for ax, run, name in zip(axes, (bare, cast), names, strict=True):
             c = CAST if run.cast else BARE
             ax.plot(run.time, run.contraction_mm, color=c)
             ax.plot(run.time, run.martensite * top / 1.2, color="0.45", ls="--", lw=0.9)
