@@ -153,27 +153,48 @@ def test_beyond_the_paper_section_states_the_runs_bandwidths(report_dir):
 
 
 def test_cast_sds_resets_where_the_bare_wire_does_not(report_dir):
-    """The paper's open-loop pulse and its 6 s of cooling: the cast SDS is back in martensite and
-    uncontracted, the bare one still holds a large part of its stroke; the cast wire peaks far below
-    the bare one and still transforms; the same electrical energy goes into both to a few %."""
+    """The paper's open-loop pulse and its 6 s of cooling on the three variants. The cast wires
+    peak far below the bare one and still transform, on the same electrical energy to a few %. The
+    rate form in the cast is back in martensite and uncontracted; the bare one still holds a large
+    part of its stroke. The actuator (brinson, cast) is back in martensite too, but twinned at its
+    short length: the 500 N/m spring pulls far below the detwinning stress, so it stays contracted."""
     data = json.loads((report_dir / "results.json").read_text())
-    pulse = data["experiments"]["cast"]["pulse"]
-    bare, cast = pulse["bare"], pulse["cast"]
-    assert bare["cool_s"] == cast["cool_s"] == paper.TABLE1_COOL_S  # not shortened by --quick
-    assert cast["reset"] and cast["end_martensite"] > 0.99
-    assert cast["end_contraction_mm"] < 0.01 * cast["stroke_mm"]
-    assert 0.0 < cast["reset_s"] < paper.TABLE1_COOL_S
+    cs = data["experiments"]["cast"]
+    pulse = cs["pulse"]
+    assert list(pulse) == list(cs["variants"]) == ["bare", "cast_liang_rogers", "cast"]
+    assert cs["variants"]["cast"]["constitutive"] == "brinson" and cs["variants"]["cast"]["cast"]
+    bare, rate, cast = pulse["bare"], pulse["cast_liang_rogers"], pulse["cast"]
+    assert bare["cool_s"] == cast["cool_s"] == rate["cool_s"] == paper.TABLE1_COOL_S  # not shortened
+    assert rate["reset"] and rate["end_martensite"] > 0.99
+    assert rate["end_contraction_mm"] < 0.01 * rate["stroke_mm"]
+    assert 0.0 < rate["reset_s"] < paper.TABLE1_COOL_S
     assert not bare["reset"] and bare["reset_s"] is None
     assert bare["end_contraction_mm"] > 0.2 * bare["stroke_mm"] and bare["end_martensite"] < 0.9
-    assert cast["peak_wire_C"] < bare["peak_wire_C"] - 100.0
-    assert cast["least_martensite"] < 0.5 and cast["stroke_mm"] > 0.5 * bare["stroke_mm"]
-    assert cast["energy_J"] == pytest.approx(bare["energy_J"], rel=0.1)
-    # Table A1's SDS model: the bare stroke is the `sds` experiment's; the cast one is shorter in the
-    # same 150 ms and complete later with the current held on.
-    model = data["experiments"]["cast"]["sds_model"]
+    assert bare["end_twinned"] == rate["end_twinned"] == 0.0  # the rate form has one martensite
+    # The actuator: in martensite, nearly all twinned, and the stroke kept.
+    assert cast["end_martensite"] > 0.99 and cast["end_twinned"] > 0.95 * cast["end_martensite"]
+    assert not cast["reset"] and cast["end_contraction_mm"] > 0.95 * cast["stroke_mm"]
+    wire = cs["wire"]
+    area = np.pi * wire["diameter"] ** 2 / 4
+    pull = paper.BIAS_SPRING_N_PER_M * cast["end_contraction_mm"] * 1e-3 + 0.5
+    assert pull / (cast["sets"] * cs["strands_per_set"] * area) < wire["detwin_start_stress"]
+    for run in (rate, cast):
+        assert run["peak_wire_C"] < bare["peak_wire_C"] - 100.0
+        assert run["least_martensite"] < 0.5 and run["stroke_mm"] > 0.5 * bare["stroke_mm"]
+        assert run["energy_J"] == pytest.approx(bare["energy_J"], rel=0.1)
+    # The law barely moves the temperatures: the cast does.
+    assert cast["peak_wire_C"] == pytest.approx(rate["peak_wire_C"], abs=1.0)
+    # The total form's stroke is eps_L of the austenite length L0 / (1 + eps_L), less elasticity.
+    la_stroke_mm = wire["eps_r"] * wire["length"] / (1 + wire["eps_r"]) * 1e3
+    assert 0.97 * la_stroke_mm < cast["stroke_mm"] < la_stroke_mm < rate["stroke_mm"]
+    # Table A1's SDS model: the bare stroke is the `sds` experiment's; the cast ones are shorter in
+    # the same 150 ms and complete later with the current held on.
+    model = cs["sds_model"]
     assert model["bare"]["stroke_mm"] == data["experiments"]["sds"]["stroke_mm"]
-    assert model["cast"]["stroke_mm"] < 0.5 * model["bare"]["stroke_mm"]
-    assert model["bare"]["full_stroke_s"] < model["cast"]["full_stroke_s"]
+    for key in ("cast_liang_rogers", "cast"):
+        assert model[key]["stroke_mm"] < 0.5 * model["bare"]["stroke_mm"]
+        assert model["bare"]["full_stroke_s"] < model[key]["full_stroke_s"]
+    assert model["cast"]["full_stroke_mm"] == pytest.approx(la_stroke_mm)
 
 
 def test_cast_thermocouple_reads_between_the_wire_and_ambient(report_dir):
@@ -234,34 +255,66 @@ def test_thermocouple_refuses_what_it_cannot_be():
 
 
 def test_cast_ankle_beside_the_bare(report_dir):
-    """Table 1 and Fig. 8 on the cast ankle (--quick: m = 4, n = 4): the same moment arm (the
-    anchor is the bare wire's), a smaller angle (the cast wire barely passes A_f under the tendons'
-    stress), a cooler wire, and under the non-explosive pulse a smaller blocked torque; the
-    explosive torque stays at the wires' stress limit."""
+    """Table 1 and Fig. 8 on the ankle as built (--quick: m = 4, n = 4): brinson wires in the cast,
+    the antagonist real wires on the line, the moment arm the rigid lever of the installed stroke.
+    The angle falls far short of the bare model's (the antagonist must be detwinned, the lines
+    stretch, the cast wire does not finish its band under that stress), the wire is much cooler,
+    and after the cooling the joint stays near where the pulse left it (it latches)."""
+    from amm.ankle.geometry import AnkleGeometry
     from amm.reproduce.runs import CAST_QUICK_N, CAST_QUICK_SDS
 
     ex = json.loads((report_dir / "results.json").read_text())["experiments"]
     t1b, t1c = ex["table1"], ex["cast_table1"]
+    built = AnkleGeometry.paper_actuator()
     assert t1c["sds"] == list(CAST_QUICK_SDS)
-    assert t1c["moment_arm_m"] == t1b["moment_arm_m"]
-    k = len(t1b["sds"])
+    assert t1c["moment_arm_m"] == built.moment_arm != t1b["moment_arm_m"]
+    kc = len(t1c["sds"])
     for j, m in enumerate(t1c["sds"]):
         i = t1b["sds"].index(m)
-        assert (
-            0.3 * t1b["dorsiflexion_deg"][i] < t1c["dorsiflexion_deg"][j] < 0.9 * t1b["dorsiflexion_deg"][i]
-        )
-        assert t1c["plantarflexion_deg"][j] < 0.9 * t1b["plantarflexion_deg"][i]
+        bare_deg = t1b["dorsiflexion_deg"][i]
+        assert 0.05 * bare_deg < t1c["dorsiflexion_deg"][j] < 0.6 * bare_deg
+        assert t1c["plantarflexion_deg"][j] < 0.6 * t1b["plantarflexion_deg"][i]
         assert t1c["peak_temperature_C"][j] < t1b["peak_temperature_C"][i] - 50.0
         assert t1c["peak_temperature_C"][j] > paper.A_S_C  # it did transform
-        assert t1c["peak_temperature_C"][len(t1c["sds"]) + j] < t1b["peak_temperature_C"][k + i]
+        # Latching: most of the excursion stays after the cooling.
+        assert t1c["end_angle_deg"][j] > 0.5 * t1c["dorsiflexion_deg"][j]
+        assert -t1c["end_angle_deg"][kc + j] > 0.5 * t1c["plantarflexion_deg"][j]
     tqb, tqc = ex["torque"], ex["cast_torque"]
     assert tqc["n"] == list(CAST_QUICK_N) and tqc["sensitivity"] == {}
     for j, n in enumerate(tqc["n"]):
         i = tqb["n"].index(n)
-        assert tqc["non_explosive_Nm"][j] < 0.5 * tqb["non_explosive_Nm"][i]
-        assert tqc["explosive_Nm"][j] == pytest.approx(tqb["explosive_Nm"][i], rel=0.15)
-        assert tqc["peak_temperature_non_explosive_C"][j] < tqb["peak_temperature_non_explosive_C"][i]
+        assert tqc["peak_temperature_non_explosive_C"][j] < tqb["peak_temperature_non_explosive_C"][i] - 50.0
+        assert 0.0 < tqc["non_explosive_Nm"][j] < tqb["non_explosive_Nm"][i]
+        assert tqc["explosive_Nm"][j] > 0.0
     text = (report_dir / "report.md").read_text()
     section = text.split("## The SDS cast in", 1)[1].split("\n## ", 1)[0]
-    assert "**Table 1 and Fig. 7 on the cast ankle**" in section and "**Fig. 8 on the cast ankle**" in section
-    assert f"{t1c['dorsiflexion_deg'][0]:.1f} deg instead of" in section
+    assert "**Table 1 and Fig. 7 on the ankle as built**" in section
+    assert "**Fig. 8 on the ankle as built**" in section
+    assert f"{t1c['dorsiflexion_deg'][0]:.1f} / {t1c['plantarflexion_deg'][0]:.1f}" in section
+
+
+def test_the_table_sets_the_actuator_as_built_beside_the_paper_model(report_dir):
+    """The comparison keeps the paper's model in `ours` and adds the actuator as built where it ran:
+    the SDS stroke is the actuator's Table A1 SDS model, Table 1 and Fig. 8 rows are the cast
+    ankle's for the m and n it ran, each with its own relative difference."""
+    data = json.loads((report_dir / "results.json").read_text())
+    ex = data["experiments"]
+    rows = {c["key"]: c for c in data["comparisons"]}
+    sds = rows["sds.contraction_mm"]
+    assert sds["ours"] == ex["sds"]["stroke_mm"]
+    assert sds["built"] == ex["cast"]["sds_model"]["cast"]["stroke_mm"]
+    assert sds["built_rel_diff"] == pytest.approx((sds["built"] - sds["paper"]) / sds["paper"])
+    t1c = ex["cast_table1"]
+    for i, m in enumerate(paper.TABLE1_SDS):
+        row = rows[f"ankle.table1.dorsiflexion_deg[{i}]"]
+        if m in t1c["sds"]:
+            assert row["built"] == t1c["dorsiflexion_deg"][t1c["sds"].index(m)]
+        else:
+            assert "built" not in row  # --quick: the actuator ran m = 4 only
+    tqc = ex["cast_torque"]
+    row = rows[f"ankle.torque.non_explosive_Nm[{paper.TORQUE_N.index(tqc['n'][0])}]"]
+    assert row["built"] == tqc["non_explosive_Nm"][0]
+    assert "built" not in rows["ankle.encoder_pulses_per_rev"]
+    text = (report_dir / "report.md").read_text()
+    header = "| key | quantity | paper | amm | amm, as built | unit | rel. diff. | as built: rel. diff. |"
+    assert header in text

@@ -29,6 +29,7 @@ from .. import paper
 from .._core import MAX_COUNT, Convection, Load, Sheath, WireBank, WireParams
 from ..errors import ParameterError
 from ._drive import DriveElectronics
+from .law import WireLaw
 
 #: Resistance of one set of SMA wires at room temperature (Jia et al., section 4.1), ohm.
 PAPER_SET_RESISTANCE = paper.SET_RESISTANCE_OHM
@@ -70,6 +71,8 @@ class AMM:
     `convection` (an `amm.Convection`, None: the wires' `h0 + h2 T^2` or the sheath's `outer_h`)
     and `emissivity` (grey-body radiation to ambient, 0: none) act on the surface in air: the bare
     wires', or the sheet's free surface (docs/physics.md, "Convection in the bank").
+    `law` is the wires' constitutive law and installed state (`amm.matrix.WireLaw`; default
+    the paper's `liang_rogers`).
     """
 
     n: int = PAPER_N
@@ -83,8 +86,16 @@ class AMM:
     sheath: Sheath | None = None
     convection: Convection | None = None
     emissivity: float = 0.0
+    law: WireLaw = field(default_factory=WireLaw)
 
     def __post_init__(self) -> None:
+        if not isinstance(self.law, WireLaw):
+            raise ParameterError(
+                f"invalid `law`: {self.law!r} (allowed: an amm.matrix.WireLaw)",
+                field="law",
+                value=self.law,
+                allowed="WireLaw",
+            )
         for name in ("n", "m", "strands_per_channel"):
             v = getattr(self, name)
             if isinstance(v, bool) or not isinstance(v, int | np.integer) or not 1 <= v <= MAX_COUNT:
@@ -215,7 +226,7 @@ class AMM:
         `(n_amms, wires * chains)` or flat; an empty mapping means none);
         `initial_temperature` (C) starts every wire there instead of at its ambient; the
         `sheath`, if any, casts every wire of every AMM (its shells start at the wire's
-        temperature)."""
+        temperature); the wires follow `law`."""
         kwargs: dict[str, Any] = {
             "sds_per_chain": self.m,
             "channels_per_sds": self.n,
@@ -237,4 +248,5 @@ class AMM:
             kwargs["convection"] = self.convection
         if self.emissivity:
             kwargs["emissivity"] = self.emissivity
+        kwargs |= self.law.bank_kwargs()
         return WireBank(self.params, int(n_amms), **kwargs)

@@ -126,9 +126,10 @@ class PulseRun:
     Time series (one value per record, `time` in s): `wire_C` the hottest driven wire,
     `reading_C` the thermocouple and its band (`reading_inner_C` at the wire's surface,
     `reading_outer_C` one bead beyond it; `None` bare: no cast to read), `martensite` the mean
-    martensite fraction of the driven wires, `contraction_mm` the SDS's contraction.
+    martensite fraction of the driven wires and `twinned` its twinned part (0 for `liang_rogers`),
+    `contraction_mm` the SDS's contraction.
     `peak_wire_C`: the core's peak over the run (between records too); `energy_J` the electrical
-    energy per driven wire; `shells` the cast's shell count."""
+    energy per driven wire; `shells` the cast's shell count; `constitutive` the wires' law."""
 
     cast: bool
     voltage: float
@@ -142,9 +143,11 @@ class PulseRun:
     peak_wire_C: float
     energy_J: float
     shells: int | None = None
+    constitutive: str = "liang_rogers"
     reading_C: NDArray[np.float64] | None = None
     reading_inner_C: NDArray[np.float64] | None = None
     reading_outer_C: NDArray[np.float64] | None = None
+    twinned: NDArray[np.float64] | None = None
 
     @property
     def heating(self) -> NDArray[np.bool_]:
@@ -181,6 +184,7 @@ class PulseRun:
             "stroke_mm": self.stroke_mm,
             "end_wire_C": float(self.wire_C[-1]),
             "end_martensite": float(self.martensite[-1]),
+            "end_twinned": None if self.twinned is None else float(self.twinned[-1]),
             "end_contraction_mm": float(self.contraction_mm[-1]),
             "reset": self.reset,
             "reset_s": self.reset_s,
@@ -232,6 +236,7 @@ def sds_bank(geometry: AnkleGeometry, sheath: Sheath | None) -> WireBank:
         sampling_resistance=g.sampling_resistance,
         lead_resistance=g.lead_resistance,
         sheath=sheath,
+        **g.law.bank_kwargs(),
     )
 
 
@@ -247,7 +252,7 @@ def open_loop_pulse(
 ) -> PulseRun:
     """The paper's open-loop pulse on one SDS (`sds_bank`): `sets` of its sets at `voltage` for
     `heat_s`, then `cool_s` of cooling, recorded every `HEAT_RECORD_S` / `COOL_RECORD_S` s (the
-    adaptive integrator, as the ankle's pulses). Cast, the thermocouple is read on the hottest
+    solver of the geometry's law, as the ankle's pulses). Cast, the thermocouple is read on the hottest
     driven wire."""
     if not (1 <= sets <= geometry.channels):
         raise ParameterError(
@@ -258,6 +263,7 @@ def open_loop_pulse(
         )
     tc = thermocouple or Thermocouple()
     bank = sds_bank(geometry, sheath)
+    solver, cooling = geometry.law.solver(), geometry.law.solver(cooling=True)
     drive = np.zeros((1, geometry.channels))
     drive[0, :sets] = voltage
     driven = np.arange(sets * geometry.strands)
@@ -272,6 +278,7 @@ def open_loop_pulse(
             float(temp[w]),
             float(np.mean(np.asarray(bank.martensite_fraction)[0, driven])),
             float(np.asarray(bank.sds_contraction)[0, 0] * 1e3),
+            float(np.mean(np.asarray(bank.twinned_fraction)[0, driven])),
         ]
         if sheath is not None:
             shells = np.asarray(bank.sheath_temperature)[0, driven[w]]
@@ -283,15 +290,16 @@ def open_loop_pulse(
     record(0.0)
     n_heat = max(1, round(heat_s / HEAT_RECORD_S))
     for i in range(n_heat):
-        bank.advance(heat_s / n_heat, voltage=drive, method="adaptive", rtol=1e-6, atol=1e-8)
+        bank.advance(heat_s / n_heat, voltage=drive, **solver)
         record((i + 1) * heat_s / n_heat)
     n_cool = max(1, round(cool_s / COOL_RECORD_S))
     for i in range(n_cool):
-        bank.advance(cool_s / n_cool, voltage=0.0 * drive, method="adaptive", rtol=1e-6, atol=1e-8)
+        bank.advance(cool_s / n_cool, voltage=0.0 * drive, **cooling)
         record(heat_s + (i + 1) * cool_s / n_cool)
     a = np.array(rows)
     return PulseRun(
         cast=sheath is not None,
+        constitutive=geometry.law.constitutive,
         voltage=voltage,
         heat_s=heat_s,
         cool_s=cool_s,
@@ -303,9 +311,10 @@ def open_loop_pulse(
         peak_wire_C=float(np.asarray(bank.peak_temperature)[0, driven].max()),
         energy_J=float(np.mean(np.asarray(bank.energy_electrical)[0, driven])),
         shells=None if sheath is None else int(np.asarray(bank.sheath_temperature).shape[-1]),
-        reading_C=a[:, 4] if sheath is not None else None,
-        reading_inner_C=a[:, 5] if sheath is not None else None,
-        reading_outer_C=a[:, 6] if sheath is not None else None,
+        twinned=a[:, 4],
+        reading_C=a[:, 5] if sheath is not None else None,
+        reading_inner_C=a[:, 6] if sheath is not None else None,
+        reading_outer_C=a[:, 7] if sheath is not None else None,
     )
 
 
@@ -325,7 +334,10 @@ def temperature_figure(bare: PulseRun, cast: PulseRun, a_f: float) -> Any:
     with rc_context(paper_style()):
         fig, axes = new_figure(2, 3.6, 3.0, sharey=True)
         for ax, run, name in zip(
-            axes, (bare, cast), ("(a) bare wire", "(b) cast in Ecoflex 00-30"), strict=True
+            axes,
+            (bare, cast),
+            (f"(a) bare wire, {bare.constitutive}", f"(b) cast in Ecoflex 00-30, {cast.constitutive}"),
+            strict=True,
         ):
             if run.reading_C is None:
                 _heat_cool(ax, run.time, run.wire_C, run.heat_s, lw=1.6)
@@ -371,7 +383,8 @@ def pulse_figure(bare: PulseRun, cast: PulseRun) -> Any:
     with rc_context(paper_style()):
         fig, axes = new_figure(2, 3.6, 3.0, sharey=True)
         top = 1.2 * max(bare.stroke_mm, cast.stroke_mm)
-        for ax, run, name in zip(axes, (bare, cast), ("(a) bare wire", "(b) cast"), strict=True):
+        names = (f"(a) bare wire, {bare.constitutive}", f"(b) cast, {cast.constitutive}")
+        for ax, run, name in zip(axes, (bare, cast), names, strict=True):
             c = CAST if run.cast else BARE
             ax.plot(run.time, run.contraction_mm, color=c)
             ax.plot(run.time, run.martensite * top / 1.2, color="0.45", ls="--", lw=0.9)
