@@ -127,6 +127,25 @@ fn load_lane<const N: usize, L: LaneVec<N>>(l: usize, src: &[f64], dst: &mut [L]
     }
 }
 
+/// Which lanes of `v` are all finite, by a sum of every value: a value that is not finite
+/// makes it infinite or NaN. A sum that overflows flags a lane whose values are finite, which
+/// then goes on alone (where the exact check passes): slower, never different.
+#[inline(always)]
+fn finite_lanes<const N: usize, L: LaneVec<N>>(v: &[L]) -> L::Mask {
+    let mut acc = [L::default(); 8];
+    let chunks = v.chunks_exact(8);
+    for (a, &x) in acc.iter_mut().zip(chunks.remainder()) {
+        *a += x;
+    }
+    for c in chunks {
+        for (a, &x) in acc.iter_mut().zip(c) {
+            *a += x;
+        }
+    }
+    let sum = ((acc[0] + acc[1]) + (acc[2] + acc[3])) + ((acc[4] + acc[5]) + (acc[6] + acc[7]));
+    sum.finite()
+}
+
 /// Advance `N` systems, all at time `t_start`, to `t_end` with RK4 steps of at most `dt`.
 /// Inlined into the kernel of each instruction set of [`crate::dispatch`].
 #[allow(clippy::too_many_arguments)]
@@ -260,9 +279,7 @@ pub fn integrate_lanes<const N: usize, L: LaneVec<N>>(
             };
             let stages = (&k1[..], &mut k2[..], &mut k3[..], &mut k4[..]);
             rk4_stages(&ctx, t, h, y, disc, &sd, stages, ytmp, ynew, sc);
-            let finite = ynew
-                .iter()
-                .fold(L::mask(true), |ok, v| L::and(ok, v.finite()));
+            let finite = finite_lanes(ynew);
             for l in 0..N {
                 if active[l] && !L::mask_lane(finite, l) {
                     // Alone, the lane reports the failure from this step's start.

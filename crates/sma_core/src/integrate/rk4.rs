@@ -9,9 +9,9 @@ use super::{
 use crate::num::Real;
 use crate::system::{
     project, rhs, rhs_core, time_to_band_entry, update_branches, ScratchOf, StepDrive, StepDriveOf,
-    SystemCtx, SystemCtxOf,
+    SystemCtx, SystemCtxOf, READ_PER_WIRE,
 };
-use crate::topology::wd;
+use crate::topology::{wd, wv};
 
 /// Most consecutive RK4 steps shortened to land past a frontier.
 const MAX_SPLITS: u32 = 8;
@@ -154,24 +154,57 @@ pub(crate) fn rk4_stages<R: Real>(
     let n = y.len();
     let (k1, k2, k3, k4) = (&k.0[..n], &mut k.1[..n], &mut k.2[..n], &mut k.3[..n]);
     let (ytmp, ynew) = (&mut ytmp[..n], &mut ynew[..n]);
+    let wires = ctx.consts.len() * wv::N;
     let hh = R::splat(0.5 * h);
-    for ((o, &yi), &ki) in ytmp.iter_mut().zip(y).zip(k1.iter()) {
-        *o = yi + hh * ki;
-    }
+    trial_state(wires, y, k1, hh, ytmp);
     rhs(ctx, t + 0.5 * h, ytmp, disc, sd, k2, sc);
-    for ((o, &yi), &ki) in ytmp.iter_mut().zip(y).zip(k2.iter()) {
-        *o = yi + hh * ki;
-    }
+    trial_state(wires, y, k2, hh, ytmp);
     rhs(ctx, t + 0.5 * h, ytmp, disc, sd, k3, sc);
     let hf = R::splat(h);
-    for ((o, &yi), &ki) in ytmp.iter_mut().zip(y).zip(k3.iter()) {
-        *o = yi + hf * ki;
-    }
+    trial_state(wires, y, k3, hf, ytmp);
     rhs(ctx, t + h, ytmp, disc, sd, k4, sc);
     let h6 = R::splat(h / 6.0);
     let two = R::splat(2.0);
-    let ks = k1.iter().zip(k2.iter()).zip(k3.iter()).zip(k4.iter());
-    for ((o, &yi), (((&a, &b), &c), &d)) in ynew.iter_mut().zip(y).zip(ks) {
-        *o = yi + h6 * (a + two * b + two * c + d);
+    #[inline(always)]
+    fn combine<R: Real>(h6: R, two: R, y: R, a: R, b: R, c: R, d: R) -> R {
+        y + h6 * (a + two * b + two * c + d)
+    }
+    // A wire's values at a time (the loop over them unrolled), then the rest.
+    let (ynew_w, ynew_rest) = ynew.split_at_mut(wires);
+    let per_wire = ynew_w
+        .chunks_exact_mut(wv::N)
+        .zip(y.chunks_exact(wv::N))
+        .zip(k1.chunks_exact(wv::N))
+        .zip(k2.chunks_exact(wv::N))
+        .zip(k3.chunks_exact(wv::N))
+        .zip(k4.chunks_exact(wv::N));
+    for (((((o, yw), a), b), c), d) in per_wire {
+        for v in 0..wv::N {
+            o[v] = combine(h6, two, yw[v], a[v], b[v], c[v], d[v]);
+        }
+    }
+    for (i, o) in ynew_rest.iter_mut().enumerate() {
+        let j = wires + i;
+        *o = combine(h6, two, y[j], k1[j], k2[j], k3[j], k4[j]);
+    }
+}
+
+/// A stage's trial state `y + c k` in `out`: of each wire only the values the right-hand side
+/// reads ([`READ_PER_WIRE`]; the others keep whatever they held), then every value of the
+/// SDSs, chains and joint. `wires` is the count of wire values (wires times [`wv::N`]).
+#[inline(always)]
+fn trial_state<R: Real>(wires: usize, y: &[R], k: &[R], c: R, out: &mut [R]) {
+    let (out_w, out_rest) = out.split_at_mut(wires);
+    let per_wire = out_w
+        .chunks_exact_mut(wv::N)
+        .zip(y.chunks_exact(wv::N))
+        .zip(k.chunks_exact(wv::N));
+    for ((o, yw), kw) in per_wire {
+        for v in 0..READ_PER_WIRE {
+            o[v] = yw[v] + c * kw[v];
+        }
+    }
+    for ((o, &yi), &ki) in out_rest.iter_mut().zip(&y[wires..]).zip(&k[wires..]) {
+        *o = yi + c * ki;
     }
 }

@@ -46,6 +46,11 @@ pub(crate) fn sin_band<R: Real>(x: R) -> R {
     sin_quarter(x.min(R::splat(PI) - x))
 }
 
+/// How many of a wire's values, from the first ([`wv::T`], [`wv::XI`], [`wv::EPS`], [`wv::SIG`]),
+/// the right-hand side reads; the others (the energy counters and the plastic strain) are
+/// integrals of its rates, so a stage's trial state can leave them out.
+pub(crate) const READ_PER_WIRE: usize = 4;
+
 /// Derivatives of one system's state at time `t` (the system is autonomous between
 /// breakpoints: time enters only through `drive`).
 #[inline(always)] // inlined into each instruction set of crate::dispatch
