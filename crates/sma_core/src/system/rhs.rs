@@ -136,16 +136,24 @@ pub(crate) fn rhs_core<R: Real>(
             );
             let e_mod = c.e_a + xi * c.de;
             let e_tr = c.eps_r * (s(1.0) - g);
-            let inv_d = s(1.0) / (s(1.0) - lt * c.latent_over_c + ls * e_mod * e_tr);
+            let taut = dw[wd::TAUT];
             sw.lt = lt;
             sw.ls = ls;
             sw.g = g;
             sw.e_mod = e_mod;
             sw.e_tr = e_tr;
-            sw.inv_d = inv_d;
-            let taut = dw[wd::TAUT];
-            k_s += taut * c.area_over_length * e_mod * (s(1.0) - e_tr * e_mod * ls * inv_d);
-            b_s += taut * c.area * e_tr * e_mod * lt * q * inv_d;
+            if R::any(active) {
+                let inv_d = s(1.0) / (s(1.0) - lt * c.latent_over_c + ls * e_mod * e_tr);
+                sw.inv_d = inv_d;
+                k_s += taut * c.area_over_length * e_mod * (s(1.0) - e_tr * e_mod * ls * inv_d);
+                b_s += taut * c.area * e_tr * e_mod * lt * q * inv_d;
+            } else {
+                // Not transforming: lt and ls are zeros, so the lines above give inv_d = 1,
+                // the stiffness term times 1 and a zero drive term (b_s, a sum from +0, is
+                // never -0), bit for bit wherever the rates are finite.
+                sw.inv_d = s(1.0);
+                k_s += taut * c.area_over_length * e_mod;
+            }
         }
         *inv_k = s(1.0) / k_s.max(s(K_FLOOR));
         *b_out = b_s;
