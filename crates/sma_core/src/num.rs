@@ -66,6 +66,12 @@ pub trait Real:
     fn min(self, o: Self) -> Self;
     /// `if m { a } else { b }` per lane.
     fn select(m: Self::Mask, a: Self, b: Self) -> Self;
+    /// `if self > lo { self } else { lo }` per lane: [`Real::max`] but for which of two zeros
+    /// it returns (`lo`), and `lo` where `lo` is NaN. One instruction (`maxpd`) where
+    /// [`Real::max`] takes three.
+    fn at_least(self, lo: Self) -> Self;
+    /// `if self < hi { self } else { hi }` per lane, as [`Real::at_least`].
+    fn at_most(self, hi: Self) -> Self;
     /// [`Real::select`] of values worth computing only when needed: one of them for `f64`
     /// (a branch); for lanes, only the side every lane takes when they agree (the usual case:
     /// all heating, all taut, none transforming), both otherwise.
@@ -200,6 +206,22 @@ impl Real for f64 {
             a
         } else {
             b
+        }
+    }
+    #[inline(always)]
+    fn at_least(self, lo: Self) -> Self {
+        if self > lo {
+            self
+        } else {
+            lo
+        }
+    }
+    #[inline(always)]
+    fn at_most(self, hi: Self) -> Self {
+        if self < hi {
+            self
+        } else {
+            hi
         }
     }
     #[inline(always)]
@@ -420,5 +442,21 @@ impl<const N: usize> Real for Lanes<N> {
     #[inline(always)]
     fn select(m: Mask<N>, a: Self, b: Self) -> Self {
         blend(m, a, b)
+    }
+    #[inline(always)]
+    fn at_least(self, lo: Self) -> Self {
+        let mut r = [0.0; N];
+        for l in 0..N {
+            r[l] = if self.0[l] > lo.0[l] { self.0[l] } else { lo.0[l] };
+        }
+        Lanes(r)
+    }
+    #[inline(always)]
+    fn at_most(self, hi: Self) -> Self {
+        let mut r = [0.0; N];
+        for l in 0..N {
+            r[l] = if self.0[l] < hi.0[l] { self.0[l] } else { hi.0[l] };
+        }
+        Lanes(r)
     }
 }

@@ -261,16 +261,20 @@ pub fn integrate_lanes<const N: usize, L: LaneVec<N>>(
             let h_even = (tb - t) / n;
             let to_band = past_front(time_to_band_entry(&ctx, y, disc, k1, false, FRONT_GAP), t);
             let stable = stable_step(&ctx, y, sc);
-            for l in 0..N {
-                if active[l] && (to_band.lane(l) < h_even || stable.lane(l) < h_even) {
-                    // This lane's step ends at a frontier, or is beyond its stability limit:
-                    // it goes on alone from here.
-                    active[l] = false;
-                    leave(l, t, steps, y, disc, sys, &mut result);
+            let h_lanes = L::splat(h_even);
+            let alone = L::or(to_band.lt(h_lanes), stable.lt(h_lanes));
+            if L::any(alone) {
+                for l in 0..N {
+                    if active[l] && L::mask_lane(alone, l) {
+                        // This lane's step ends at a frontier, or is beyond its stability
+                        // limit: it goes on alone from here.
+                        active[l] = false;
+                        leave(l, t, steps, y, disc, sys, &mut result);
+                    }
                 }
-            }
-            if !active.iter().any(|&a| a) {
-                return result;
+                if !active.iter().any(|&a| a) {
+                    return result;
+                }
             }
             let (h, t_new) = if n == 1.0 {
                 (h_even, tb)
@@ -280,16 +284,19 @@ pub fn integrate_lanes<const N: usize, L: LaneVec<N>>(
             let stages = (&k1[..], &mut k2[..], &mut k3[..], &mut k4[..]);
             rk4_stages(&ctx, t, h, y, disc, &sd, stages, ytmp, ynew, sc);
             let finite = finite_lanes(ynew);
-            for l in 0..N {
-                if active[l] && !L::mask_lane(finite, l) {
-                    // Alone, the lane reports the failure from this step's start.
-                    active[l] = false;
-                    leave(l, t, steps, y, disc, sys, &mut result);
+            if !L::all(finite) {
+                for l in 0..N {
+                    if active[l] && !L::mask_lane(finite, l) {
+                        // Alone, the lane reports the failure from this step's start.
+                        active[l] = false;
+                        leave(l, t, steps, y, disc, sys, &mut result);
+                    }
                 }
             }
-            y.copy_from_slice(ynew);
+            std::mem::swap(y, ynew);
             let event = project_quiet(&ctx, y, disc);
-            for l in (0..N).filter(|&l| active[l] && L::mask_lane(event, l)) {
+            let events = if L::any(event) { N } else { 0 };
+            for l in (0..events).filter(|&l| active[l] && L::mask_lane(event, l)) {
                 store_lane(l, y, ybuf);
                 store_lane(l, disc, dbuf);
                 let one = SystemCtx {

@@ -245,6 +245,15 @@ impl Real for F64x4 {
     fn select(m: M64x4, a: Self, b: Self) -> Self {
         F64x4(unsafe { _mm256_blendv_pd(b.0, a.0, m.0) })
     }
+    #[inline(always)]
+    fn at_least(self, lo: Self) -> Self {
+        // vmaxpd gives its second operand unless the first is greater.
+        F64x4(unsafe { _mm256_max_pd(self.0, lo.0) })
+    }
+    #[inline(always)]
+    fn at_most(self, hi: Self) -> Self {
+        F64x4(unsafe { _mm256_min_pd(self.0, hi.0) })
+    }
 }
 
 impl LaneVec<4> for F64x4 {
@@ -347,6 +356,14 @@ impl Real for F64x8 {
     fn select(m: M8, a: Self, b: Self) -> Self {
         F64x8(unsafe { _mm512_mask_blend_pd(m.0, b.0, a.0) })
     }
+    #[inline(always)]
+    fn at_least(self, lo: Self) -> Self {
+        F64x8(unsafe { _mm512_max_pd(self.0, lo.0) })
+    }
+    #[inline(always)]
+    fn at_most(self, hi: Self) -> Self {
+        F64x8(unsafe { _mm512_min_pd(self.0, hi.0) })
+    }
 }
 
 impl LaneVec<8> for F64x8 {
@@ -421,6 +438,8 @@ mod tests {
                     assert_eq!(L::mask_lane(not, l), !L::mask_lane(gt, l));
                     assert!(!L::mask_lane(L::and(gt, a.lt(b)), l));
                     assert!(L::mask_lane(L::or(gt, not), l));
+                    assert!(same(a.at_least(b).lane(l), if x > y { x } else { y }));
+                    assert!(same(a.at_most(b).lane(l), if x < y { x } else { y }));
                     for (v, w) in [(a.max(b).lane(l), x.max(y)), (a.min(b).lane(l), x.min(y))] {
                         if x == 0.0 && y == 0.0 {
                             assert!(v == 0.0 && v.to_bits() == x.to_bits(), "{x} {y}: {v}");

@@ -132,7 +132,8 @@ pub(crate) fn rhs_core<R: Real>(
                 cooling,
                 || s(0.0),
                 #[inline(always)]
-                || (c.fatigue + c.trip * (sig * c.inv_bearing - s(1.0)).max(s(0.0))).min(s(1.0)),
+                // (x - 1 is never -0, so at_least and at_most are max and min here)
+                || (c.fatigue + c.trip * (sig * c.inv_bearing - s(1.0)).at_least(s(0.0))).at_most(s(1.0)),
             );
             let e_mod = c.e_a + xi * c.de;
             let e_tr = c.eps_r * (s(1.0) - g);
