@@ -447,7 +447,11 @@ impl<const N: usize> Real for Lanes<N> {
     fn at_least(self, lo: Self) -> Self {
         let mut r = [0.0; N];
         for l in 0..N {
-            r[l] = if self.0[l] > lo.0[l] { self.0[l] } else { lo.0[l] };
+            r[l] = if self.0[l] > lo.0[l] {
+                self.0[l]
+            } else {
+                lo.0[l]
+            };
         }
         Lanes(r)
     }
@@ -455,7 +459,11 @@ impl<const N: usize> Real for Lanes<N> {
     fn at_most(self, hi: Self) -> Self {
         let mut r = [0.0; N];
         for l in 0..N {
-            r[l] = if self.0[l] < hi.0[l] { self.0[l] } else { hi.0[l] };
+            r[l] = if self.0[l] < hi.0[l] {
+                self.0[l]
+            } else {
+                hi.0[l]
+            };
         }
         Lanes(r)
     }

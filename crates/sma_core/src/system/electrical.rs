@@ -1,7 +1,7 @@
 //! The channel circuit: the resistance law of a wire, channel currents under a current or
 //! voltage drive, and the Joule power and thermal rate of every wire.
 
-use super::{DriveKind, ScratchOf, StepDriveOf, SystemCtx, SystemCtxOf};
+use super::{DriveKind, ScratchOf, StepDriveOf, SystemCtx, SystemCtxOf, WireScratch};
 use crate::num::Real;
 use crate::params::WireConstsOf;
 use crate::topology::wv;
@@ -36,6 +36,25 @@ pub(crate) fn channel_currents(ctx: &SystemCtx, y: &[f64], level: &[f64], out: &
     }
 }
 
+/// Joule power, heat loss and thermal rate without latent heat of one wire (values `yw`)
+/// carrying `i2f`, its current squared times its power factor.
+#[inline(always)] // inlined into each instruction set of crate::dispatch
+pub(crate) fn wire_heat<R: Real>(c: &WireConstsOf<R>, yw: &[R], i2f: R, s: &mut WireScratch<R>) {
+    let t = yw[wv::T];
+    let r = resistance(c, t, yw[wv::XI], yw[wv::EPS]);
+    s.power = r * i2f;
+    let h = c.h0 + c.h2 * t * t;
+    s.loss = h * c.surface * (t - c.ambient);
+    s.q = (s.power - s.loss) * c.inv_heat_capacity + c.ramp;
+}
+
+/// Whether [`thermal`] is [`wire_heat`] of each wire on its own (one strand per channel,
+/// current drive), so that a loop over the wires can do it in passing.
+#[inline(always)]
+pub(crate) fn heat_per_wire<R>(ctx: &SystemCtxOf<R>) -> bool {
+    ctx.topo.strands_per_channel == 1 && ctx.kind == DriveKind::Current
+}
+
 /// Joule power and the thermal rate without latent heat, per wire (the prescribed ramp when the
 /// wire's temperature is held: see `WireConsts::held`).
 #[inline(always)] // inlined into each instruction set of crate::dispatch
@@ -47,7 +66,7 @@ pub(crate) fn thermal<R: Real>(
 ) {
     let k = ctx.topo.strands_per_channel;
     let nw = ctx.consts.len();
-    if k == 1 && ctx.kind == DriveKind::Current {
+    if heat_per_wire(ctx) {
         // One strand per channel, current drive: the same arithmetic in one flat loop.
         let wires = ctx
             .consts
@@ -56,12 +75,7 @@ pub(crate) fn thermal<R: Real>(
             .zip(sc.w[..nw].iter_mut())
             .zip(drive.level.iter().zip(drive.factor));
         for (((c, yw), s), (&i, &factor)) in wires {
-            let t = yw[wv::T];
-            let r = resistance(c, t, yw[wv::XI], yw[wv::EPS]);
-            s.power = r * (i * i * factor);
-            let h = c.h0 + c.h2 * t * t;
-            s.loss = h * c.surface * (t - c.ambient);
-            s.q = (s.power - s.loss) * c.inv_heat_capacity + c.ramp;
+            wire_heat(c, yw, i * i * factor, s);
         }
         return;
     }

@@ -422,8 +422,11 @@ pub(crate) fn project_quiet<R: Real>(ctx: &SystemCtxOf<R>, y: &mut [R], disc: &m
             let off_end = R::or(xi.gt(end), xi.lt(end));
             event = R::or(event, R::or(xi.lt(s(0.0)), xi.gt(s(1.0))));
             event = R::or(event, R::and(reached_end, off_end));
-            let eps_geo = c.eps_r - x_s / c.length;
-            event = R::or(event, R::and(R::not(taut), eps_geo.ge(yw[wv::EPS])));
+            let slack = R::not(taut);
+            if R::any(slack) {
+                let eps_geo = c.eps_r - x_s / c.length;
+                event = R::or(event, R::and(slack, eps_geo.ge(yw[wv::EPS])));
+            }
             any_taut = R::or(any_taut, taut);
         }
         if ctx.silicone_stiffness <= 0.0 {

@@ -2,7 +2,7 @@
 //! the SDSs' contraction rates and the chain's tension rate against its load, the wires' rates
 //! and the joint.
 
-use super::electrical::thermal;
+use super::electrical::{heat_per_wire, thermal, wire_heat};
 use super::{ScratchOf, StepDriveOf, SystemCtxOf, K_FLOOR};
 use crate::load::Load;
 use crate::num::Real;
@@ -56,15 +56,19 @@ pub(crate) const READ_PER_WIRE: usize = 4;
 #[inline(always)] // inlined into each instruction set of crate::dispatch
 pub(crate) fn rhs<R: Real>(
     ctx: &SystemCtxOf<R>,
-    t: f64,
+    _t: f64,
     y: &[R],
     disc: &[R],
     drive: &StepDriveOf<R>,
     dy: &mut [R],
     sc: &mut ScratchOf<R>,
 ) {
-    thermal(ctx, y, drive, sc);
-    rhs_core(ctx, t, y, disc, drive, dy, sc);
+    if heat_per_wire(ctx) {
+        rhs_body::<R, true>(ctx, y, disc, drive, dy, sc);
+    } else {
+        thermal(ctx, y, drive, sc);
+        rhs_body::<R, false>(ctx, y, disc, drive, dy, sc);
+    }
 }
 
 /// [`rhs`] with the thermal part (`sc.power`, `sc.loss`, `sc.q`) already computed at `y`.
@@ -72,6 +76,20 @@ pub(crate) fn rhs<R: Real>(
 pub(crate) fn rhs_core<R: Real>(
     ctx: &SystemCtxOf<R>,
     _t: f64,
+    y: &[R],
+    disc: &[R],
+    drive: &StepDriveOf<R>,
+    dy: &mut [R],
+    sc: &mut ScratchOf<R>,
+) {
+    rhs_body::<R, false>(ctx, y, disc, drive, dy, sc);
+}
+
+/// The right-hand side; with `HEAT` the thermal part of each wire first, in the same loop
+/// (only where [`heat_per_wire`] holds).
+#[inline(always)] // inlined into each instruction set of crate::dispatch
+fn rhs_body<R: Real, const HEAT: bool>(
+    ctx: &SystemCtxOf<R>,
     y: &[R],
     disc: &[R],
     drive: &StepDriveOf<R>,
@@ -96,14 +114,20 @@ pub(crate) fn rhs_core<R: Real>(
         .zip(dw_all.chunks_exact(wps * wd::N))
         .zip(sc.w[..nw].chunks_exact_mut(wps))
         .zip(sc.inv_k.iter_mut().zip(sc.b_s.iter_mut()));
-    for ((((cs, ys), ds), ws), (inv_k, b_out)) in per_sds {
+    for (sds, ((((cs, ys), ds), ws), (inv_k, b_out))) in per_sds.enumerate() {
         let (mut k_s, mut b_s) = (s(ctx.silicone_stiffness), s(0.0));
         let wires = cs
             .iter()
             .zip(ys.chunks_exact(wv::N))
             .zip(ds.chunks_exact(wd::N))
             .zip(ws.iter_mut());
-        for (((c, yw), dw), sw) in wires {
+        for (j, (((c, yw), dw), sw)) in wires.enumerate() {
+            if HEAT {
+                // One strand per channel: wire w is channel w.
+                let w = sds * wps + j;
+                let i = drive.level[w];
+                wire_heat(c, yw, i * i * drive.factor[w], sw);
+            }
             let (t_w, xi, sig) = (yw[wv::T], yw[wv::XI], yw[wv::SIG]);
             let cooling = dw[wd::BRANCH].gt(half);
             let coef = dw[wd::COEF];
@@ -133,7 +157,10 @@ pub(crate) fn rhs_core<R: Real>(
                 || s(0.0),
                 #[inline(always)]
                 // (x - 1 is never -0, so at_least and at_most are max and min here)
-                || (c.fatigue + c.trip * (sig * c.inv_bearing - s(1.0)).at_least(s(0.0))).at_most(s(1.0)),
+                || {
+                    (c.fatigue + c.trip * (sig * c.inv_bearing - s(1.0)).at_least(s(0.0)))
+                        .at_most(s(1.0))
+                },
             );
             let e_mod = c.e_a + xi * c.de;
             let e_tr = c.eps_r * (s(1.0) - g);
