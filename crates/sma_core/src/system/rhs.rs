@@ -295,3 +295,82 @@ fn rhs_body<R: Real, const HEAT: bool>(
         dy_joint[1] = s(0.0);
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::params::{WireConsts, WireParams, P};
+    use crate::system::{anchor_coef, Circuit, DriveKind, Scratch, StepDrive, SystemCtx};
+    use crate::topology::Topology;
+
+    /// One SDS of four wires, three taut and transforming on heating, one slack.
+    fn system(p: &WireParams) -> (Topology, Vec<f64>, Vec<f64>) {
+        let topo = Topology::new(1, 1, 4, 1).unwrap();
+        let mut y = vec![0.0; topo.n_state()];
+        let mut disc = vec![0.0; topo.n_disc()];
+        for w in 0..4 {
+            let (yw, dw) = (&mut y[w * wv::N..], &mut disc[w * wd::N..]);
+            yw[wv::T] = 0.5 * (p.get(P::As) + p.get(P::Af)) + 2.0 + 0.5 * w as f64;
+            yw[wv::XI] = 0.7;
+            yw[wv::EPS] = 0.03;
+            yw[wv::SIG] = if w == 3 { 0.0 } else { 1e7 };
+            dw[wd::TAUT] = if w == 3 { 0.0 } else { 1.0 };
+            dw[wd::XI_R] = 1.0;
+            dw[wd::COEF] = anchor_coef(false, 0.0, 1.0);
+        }
+        let rest = 4 * wv::N;
+        y[rest] = 1e-3; // the SDS's contraction
+        y[rest + 1] = 2.0; // the chain's tension
+        disc[4 * wd::N] = 1.0; // the chain is taut
+        (topo, y, disc)
+    }
+
+    fn rates(topo: Topology, consts: &[WireConsts], y: &[f64], disc: &[f64]) -> Vec<f64> {
+        let load = Load::Spring {
+            stiffness: 500.0,
+            preload: 0.0,
+        };
+        let ctx = SystemCtx {
+            topo,
+            consts,
+            load: &load,
+            load_scale: 1.0,
+            silicone_stiffness: 0.0,
+            circuit: Circuit {
+                sampling_resistance: 1.0,
+                lead_resistance: 0.0,
+            },
+            kind: DriveKind::Current,
+        };
+        let (level, factor) = ([2.0; 4], [1.0; 4]);
+        let drive = StepDrive {
+            level: &level,
+            factor: &factor,
+            load_rate: 0.0,
+            front_tolerance: 0.0,
+        };
+        let mut dy = vec![0.0; y.len()];
+        rhs(&ctx, 0.0, y, disc, &drive, &mut dy, &mut Scratch::new(&topo));
+        dy
+    }
+
+    /// The trial states of RK4 leave out a wire's values past READ_PER_WIRE: the rates do
+    /// not depend on them (bit for bit), while they do on each value before.
+    #[test]
+    fn the_rates_read_only_the_first_values_of_a_wire() {
+        let p = WireParams::table_a1();
+        let consts = vec![WireConsts::new(&p); 4];
+        let (topo, y, disc) = system(&p);
+        let base = rates(topo, &consts, &y, &disc);
+        assert!(base[wv::XI] < 0.0 && base[3 * wv::N + wv::XI] < 0.0, "transforming");
+        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        for v in 0..wv::N {
+            let mut moved = y.clone();
+            for w in 0..4 {
+                moved[w * wv::N + v] = moved[w * wv::N + v] * 1.01 + 0.5;
+            }
+            let dy = rates(topo, &consts, &moved, &disc);
+            assert_eq!(bits(&dy) == bits(&base), v >= READ_PER_WIRE, "value {v}");
+        }
+    }
+}
