@@ -350,7 +350,15 @@ mod tests {
             front_tolerance: 0.0,
         };
         let mut dy = vec![0.0; y.len()];
-        rhs(&ctx, 0.0, y, disc, &drive, &mut dy, &mut Scratch::new(&topo));
+        rhs(
+            &ctx,
+            0.0,
+            y,
+            disc,
+            &drive,
+            &mut dy,
+            &mut Scratch::new(&topo),
+        );
         dy
     }
 
@@ -362,7 +370,10 @@ mod tests {
         let consts = vec![WireConsts::new(&p); 4];
         let (topo, y, disc) = system(&p);
         let base = rates(topo, &consts, &y, &disc);
-        assert!(base[wv::XI] < 0.0 && base[3 * wv::N + wv::XI] < 0.0, "transforming");
+        assert!(
+            base[wv::XI] < 0.0 && base[3 * wv::N + wv::XI] < 0.0,
+            "transforming"
+        );
         let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
         for v in 0..wv::N {
             let mut moved = y.clone();
