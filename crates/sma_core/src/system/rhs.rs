@@ -2,7 +2,7 @@
 //! the SDSs' contraction rates and the chain's tension rate against its load, the wires' rates
 //! and the joint.
 
-use super::electrical::thermal;
+use super::electrical::{heat_per_wire, thermal, wire_heat};
 use super::{ScratchOf, StepDriveOf, SystemCtxOf, K_FLOOR};
 use crate::load::Load;
 use crate::num::Real;
@@ -46,20 +46,29 @@ pub(crate) fn sin_band<R: Real>(x: R) -> R {
     sin_quarter(x.min(R::splat(PI) - x))
 }
 
+/// How many of a wire's values, from the first ([`wv::T`], [`wv::XI`], [`wv::EPS`], [`wv::SIG`]),
+/// the right-hand side reads; the others (the energy counters and the plastic strain) are
+/// integrals of its rates, so a stage's trial state can leave them out.
+pub(crate) const READ_PER_WIRE: usize = 4;
+
 /// Derivatives of one system's state at time `t` (the system is autonomous between
 /// breakpoints: time enters only through `drive`).
 #[inline(always)] // inlined into each instruction set of crate::dispatch
 pub(crate) fn rhs<R: Real>(
     ctx: &SystemCtxOf<R>,
-    t: f64,
+    _t: f64,
     y: &[R],
     disc: &[R],
     drive: &StepDriveOf<R>,
     dy: &mut [R],
     sc: &mut ScratchOf<R>,
 ) {
-    thermal(ctx, y, drive, sc);
-    rhs_core(ctx, t, y, disc, drive, dy, sc);
+    if heat_per_wire(ctx) {
+        rhs_body::<R, true>(ctx, y, disc, drive, dy, sc);
+    } else {
+        thermal(ctx, y, drive, sc);
+        rhs_body::<R, false>(ctx, y, disc, drive, dy, sc);
+    }
 }
 
 /// [`rhs`] with the thermal part (`sc.power`, `sc.loss`, `sc.q`) already computed at `y`.
@@ -67,6 +76,20 @@ pub(crate) fn rhs<R: Real>(
 pub(crate) fn rhs_core<R: Real>(
     ctx: &SystemCtxOf<R>,
     _t: f64,
+    y: &[R],
+    disc: &[R],
+    drive: &StepDriveOf<R>,
+    dy: &mut [R],
+    sc: &mut ScratchOf<R>,
+) {
+    rhs_body::<R, false>(ctx, y, disc, drive, dy, sc);
+}
+
+/// The right-hand side; with `HEAT` the thermal part of each wire first, in the same loop
+/// (only where [`heat_per_wire`] holds).
+#[inline(always)] // inlined into each instruction set of crate::dispatch
+fn rhs_body<R: Real, const HEAT: bool>(
+    ctx: &SystemCtxOf<R>,
     y: &[R],
     disc: &[R],
     drive: &StepDriveOf<R>,
@@ -91,14 +114,20 @@ pub(crate) fn rhs_core<R: Real>(
         .zip(dw_all.chunks_exact(wps * wd::N))
         .zip(sc.w[..nw].chunks_exact_mut(wps))
         .zip(sc.inv_k.iter_mut().zip(sc.b_s.iter_mut()));
-    for ((((cs, ys), ds), ws), (inv_k, b_out)) in per_sds {
+    for (sds, ((((cs, ys), ds), ws), (inv_k, b_out))) in per_sds.enumerate() {
         let (mut k_s, mut b_s) = (s(ctx.silicone_stiffness), s(0.0));
         let wires = cs
             .iter()
             .zip(ys.chunks_exact(wv::N))
             .zip(ds.chunks_exact(wd::N))
             .zip(ws.iter_mut());
-        for (((c, yw), dw), sw) in wires {
+        for (j, (((c, yw), dw), sw)) in wires.enumerate() {
+            if HEAT {
+                // One strand per channel: wire w is channel w.
+                let w = sds * wps + j;
+                let i = drive.level[w];
+                wire_heat(c, yw, i * i * drive.factor[w], sw);
+            }
             let (t_w, xi, sig) = (yw[wv::T], yw[wv::XI], yw[wv::SIG]);
             let cooling = dw[wd::BRANCH].gt(half);
             let coef = dw[wd::COEF];
@@ -127,20 +156,32 @@ pub(crate) fn rhs_core<R: Real>(
                 cooling,
                 || s(0.0),
                 #[inline(always)]
-                || (c.fatigue + c.trip * (sig * c.inv_bearing - s(1.0)).max(s(0.0))).min(s(1.0)),
+                // (x - 1 is never -0, so at_least and at_most are max and min here)
+                || {
+                    (c.fatigue + c.trip * (sig * c.inv_bearing - s(1.0)).at_least(s(0.0)))
+                        .at_most(s(1.0))
+                },
             );
             let e_mod = c.e_a + xi * c.de;
             let e_tr = c.eps_r * (s(1.0) - g);
-            let inv_d = s(1.0) / (s(1.0) - lt * c.latent_over_c + ls * e_mod * e_tr);
+            let taut = dw[wd::TAUT];
             sw.lt = lt;
             sw.ls = ls;
             sw.g = g;
             sw.e_mod = e_mod;
             sw.e_tr = e_tr;
-            sw.inv_d = inv_d;
-            let taut = dw[wd::TAUT];
-            k_s += taut * c.area_over_length * e_mod * (s(1.0) - e_tr * e_mod * ls * inv_d);
-            b_s += taut * c.area * e_tr * e_mod * lt * q * inv_d;
+            if R::any(active) {
+                let inv_d = s(1.0) / (s(1.0) - lt * c.latent_over_c + ls * e_mod * e_tr);
+                sw.inv_d = inv_d;
+                k_s += taut * c.area_over_length * e_mod * (s(1.0) - e_tr * e_mod * ls * inv_d);
+                b_s += taut * c.area * e_tr * e_mod * lt * q * inv_d;
+            } else {
+                // Not transforming: lt and ls are zeros, so the lines above give inv_d = 1,
+                // the stiffness term times 1 and a zero drive term (b_s, a sum from +0, is
+                // never -0), bit for bit wherever the rates are finite.
+                sw.inv_d = s(1.0);
+                k_s += taut * c.area_over_length * e_mod;
+            }
         }
         *inv_k = s(1.0) / k_s.max(s(K_FLOOR));
         *b_out = b_s;
@@ -252,5 +293,95 @@ pub(crate) fn rhs_core<R: Real>(
     } else {
         dy_joint[0] = s(0.0);
         dy_joint[1] = s(0.0);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::params::{WireConsts, WireParams, P};
+    use crate::system::{anchor_coef, Circuit, DriveKind, Scratch, StepDrive, SystemCtx};
+    use crate::topology::Topology;
+
+    /// One SDS of four wires, three taut and transforming on heating, one slack.
+    fn system(p: &WireParams) -> (Topology, Vec<f64>, Vec<f64>) {
+        let topo = Topology::new(1, 1, 4, 1).unwrap();
+        let mut y = vec![0.0; topo.n_state()];
+        let mut disc = vec![0.0; topo.n_disc()];
+        for w in 0..4 {
+            let (yw, dw) = (&mut y[w * wv::N..], &mut disc[w * wd::N..]);
+            yw[wv::T] = 0.5 * (p.get(P::As) + p.get(P::Af)) + 2.0 + 0.5 * w as f64;
+            yw[wv::XI] = 0.7;
+            yw[wv::EPS] = 0.03;
+            yw[wv::SIG] = if w == 3 { 0.0 } else { 1e7 };
+            dw[wd::TAUT] = if w == 3 { 0.0 } else { 1.0 };
+            dw[wd::XI_R] = 1.0;
+            dw[wd::COEF] = anchor_coef(false, 0.0, 1.0);
+        }
+        let rest = 4 * wv::N;
+        y[rest] = 1e-3; // the SDS's contraction
+        y[rest + 1] = 2.0; // the chain's tension
+        disc[4 * wd::N] = 1.0; // the chain is taut
+        (topo, y, disc)
+    }
+
+    fn rates(topo: Topology, consts: &[WireConsts], y: &[f64], disc: &[f64]) -> Vec<f64> {
+        let load = Load::Spring {
+            stiffness: 500.0,
+            preload: 0.0,
+        };
+        let ctx = SystemCtx {
+            topo,
+            consts,
+            load: &load,
+            load_scale: 1.0,
+            silicone_stiffness: 0.0,
+            circuit: Circuit {
+                sampling_resistance: 1.0,
+                lead_resistance: 0.0,
+            },
+            kind: DriveKind::Current,
+        };
+        let (level, factor) = ([2.0; 4], [1.0; 4]);
+        let drive = StepDrive {
+            level: &level,
+            factor: &factor,
+            load_rate: 0.0,
+            front_tolerance: 0.0,
+        };
+        let mut dy = vec![0.0; y.len()];
+        rhs(
+            &ctx,
+            0.0,
+            y,
+            disc,
+            &drive,
+            &mut dy,
+            &mut Scratch::new(&topo),
+        );
+        dy
+    }
+
+    /// The trial states of RK4 leave out a wire's values past READ_PER_WIRE: the rates do
+    /// not depend on them (bit for bit), while they do on each value before.
+    #[test]
+    fn the_rates_read_only_the_first_values_of_a_wire() {
+        let p = WireParams::table_a1();
+        let consts = vec![WireConsts::new(&p); 4];
+        let (topo, y, disc) = system(&p);
+        let base = rates(topo, &consts, &y, &disc);
+        assert!(
+            base[wv::XI] < 0.0 && base[3 * wv::N + wv::XI] < 0.0,
+            "transforming"
+        );
+        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        for v in 0..wv::N {
+            let mut moved = y.clone();
+            for w in 0..4 {
+                moved[w * wv::N + v] = moved[w * wv::N + v] * 1.01 + 0.5;
+            }
+            let dy = rates(topo, &consts, &moved, &disc);
+            assert_eq!(bits(&dy) == bits(&base), v >= READ_PER_WIRE, "value {v}");
+        }
     }
 }
