@@ -534,6 +534,8 @@ fn increasing_root(mut f: impl FnMut(f64) -> (f64, f64), x0: f64, scale: f64, to
     let mut reach = scale;
     let mut trust = true;
     let mut confirming = false;
+    // The last Newton step taken, NaN if the last move was not one.
+    let mut newton = f64::NAN;
     for _ in 0..MAX_ROOT_ITER {
         let (v, d) = f(x);
         if !v.is_finite() {
@@ -573,13 +575,25 @@ fn increasing_root(mut f: impl FnMut(f64) -> (f64, f64), x0: f64, scale: f64, to
             f64::NAN
         };
         if step.abs() <= tol {
+            if step.abs() <= 0.1 * newton.abs() && step.abs() <= 1e-3 * tol {
+                // Quadratic convergence (a step a tenth of the last or less): the error at `x`
+                // is about this step, far below `tol` (a thousandth: room for a slope that jumps
+                // at a kink between `x` and the root, as at a branch's frontier). A misleading
+                // slope converges linearly, with steps that shrink by less, and is confirmed as
+                // below.
+                return x;
+            }
             step = 2.0 * tol * dir;
             confirming = true;
         }
+        newton = f64::NAN;
         let bracketed = lo.is_finite() && hi.is_finite();
         let next = if bracketed {
             let n = x + step;
             if n > lo && n < hi {
+                if !confirming {
+                    newton = step;
+                }
                 n
             } else {
                 confirming = false;
@@ -593,6 +607,9 @@ fn increasing_root(mut f: impl FnMut(f64) -> (f64, f64), x0: f64, scale: f64, to
         } else {
             // One side open: Newton within a growing reach, or a step of that reach.
             let s = if step.is_finite() {
+                if !confirming && step.abs() <= reach * 1e3 {
+                    newton = step;
+                }
                 step.clamp(-reach * 1e3, reach * 1e3)
             } else {
                 dir * reach
