@@ -336,20 +336,6 @@ fn refused_inputs_name_the_parameter() {
     s.constitutive = Constitutive::Brinson(setup);
     s.params = WireParams::table_a1().with(P::Ms, 75.0).with(P::Af, 90.0);
     assert_eq!(name(s.clone()).as_deref(), Some("a_s"));
-    s.params = WireParams::table_a1();
-    let bank = Bank::new(s).unwrap();
-    let (lv, du) = ([0.0], [1.0]);
-    let adaptive = Method::Adaptive {
-        rtol: 1e-6,
-        atol: 1e-6,
-        max_steps: 100,
-        h_min: 0.0,
-        h_max: 1.0,
-    };
-    let e = bank
-        .check_call(1.0, &zero_drive(&lv, &du), adaptive)
-        .unwrap_err();
-    assert_eq!(e.field(), Some("method"));
 }
 
 /// A minor loop under a constant 200 MPa (heated into the band, cooled part way back, heated

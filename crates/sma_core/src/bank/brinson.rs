@@ -28,6 +28,7 @@
 //! read as in the Liang-Rogers mode), `SIG` the stress. A brinson bank runs this scalar path
 //! (no lanes); a sheath couples to it as to the rate form (`sheathed`).
 
+mod adaptive;
 mod step;
 
 use super::spec::{BankSpec, BrinsonSetup};
@@ -113,18 +114,6 @@ pub(super) fn validate(spec: &BankSpec, setup: &BrinsonSetup) -> Result<()> {
         })?;
     }
     Ok(())
-}
-
-/// Refuse a method the law has no step for.
-pub(super) fn check_method(method: Method) -> Result<()> {
-    match method {
-        Method::Rk4 { .. } => Ok(()),
-        Method::Adaptive { .. } => Err(SmaError::arg(
-            "method",
-            "\"adaptive\"",
-            "\"rk4\" with constitutive='brinson' (its implicit step of dt; no error-controlled step yet)",
-        )),
-    }
 }
 
 /// Install every wire of `block` (its systems start at bank system `first`), after the
@@ -214,8 +203,8 @@ pub(super) fn install_block(
     Ok(())
 }
 
-/// Advance one system over `job` with steps of at most the method's `dt`, ending steps on the
-/// drive's PWM edges and the load's breakpoints. `ramp`: prescribed temperature rates per wire,
+/// Advance one system over `job` with steps of at most the method's `dt` (or error-controlled
+/// steps, `adaptive`), ending steps on the drive's PWM edges and the load's breakpoints. `ramp`: prescribed temperature rates per wire,
 /// K/s (the caller books the chamber's heat). On a failure the last finite state is kept.
 pub(super) fn integrate(
     ctx: &SystemCtx,
@@ -226,14 +215,15 @@ pub(super) fn integrate(
     run: &Run,
     ramp: Option<&[f64]>,
 ) -> Outcome {
+    let dt = match run.method {
+        Method::Rk4 { dt } => dt,
+        Method::Adaptive { .. } => {
+            return adaptive::integrate(ctx, wires, phases, job, drive, run, ramp);
+        }
+    };
     let Job {
         y, disc, from, to, ..
     } = job;
-    let dt = match run.method {
-        Method::Rk4 { dt } => dt,
-        // Refused by `check_method`; the sheath's coupling interval otherwise.
-        Method::Adaptive { h_max, .. } => h_max.min(super::sheathed::ADAPTIVE_COUPLING_STEP),
-    };
     let mut out = Outcome {
         status: Status::Ok,
         steps: 0,

@@ -318,9 +318,6 @@ impl Bank {
             return Err(SmaError::arg("duration", duration, "finite and >= 0 s"));
         }
         method.check()?;
-        if let Constitutive::Brinson(_) = self.constitutive {
-            brinson::check_method(method)?;
-        }
         self.check_drive(drive)?;
         if duration == 0.0 {
             return Ok(1.0);

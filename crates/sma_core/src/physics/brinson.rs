@@ -564,6 +564,19 @@ impl BrinsonLaw {
         frozen
     }
 
+    /// How far `(T, sigma)` lies beyond the frontier of `mechanism`'s branch in `s`, rad, in
+    /// the branch's own angle (unclamped): positive where the branch would transform (given
+    /// something to transform), negative before its frontier. Linear in `T` and `sigma` within
+    /// a regime, so that a step can find where a transformation starts.
+    pub fn beyond_front(&self, s: &BrinsonState, mechanism: Mechanism, t: f64, sigma: f64) -> f64 {
+        match mechanism {
+            Mechanism::Reverse => self.phi(t, sigma) - s.reverse.front,
+            Mechanism::Detwin => s.detwin.front - self.theta_angle(t, sigma),
+            Mechanism::Thermal => s.thermal.front - self.psi(t),
+            Mechanism::None => f64::NEG_INFINITY,
+        }
+    }
+
     /// Commit `(T, sigma)` to the state: its fractions move to [`BrinsonLaw::phases`], the moved
     /// branch advances its frontier, and the other branches are re-anchored at the new state if
     /// it changed. Returns the phases committed.
