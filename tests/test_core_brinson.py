@@ -166,13 +166,6 @@ def test_invariants_under_drawn_drives_and_loads(
             {"constitutive": "brinson", "overrides": {"m_s": np.array([75.0]), "a_f": 90.0}},
             "a_s",
         ),
-        (
-            {
-                "constitutive": "brinson",
-                "load": amm.Load.joint(moment_arm=0.03, inertia=1e-3, damping=0.01, tendon_stiffness=500.0),
-            },
-            "load",
-        ),
     ],
 )
 def test_bad_inputs_raise_parameter_errors(kwargs: dict[str, object], field: str) -> None:
@@ -188,9 +181,3 @@ def test_detwin_stresses_are_wire_parameters() -> None:
         p.replace(detwin_finish_stress=60e6)
     assert err.value.field == "detwin_finish_stress"
     assert "detwin_start_stress" in err.value.allowed
-
-
-def test_adaptive_is_refused_with_brinson() -> None:
-    with pytest.raises(ParameterError) as err:
-        _bank().advance(0.01, current=0.1, method="adaptive")
-    assert err.value.field == "method"

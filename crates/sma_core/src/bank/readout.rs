@@ -240,6 +240,9 @@ impl Bank {
                 (b.state.y.len() + b.state.disc.len() + b.t_init.len() + 4 * b.n) * 8
                     + b.consts.len() * std::mem::size_of::<WireConsts>()
                     + 10 * b.n
+                    + b.brinson.len() * std::mem::size_of::<super::brinson::BrinsonWire>()
+                    + b.state.phases.len()
+                        * std::mem::size_of::<crate::physics::brinson::BrinsonState>()
             })
             .sum()
     }

@@ -87,6 +87,12 @@ const BYTES_PER_WIRE: u128 = ((wv::N + wd::N + 1) * 8 + std::mem::size_of::<Wire
 /// Bytes per system beside its wires (time, step size, status, counters).
 const BYTES_PER_SYSTEM: u128 = 128;
 
+/// Bytes per wire that `constitutive = Brinson` adds: the wire's law with its stress-free
+/// length, and its phase state with the branch memory.
+pub(super) const BYTES_PER_BRINSON_WIRE: u128 = (std::mem::size_of::<super::brinson::BrinsonWire>()
+    + std::mem::size_of::<crate::physics::brinson::BrinsonState>())
+    as u128;
+
 /// Most steps one system may need in a fixed-step call (duration / dt, PWM edges, load
 /// breakpoints) unless the call allows more ([`crate::CallOptions::max_steps`]): 1e8 RK4 steps
 /// take minutes even for one wire; beyond that a call is a mistake (a dt in the wrong unit) more
@@ -109,8 +115,21 @@ impl BankSpec {
     /// (reserved and released at once): `TooLarge` before anything is allocated, never an abort
     /// later. Cheap; callers that read large per-wire inputs call it before reading them.
     pub fn check_size(n_systems: usize, topology: &Topology) -> Result<()> {
+        Self::check_bytes(n_systems, topology, Self::estimated_bytes(n_systems, topology))
+    }
+
+    /// Bytes this bank will hold, about: [`BankSpec::estimated_bytes`] and what its
+    /// constitutive law adds per wire.
+    pub fn estimated_bank_bytes(&self) -> u128 {
+        let extra = match self.constitutive {
+            Constitutive::LiangRogers => 0,
+            Constitutive::Brinson(_) => self.n_wires() as u128 * BYTES_PER_BRINSON_WIRE,
+        };
+        Self::estimated_bytes(self.n_systems, &self.topology) + extra
+    }
+
+    fn check_bytes(n_systems: usize, topology: &Topology, bytes: u128) -> Result<()> {
         let n_wires = n_systems as u128 * topology.wires() as u128;
-        let bytes = Self::estimated_bytes(n_systems, topology);
         if bytes > MAX_BANK_BYTES {
             return Err(SmaError::TooLarge {
                 requested: n_wires,
@@ -149,7 +168,7 @@ impl BankSpec {
         }
         self.load.validate()?;
         self.params.validate()?;
-        Self::check_size(self.n_systems, &topo)?;
+        Self::check_bytes(self.n_systems, &topo, self.estimated_bank_bytes())?;
         let n_wires = self.n_wires();
         for (idx, vals) in &self.overrides {
             if *idx >= N_PARAMS {
