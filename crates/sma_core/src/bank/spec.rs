@@ -115,7 +115,11 @@ impl BankSpec {
     /// (reserved and released at once): `TooLarge` before anything is allocated, never an abort
     /// later. Cheap; callers that read large per-wire inputs call it before reading them.
     pub fn check_size(n_systems: usize, topology: &Topology) -> Result<()> {
-        Self::check_bytes(n_systems, topology, Self::estimated_bytes(n_systems, topology))
+        Self::check_bytes(
+            n_systems,
+            topology,
+            Self::estimated_bytes(n_systems, topology),
+        )
     }
 
     /// Bytes this bank will hold, about: [`BankSpec::estimated_bytes`] and what its
