@@ -148,6 +148,9 @@ fn joint_settles_to_the_static_balance() {
         load_torque_slope: 0.0,
     };
     let mut s = spec(1, 1, Load::Joint(j.clone()));
+    // The agonist ends at 690 MPa, beyond the bearing stress: without unrecoverable strain, so
+    // that its length is the elastic one of the hand balance.
+    s.params = WireParams::table_a1().with(P::TripCoefficient, 0.0);
     s.constitutive = Constitutive::Brinson(BrinsonSetup {
         initial_martensite: InitialMartensite::Detwinned,
         ..BrinsonSetup::default()

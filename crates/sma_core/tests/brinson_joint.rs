@@ -27,6 +27,9 @@ fn joint(tendon_stiffness: f64) -> Joint {
 
 fn bank(j: Joint, kind: InitialMartensite) -> Bank {
     let mut s = spec(1, 1, Load::Joint(j));
+    // The heated agonist ends near 690 MPa, beyond the bearing stress: without unrecoverable
+    // strain, so that its length is the law's elastic one (tested in `brinson_plastic.rs`).
+    s.params = WireParams::table_a1().with(P::TripCoefficient, 0.0);
     s.constitutive = Constitutive::Brinson(BrinsonSetup {
         initial_martensite: kind,
         ..BrinsonSetup::default()

@@ -619,6 +619,26 @@ impl BrinsonLaw {
     /// below `C_A (T - A_s)` at once, above about 200 C for Table A1 at GPa stresses) the residual
     /// can jump over zero; the bracket then closes on the jump and `residual` says so.
     pub fn solve_strain(&self, s: &BrinsonState, eps: f64, t: f64) -> Result<StrainResponse> {
+        self.solve_strain_with(s, eps, t, 0.0)
+    }
+
+    /// [`BrinsonLaw::solve_strain`] where a share `unrecoverable` (in [0, 1]) of the
+    /// transformation strain that detwinned martensite gives back below the state's `xi_S`
+    /// stays in the wire as unrecoverable strain (the bearing-capacity and fatigue model of the
+    /// rate form, docs/model.md):
+    /// `sigma = E(xi) (eps - eps_L xi_S - eps_L g (xi_S,state - xi_S)+) + Theta (T - T_ref)`.
+    /// The new unrecoverable strain is `eps_L g (xi_S,state - xi_S)+` of the returned phases.
+    pub fn solve_strain_with(
+        &self,
+        s: &BrinsonState,
+        eps: f64,
+        t: f64,
+        unrecoverable: f64,
+    ) -> Result<StrainResponse> {
+        let g = unrecoverable;
+        if !(g.is_finite() && (0.0..=1.0).contains(&g)) {
+            return Err(SmaError::arg("unrecoverable", g, "in [0, 1]"));
+        }
         if !eps.is_finite() {
             return Err(SmaError::arg("strain", eps, "a finite value"));
         }
@@ -629,16 +649,18 @@ impl BrinsonLaw {
         let f = |ph: &Phases, sigma: f64| -> (f64, f64) {
             let xi = ph.xi();
             let e = self.modulus(xi);
-            let e_el = eps - self.p.eps_l * ph.xi_s;
+            let (strain, kept) = self.transformation_strain(s, ph, g);
+            let e_el = eps - strain;
             let dxi = ph.dxi_s_dsigma + ph.dxi_t_dsigma;
             let r = sigma - e * e_el - th;
-            let dr = 1.0 - self.modulus_slope(xi) * e_el * dxi + e * self.p.eps_l * ph.dxi_s_dsigma;
+            let dr = 1.0 - self.modulus_slope(xi) * e_el * dxi
+                + e * self.p.eps_l * kept * ph.dxi_s_dsigma;
             (r, dr)
         };
         let ph0 = self.phases(s, t, 0.0);
         let (r0, _) = f(&ph0, 0.0);
         if r0 >= 0.0 {
-            return Ok(self.response(ph0, 0.0, eps, true, r0, 0));
+            return Ok(self.response(s, g, ph0, 0.0, eps, true, r0, 0));
         }
         let (mut lo, mut hi) = (
             0.0,
@@ -671,12 +693,24 @@ impl BrinsonLaw {
                 0.5 * (lo + hi)
             };
         }
-        Ok(self.response(ph, sigma, eps, false, r, iterations))
+        Ok(self.response(s, g, ph, sigma, eps, false, r, iterations))
+    }
+
+    /// The strain the phases `ph` hold beside the elastic strain, from a state `s` with the
+    /// unrecoverable share `g`: `eps_L xi_S + eps_L g (xi_S,state - xi_S)+`, and the factor of
+    /// `eps_L d xi_S` in its rate (`1 - g` while detwinned martensite recovers, else 1).
+    #[inline]
+    fn transformation_strain(&self, s: &BrinsonState, ph: &Phases, g: f64) -> (f64, f64) {
+        let recovered = (s.xi_s - ph.xi_s).max(0.0);
+        let kept = if recovered > 0.0 { 1.0 - g } else { 1.0 };
+        (self.p.eps_l * ph.xi_s + self.p.eps_l * g * recovered, kept)
     }
 
     #[allow(clippy::too_many_arguments)]
     fn response(
         &self,
+        s: &BrinsonState,
+        g: f64,
         ph: Phases,
         sigma: f64,
         eps: f64,
@@ -689,11 +723,13 @@ impl BrinsonLaw {
         let (dsigma_deps, dsigma_dt) = if slack {
             (0.0, 0.0)
         } else {
-            let e_el = eps - self.p.eps_l * ph.xi_s;
+            let (strain, kept) = self.transformation_strain(s, &ph, g);
+            let e_el = eps - strain;
             let ep = self.modulus_slope(xi);
             let d = 1.0 - ep * e_el * (ph.dxi_s_dsigma + ph.dxi_t_dsigma)
-                + e * self.p.eps_l * ph.dxi_s_dsigma;
-            let num_t = ep * e_el * (ph.dxi_s_dt + ph.dxi_t_dt) - e * self.p.eps_l * ph.dxi_s_dt
+                + e * self.p.eps_l * kept * ph.dxi_s_dsigma;
+            let num_t = ep * e_el * (ph.dxi_s_dt + ph.dxi_t_dt)
+                - e * self.p.eps_l * kept * ph.dxi_s_dt
                 + self.p.theta;
             (e / d, num_t / d)
         };

@@ -35,6 +35,11 @@ struct Start {
     q: f64,
     /// Prescribed temperature at the step's end, C (NaN: from the heat balance).
     held: f64,
+    /// Unrecoverable strain, from `L_A`.
+    plastic: f64,
+    /// Share of the transformation strain recovered in the step that stays unrecoverable, at
+    /// the step's start stress (as the rate form's `g`; docs/model.md, Bearing capacity).
+    unrecoverable: f64,
 }
 
 /// A wire evaluated at a trial contraction of its SDS.
@@ -150,6 +155,8 @@ impl<'a> System<'a> {
                 xi: yw[wv::XI],
                 q: 0.0,
                 held: held.map_or(f64::NAN, |h| h[w]),
+                plastic: yw[wv::EPS_P],
+                unrecoverable: unrecoverable_share(&ctx.consts[w], yw[wv::SIG]),
             };
             self.evals[w].t = yw[wv::T];
         }
@@ -219,6 +226,7 @@ impl<'a> System<'a> {
             y[b + wv::E_EL] += hh * (self.p0[w] + self.p1[w]);
             y[b + wv::E_LOSS] += hh * (self.l0[w] + end_loss);
             y[b + wv::E_LAT] += c.latent_energy * (s0.xi - xi);
+            y[b + wv::EPS_P] = s0.plastic + new_plastic(c, s0, &phases[w], &e.phases);
             disc[d + wd::TAUT] = if e.slack { 0.0 } else { 1.0 };
             disc[d + wd::PEAK] = disc[d + wd::PEAK].max(y[b + wv::T]);
             match e.phases.mechanism {
@@ -248,19 +256,20 @@ impl<'a> System<'a> {
         let bw = &self.wires[w];
         let st = &phases[w];
         let s0 = self.start[w];
-        let eps = (c.length - x) / bw.austenite_length - 1.0;
+        let eps = (c.length - x) / bw.austenite_length - 1.0 - s0.plastic;
+        let g = s0.unrecoverable;
         let mut last = None;
         if s0.held.is_finite() {
             last = bw
                 .law
-                .solve_strain(st, eps, s0.held)
+                .solve_strain_with(st, eps, s0.held, g)
                 .ok()
                 .map(|r| (s0.held, r));
         } else {
             let (cap, lat, half) = (c.heat_capacity, c.latent_energy, self.half);
             increasing_root(
                 |t| {
-                    let Ok(r) = bw.law.solve_strain(st, eps, t) else {
+                    let Ok(r) = bw.law.solve_strain_with(st, eps, t, g) else {
                         return (f64::NAN, f64::NAN);
                     };
                     let ph = &r.phases;
@@ -283,7 +292,8 @@ impl<'a> System<'a> {
             Some((t, r)) => {
                 let length = if r.slack {
                     let ph = &r.phases;
-                    bw.austenite_length * (1.0 + bw.law.strain(0.0, t, ph.xi_s, ph.xi_t))
+                    let free = bw.law.strain(0.0, t, ph.xi_s, ph.xi_t);
+                    bw.austenite_length * (1.0 + free + (s0.plastic + new_plastic(c, &s0, st, ph)))
                 } else {
                     c.length - x
                 };
@@ -506,6 +516,18 @@ fn joint_torque(j: &Joint, load_scale: f64, force: &[f64], theta: f64, omega: f6
         - j.damping * omega
         - j.gravity_torque * theta.cos()
         - load_scale * (j.load_torque + j.load_torque_slope * theta)
+}
+
+/// The share of recovered transformation strain that turns unrecoverable at stress `sigma`:
+/// `g = min(1, fatigue + trip max(0, sigma/sigma_lim - 1))`, as in the rate form.
+fn unrecoverable_share(c: &WireConsts, sigma: f64) -> f64 {
+    (c.fatigue + c.trip * (sigma * c.inv_bearing - 1.0).max(0.0)).clamp(0.0, 1.0)
+}
+
+/// Unrecoverable strain a step from `before` to the phases `now` adds:
+/// `eps_L g (xi_S,before - xi_S,now)+` (recovered detwinned martensite only).
+fn new_plastic(c: &WireConsts, s0: &Start, before: &BrinsonState, now: &Phases) -> f64 {
+    c.eps_r * s0.unrecoverable * (before.xi_s - now.xi_s).max(0.0)
 }
 
 /// Heat loss to the surroundings `h(T) S (T - T_0)` and its slope in `T`, W and W/K.
