@@ -60,7 +60,7 @@ fn bank(force: f64, params: WireParams) -> Bank {
 fn above_the_bearing_stress_part_of_the_recovery_stays() {
     let sigma = 800e6;
     let p = WireParams::table_a1();
-    let mut b = bank(sigma * AREA, p.clone());
+    let mut b = bank(sigma * AREA, p);
     ramp(&mut b, 200.0);
     assert_eq!(b.wire_var(wv::XI).unwrap()[0], 0.0);
     let g = p.get(P::TripCoefficient) * (sigma / p.get(P::BearingStress) - 1.0);
