@@ -133,6 +133,33 @@ pub fn force(level: SimdLevel) -> Result<()> {
     Ok(())
 }
 
+const LANES_UNSET: u8 = 0;
+const LANES_ON: u8 = 1;
+const LANES_OFF: u8 = 2;
+static LANES: AtomicU8 = AtomicU8::new(LANES_UNSET);
+
+/// Whether calls go through the lane kernels at all: [`use_lanes`], else not when the
+/// environment variable `AMM_LANES` is `off` (or `0`, read once), else yes. Off, every system
+/// runs the scalar path on its own: the reference the lanes are tested and timed against.
+pub fn lanes_enabled() -> bool {
+    match LANES.load(Ordering::Relaxed) {
+        LANES_ON => true,
+        LANES_OFF => false,
+        _ => {
+            let off = std::env::var("AMM_LANES")
+                .is_ok_and(|v| matches!(v.trim().to_ascii_lowercase().as_str(), "off" | "0"));
+            LANES.store(if off { LANES_OFF } else { LANES_ON }, Ordering::Relaxed);
+            !off
+        }
+    }
+}
+
+/// Route calls through the lane kernels (`true`) or the scalar path (`false`) from now on
+/// (every thread of the process).
+pub fn use_lanes(on: bool) {
+    LANES.store(if on { LANES_ON } else { LANES_OFF }, Ordering::Relaxed);
+}
+
 /// Work generic over the lane count, run by [`run`] at the chosen level. `run_lanes` must be
 /// `#[inline(always)]` (and so must the hot code it calls) for the instructions of the level's
 /// target-feature function to reach it.

@@ -7,6 +7,7 @@ use crate::bank::Broadcast;
 use crate::bank::Drive;
 use crate::dispatch::{self, LaneTask};
 use crate::integrate::lanes::{self, Lane, LaneSys, LaneWork};
+use crate::integrate::lanes_dp5::{self, DpJob, DpLaneWork};
 use crate::integrate::{
     integrate_system, Job, Method, Outcome, Run, Status, SysDrive, Work, BREAKING_STRESS,
     MELTING_POINT,
@@ -79,10 +80,21 @@ fn advance_block_lanes<const LANES: usize, L: LaneVec<LANES>>(
         resolved_period: drive.resolved_period,
         t0: 0.0,
     };
+    let plain = call.temperature.is_none() && block.cells.is_empty() && block.brinson.is_empty();
+    if plain
+        && dispatch::lanes_enabled()
+        && matches!(method, Method::Adaptive { .. })
+        && lanes_dp5::eligible(call.shared.load)
+    {
+        advance_block_lanes_dp5::<LANES, L>(call, first, block);
+        flag_out_of_range(block, topo.wires());
+        return;
+    }
     // A sheathed block runs the scalar path (the coupling in `sheathed`).
     let lane_dt = match method {
         Method::Rk4 { dt }
-            if call.temperature.is_none()
+            if dispatch::lanes_enabled()
+                && call.temperature.is_none()
                 && block.cells.is_empty()
                 && block.brinson.is_empty()
                 && lanes::eligible(call.shared.load, drive.resolved_period.is_some()) =>
@@ -191,7 +203,75 @@ fn advance_block_lanes<const LANES: usize, L: LaneVec<LANES>>(
         );
         s += 1;
     }
-    // A wire driven past its melting point has left the model: a status, not a number.
+    flag_out_of_range(block, w);
+}
+
+/// [`advance_block_lanes`] for an adaptive call: every system of the block through the adaptive
+/// lanes, each at its own time and step (`integrate::lanes_dp5`).
+#[inline(always)]
+fn advance_block_lanes_dp5<const LANES: usize, L: LaneVec<LANES>>(
+    call: &Call,
+    first: usize,
+    block: &mut Block,
+) {
+    let topo = call.shared.topo;
+    let (w, nc, ns, nd) = (topo.wires(), topo.channels(), topo.n_state(), topo.n_disc());
+    let drive = call.drive;
+    let mut lv = vec![0.0; block.n * nc];
+    let mut du = vec![0.0; block.n * nc];
+    for s in 0..block.n {
+        for c in 0..nc {
+            lv[s * nc + c] = drive.level.get(first + s, c);
+            du[s * nc + c] = drive.duty.get(first + s, c);
+        }
+    }
+    let st = &mut block.state;
+    let mut index = Vec::with_capacity(block.n);
+    let mut jobs = Vec::with_capacity(block.n);
+    let ys = st.y.as_mut_slice().chunks_exact_mut(ns);
+    let ds = st.disc.as_mut_slice().chunks_exact_mut(nd);
+    let per_system = ys.zip(ds).zip(st.last_h.iter_mut()).enumerate();
+    for (s, ((y, disc), last_h)) in per_system {
+        if st.status[s] != Status::Ok as u8 {
+            // A failed system stays where it failed.
+            st.steps[s] = 0;
+            st.rejected[s] = 0;
+            continue;
+        }
+        index.push(s);
+        jobs.push(DpJob {
+            consts: &block.consts[s * w..(s + 1) * w],
+            load_scale: block.load_scale[s],
+            y,
+            disc,
+            last_h,
+            from: st.time[s],
+            to: st.time[s] + call.duration,
+            level: &lv[s * nc..(s + 1) * nc],
+            duty: &du[s * nc..(s + 1) * nc],
+        });
+    }
+    let mut out = vec![None; jobs.len()];
+    let mut work = DpLaneWork::<L>::new(&topo);
+    lanes_dp5::integrate_lanes_dp5(
+        &call.shared,
+        &mut jobs,
+        call.run.method,
+        drive.resolved_period,
+        &mut work,
+        call.run.cancel,
+        &mut out,
+    );
+    drop(jobs);
+    for (&s, o) in index.iter().zip(out) {
+        if let Some(o) = o {
+            record(block, s, o);
+        }
+    }
+}
+
+/// A wire driven past its melting point has left the model: a status, not a number.
+fn flag_out_of_range(block: &mut Block, w: usize) {
     let st = &mut block.state;
     for s in 0..block.n {
         if st.status[s] == Status::Ok as u8 {

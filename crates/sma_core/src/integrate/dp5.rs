@@ -2,15 +2,16 @@
 //! the [`StepController`] (propose, accept, reject) and a segment between two breakpoints.
 
 use super::{all_finite, hold_behind_frontier, past_front, tiny, Flow, Progress, Status, Work};
+use crate::num::Real;
 use crate::system::{
-    project, rhs, rhs_core, thermal, time_to_band_entry, update_branches_core, StepDrive,
-    SystemCtx, FRONT_TOLERANCE,
+    project, rhs, rhs_core, thermal, time_to_band_entry, update_branches_core, ScratchOf,
+    StepDrive, StepDriveOf, SystemCtx, SystemCtxOf, FRONT_TOLERANCE,
 };
 use crate::topology::wd;
 
 /// What the first stage of an adaptive step can reuse.
-#[derive(Clone, Copy)]
-enum K0 {
+#[derive(Clone, Copy, PartialEq, Eq)]
+pub(super) enum K0 {
     /// Nothing: compute the thermal part, the branches and the first stage.
     Stale,
     /// `k[6]` and the thermal scratch are at this `y` with this branch memory (FSAL).
@@ -33,7 +34,7 @@ pub(super) struct StepController {
 impl StepController {
     /// The next attempt from `t` in a segment ending at `tb`: its size and whether it was cut
     /// to land on `tb`.
-    fn propose(&self, t: f64, tb: f64) -> (f64, bool) {
+    pub(super) fn propose(&self, t: f64, tb: f64) -> (f64, bool) {
         let mut h = self.h_prop.min(self.h_max);
         let clipped = h >= tb - t - tiny(tb);
         if clipped {
@@ -43,7 +44,7 @@ impl StepController {
     }
 
     /// An accepted step of `h` with error norm `err`.
-    fn accept(&mut self, err: f64, h: f64, clipped: bool) {
+    pub(super) fn accept(&mut self, err: f64, h: f64, clipped: bool) {
         let grow = if err == 0.0 {
             5.0
         } else {
@@ -59,7 +60,7 @@ impl StepController {
 
     /// A rejected step of `h` (error norm `err`, or a non-finite state): the failure if the next
     /// step would be below `h_min`.
-    fn reject(&mut self, err: f64, h: f64, finite: bool) -> Option<Status> {
+    pub(super) fn reject(&mut self, err: f64, h: f64, finite: bool) -> Option<Status> {
         let shrink = if finite {
             (0.9 * err.powf(-0.25)).clamp(0.1, 0.9)
         } else {
@@ -161,11 +162,8 @@ pub(super) fn segment(
     Flow::Continue
 }
 
-// Dormand-Prince 5(4) tableau.
-const C2: f64 = 1.0 / 5.0;
-const C3: f64 = 3.0 / 10.0;
-const C4: f64 = 4.0 / 5.0;
-const C5: f64 = 8.0 / 9.0;
+// Dormand-Prince 5(4) tableau (its nodes c_i are not needed: the system is autonomous between
+// breakpoints).
 const A21: f64 = 1.0 / 5.0;
 const A31: f64 = 3.0 / 40.0;
 const A32: f64 = 9.0 / 40.0;
@@ -205,7 +203,7 @@ fn dp5_step(
     disc: &[f64],
     sd: &StepDrive,
     work: &mut Work,
-    (rtol, atol): (f64, f64),
+    tol: (f64, f64),
 ) -> f64 {
     // k[0] holds the derivative at (t, y), computed by the caller.
     let Work {
@@ -216,51 +214,93 @@ fn dp5_step(
         scale,
         ..
     } = work;
+    dp5_stages(ctx, t, h, y, disc, sd, k, ytmp, ynew, sc, scale, tol)
+}
+
+/// [`dp5_step`] over a number type, with a step `h` per lane (lanes of systems each at its own
+/// time and step, `crate::integrate::lanes_dp5`): the same operations in the same order, so a
+/// lane gives the bits of one system. `k[0]` holds the derivative at `y`; `scale` is
+/// [`super::error_scale`].
+#[allow(clippy::too_many_arguments)] // the step's inputs and work arrays
+#[inline(always)] // inlined into each instruction set of crate::dispatch
+pub(super) fn dp5_stages<R: Real, K: AsMut<[R]> + AsRef<[R]>>(
+    ctx: &SystemCtxOf<R>,
+    t: f64,
+    h: R,
+    y: &[R],
+    disc: &[R],
+    sd: &StepDriveOf<R>,
+    k: &mut [K],
+    ytmp: &mut [R],
+    ynew: &mut [R],
+    sc: &mut ScratchOf<R>,
+    scale: &[f64],
+    (rtol, atol): (f64, f64),
+) -> R {
+    let s = R::splat;
     let n = y.len();
+    let [k0, k1, k2, k3, k4, k5, k6] = k else {
+        unreachable!("seven stages")
+    };
+    let (k0, k1, k2, k3, k4, k5, k6) = (
+        &mut k0.as_mut()[..n],
+        &mut k1.as_mut()[..n],
+        &mut k2.as_mut()[..n],
+        &mut k3.as_mut()[..n],
+        &mut k4.as_mut()[..n],
+        &mut k5.as_mut()[..n],
+        &mut k6.as_mut()[..n],
+    );
+    let (ytmp, ynew) = (&mut ytmp[..n], &mut ynew[..n]);
+    // The system is autonomous between breakpoints: every stage is evaluated "at" `t`.
     for i in 0..n {
-        ytmp[i] = y[i] + h * A21 * k[0][i];
+        ytmp[i] = y[i] + h * s(A21) * k0[i];
     }
-    rhs(ctx, t + C2 * h, ytmp, disc, sd, &mut k[1], sc);
+    rhs(ctx, t, ytmp, disc, sd, k1, sc);
     for i in 0..n {
-        ytmp[i] = y[i] + h * (A31 * k[0][i] + A32 * k[1][i]);
+        ytmp[i] = y[i] + h * (s(A31) * k0[i] + s(A32) * k1[i]);
     }
-    rhs(ctx, t + C3 * h, ytmp, disc, sd, &mut k[2], sc);
+    rhs(ctx, t, ytmp, disc, sd, k2, sc);
     for i in 0..n {
-        ytmp[i] = y[i] + h * (A41 * k[0][i] + A42 * k[1][i] + A43 * k[2][i]);
+        ytmp[i] = y[i] + h * (s(A41) * k0[i] + s(A42) * k1[i] + s(A43) * k2[i]);
     }
-    rhs(ctx, t + C4 * h, ytmp, disc, sd, &mut k[3], sc);
-    for i in 0..n {
-        ytmp[i] = y[i] + h * (A51 * k[0][i] + A52 * k[1][i] + A53 * k[2][i] + A54 * k[3][i]);
-    }
-    rhs(ctx, t + C5 * h, ytmp, disc, sd, &mut k[4], sc);
+    rhs(ctx, t, ytmp, disc, sd, k3, sc);
     for i in 0..n {
         ytmp[i] = y[i]
-            + h * (A61 * k[0][i] + A62 * k[1][i] + A63 * k[2][i] + A64 * k[3][i] + A65 * k[4][i]);
+            + h * (s(A51) * k0[i] + s(A52) * k1[i] + s(A53) * k2[i] + s(A54) * k3[i]);
     }
-    rhs(ctx, t + h, ytmp, disc, sd, &mut k[5], sc);
+    rhs(ctx, t, ytmp, disc, sd, k4, sc);
     for i in 0..n {
-        ynew[i] =
-            y[i] + h * (B1 * k[0][i] + B3 * k[2][i] + B4 * k[3][i] + B5 * k[4][i] + B6 * k[5][i]);
+        ytmp[i] = y[i]
+            + h * (s(A61) * k0[i]
+                + s(A62) * k1[i]
+                + s(A63) * k2[i]
+                + s(A64) * k3[i]
+                + s(A65) * k4[i]);
     }
-    rhs(ctx, t + h, ynew, disc, sd, &mut k[6], sc);
-    let mut err: f64 = 0.0;
+    rhs(ctx, t, ytmp, disc, sd, k5, sc);
+    for i in 0..n {
+        ynew[i] = y[i]
+            + h * (s(B1) * k0[i] + s(B3) * k2[i] + s(B4) * k3[i] + s(B5) * k4[i] + s(B6) * k5[i]);
+    }
+    rhs(ctx, t, ynew, disc, sd, k6, sc);
+    // |v| for every v but a NaN (whose sign no comparison reads): adding +0 clears a zero's sign.
+    let abs = |v: R| R::select(v.lt(s(0.0)), -v, v) + s(0.0);
+    let mut err = s(0.0);
     for i in 0..n {
         if scale[i] == 0.0 {
             continue;
         }
         let e = h
-            * (E1 * k[0][i]
-                + E3 * k[2][i]
-                + E4 * k[3][i]
-                + E5 * k[4][i]
-                + E6 * k[5][i]
-                + E7 * k[6][i]);
-        let tol = atol * scale[i] + rtol * y[i].abs().max(ynew[i].abs());
-        err = err.max(e.abs() / tol);
+            * (s(E1) * k0[i]
+                + s(E3) * k2[i]
+                + s(E4) * k3[i]
+                + s(E5) * k4[i]
+                + s(E6) * k5[i]
+                + s(E7) * k6[i]);
+        let tol = s(atol * scale[i]) + s(rtol) * abs(y[i]).max(abs(ynew[i]));
+        err = err.max(abs(e) / tol);
     }
-    if err.is_nan() {
-        f64::INFINITY
-    } else {
-        err
-    }
+    // A NaN norm (none survives `max`, but the guard costs nothing) is an infinite one.
+    R::select(err.ge(err), err, s(f64::INFINITY))
 }
