@@ -46,7 +46,7 @@ fn run(load: Load, period: Option<f64>, max_steps: u64) -> Vec<Vec<u64>> {
     let (mut steps, mut rejected) = (vec![0u64; N], vec![0u64; N]);
     for (gain, dur) in [(1.0, 0.3), (0.0, 0.25), (0.8, 0.2), (0.4, 0.15)] {
         let lv: Vec<f64> = (0..N * cols)
-            .map(|i| gain * (0.25 + 0.1 * ((i * 5) % 11) as f64 / 11.0))
+            .map(|i| gain * (0.7 + 0.5 * ((i * 5) % 11) as f64 / 11.0))
             .collect();
         let du: Vec<f64> = (0..N * cols)
             .map(|i| 0.5 + 0.5 * ((i * 3) % 7) as f64 / 7.0)
@@ -150,7 +150,7 @@ fn adaptive_lanes_give_the_scalar_bits() {
     }
     // A budget some systems exhaust and others not: the failed ones retire from their lanes
     // with the scalar path's status, time and state, and their lanes are refilled.
-    let bits = lanes_match_scalar(spring, Some(2e-3), 400);
+    let bits = lanes_match_scalar(spring, None, 140);
     let failed = bits.iter().filter(|b| b[b.len() - 1] == 1).count();
     assert!(failed > 0 && failed < N, "{failed} of {N} exhausted the budget");
 }
