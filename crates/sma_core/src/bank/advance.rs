@@ -7,7 +7,8 @@ use crate::bank::Broadcast;
 use crate::bank::Drive;
 use crate::dispatch::{self, LaneTask};
 use crate::integrate::lanes::{self, Lane, LaneSys, LaneWork};
-use crate::integrate::lanes_dp5::{self, DpJob, DpLaneWork};
+use crate::integrate::lanes_dp5::{self, DpLaneWork, LaneJob};
+use crate::integrate::lanes_rk4::{self, Rk4LaneWork};
 use crate::integrate::{
     integrate_system, Job, Method, Outcome, Run, Status, SysDrive, Work, BREAKING_STRESS,
     MELTING_POINT,
@@ -81,12 +82,14 @@ fn advance_block_lanes<const LANES: usize, L: LaneVec<LANES>>(
         t0: 0.0,
     };
     let plain = call.temperature.is_none() && block.cells.is_empty() && block.brinson.is_empty();
+    // Systems that keep their own time in the lanes: every adaptive call, and the RK4 calls
+    // that cannot share one partition of the call (resolved PWM, breakpoints, a joint).
+    let lock_step = lanes::eligible(call.shared.load, drive.resolved_period.is_some());
     if plain
         && dispatch::lanes_enabled()
-        && matches!(method, Method::Adaptive { .. })
-        && lanes_dp5::eligible(call.shared.load)
+        && (matches!(method, Method::Adaptive { .. }) || !lock_step)
     {
-        advance_block_lanes_dp5::<LANES, L>(call, first, block);
+        advance_block_each::<LANES, L>(call, first, block);
         flag_out_of_range(block, topo.wires());
         return;
     }
@@ -206,10 +209,11 @@ fn advance_block_lanes<const LANES: usize, L: LaneVec<LANES>>(
     flag_out_of_range(block, w);
 }
 
-/// [`advance_block_lanes`] for an adaptive call: every system of the block through the adaptive
-/// lanes, each at its own time and step (`integrate::lanes_dp5`).
+/// [`advance_block_lanes`] through lanes whose systems each keep their own time and step
+/// (`integrate::lanes_dp5` adaptive, `integrate::lanes_rk4` fixed-step); lanes whose systems
+/// finish take the next of the block.
 #[inline(always)]
-fn advance_block_lanes_dp5<const LANES: usize, L: LaneVec<LANES>>(
+fn advance_block_each<const LANES: usize, L: LaneVec<LANES>>(
     call: &Call,
     first: usize,
     block: &mut Block,
@@ -239,7 +243,7 @@ fn advance_block_lanes_dp5<const LANES: usize, L: LaneVec<LANES>>(
             continue;
         }
         index.push(s);
-        jobs.push(DpJob {
+        jobs.push(LaneJob {
             consts: &block.consts[s * w..(s + 1) * w],
             load_scale: block.load_scale[s],
             y,
@@ -252,16 +256,35 @@ fn advance_block_lanes_dp5<const LANES: usize, L: LaneVec<LANES>>(
         });
     }
     let mut out = vec![None; jobs.len()];
-    let mut work = DpLaneWork::<L>::new(&topo);
-    lanes_dp5::integrate_lanes_dp5(
-        &call.shared,
-        &mut jobs,
-        call.run.method,
-        drive.resolved_period,
-        &mut work,
-        call.run.cancel,
-        &mut out,
-    );
+    let (method, cancel) = (call.run.method, call.run.cancel);
+    match method {
+        Method::Rk4 { dt } => {
+            let mut work = Rk4LaneWork::<L>::new(&topo);
+            let period = drive.resolved_period;
+            lanes_rk4::integrate_lanes_rk4(
+                &call.shared,
+                &mut jobs,
+                dt,
+                period,
+                &mut work,
+                cancel,
+                &mut out,
+            );
+        }
+        Method::Adaptive { .. } => {
+            let mut work = DpLaneWork::<L>::new(&topo);
+            let period = drive.resolved_period;
+            lanes_dp5::integrate_lanes_dp5(
+                &call.shared,
+                &mut jobs,
+                method,
+                period,
+                &mut work,
+                cancel,
+                &mut out,
+            );
+        }
+    }
     drop(jobs);
     for (&s, o) in index.iter().zip(out) {
         if let Some(o) = o {

@@ -177,7 +177,7 @@ pub fn integrate_lanes<const N: usize, L: LaneVec<N>>(
     let sd = StepDriveOf {
         level,
         factor,
-        load_rate: 0.0,
+        load_rate: L::splat(0.0),
         front_tolerance: 0.0,
     };
     let cancel_every = (CANCEL_WORK / (y.len() as u64).max(1)).clamp(1, CANCEL_EVERY);

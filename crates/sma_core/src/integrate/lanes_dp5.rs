@@ -9,8 +9,7 @@
 //! solver's own code, so a system follows the step sequence of [`super::integrate_system`] and
 //! ends with its bits.
 //!
-//! Used for adaptive calls without a prescribed load (its rate enters the right-hand side as one
-//! number for every lane) and without a prescribed temperature, sheath or total-form law.
+//! Used for adaptive calls without a prescribed temperature, sheath or total-form law.
 
 #![allow(clippy::needless_range_loop)] // lane loops index several per-lane arrays at once
 
@@ -20,7 +19,7 @@ use super::{
     Status, SysDrive, CANCEL_EVERY, CANCEL_WORK,
 };
 use crate::integrate::lanes::Shared;
-use crate::load::Load;
+use crate::load::interp_hold;
 use crate::num::{LaneVec, Real};
 use crate::params::{WireConsts, WireConstsOf};
 use crate::system::{
@@ -30,13 +29,8 @@ use crate::system::{
 use crate::topology::{wd, wv, Topology};
 use std::sync::atomic::{AtomicBool, Ordering};
 
-/// Whether the adaptive lanes handle a call on this load.
-pub fn eligible(load: &Load) -> bool {
-    !matches!(load, Load::Prescribed { .. })
-}
-
-/// One system's part of an adaptive call.
-pub struct DpJob<'a> {
+/// One system's part of a call through lanes whose systems each keep their own time.
+pub struct LaneJob<'a> {
     /// Its wires' constants.
     pub consts: &'a [WireConsts],
     /// Its load multiplier.
@@ -45,7 +39,7 @@ pub struct DpJob<'a> {
     pub y: &'a mut [f64],
     /// Its discrete memory (updated in place).
     pub disc: &'a mut [f64],
-    /// Step size proposed next, carried across calls (0: none yet).
+    /// Step size the adaptive solver proposes next, carried across calls (0: none yet).
     pub last_h: &'a mut f64,
     /// Start of its call, s.
     pub from: f64,
@@ -68,6 +62,7 @@ pub struct DpLaneWork<L> {
     consts: Vec<WireConstsOf<L>>,
     level: Vec<L>,
     factor: Vec<L>,
+    load_rate: L,
     sc: ScratchOf<L>,
     scale: Vec<f64>,
     ybuf: Vec<f64>,
@@ -90,6 +85,7 @@ impl<L: Real> DpLaneWork<L> {
             consts: Vec::with_capacity(topo.wires()),
             level: vec![z; nc],
             factor: vec![z; nc],
+            load_rate: z,
             sc: ScratchOf::new(topo),
             scale: error_scale(topo.wires(), n),
             ybuf: vec![0.0; n],
@@ -117,26 +113,26 @@ struct Slot {
 }
 
 #[inline(always)]
-fn store_lane<const N: usize, L: LaneVec<N>>(l: usize, src: &[L], dst: &mut [f64]) {
+pub(super) fn store_lane<const N: usize, L: LaneVec<N>>(l: usize, src: &[L], dst: &mut [f64]) {
     for (d, s) in dst.iter_mut().zip(src) {
         *d = s.lane(l);
     }
 }
 
 #[inline(always)]
-fn load_lane<const N: usize, L: LaneVec<N>>(l: usize, src: &[f64], dst: &mut [L]) {
+pub(super) fn load_lane<const N: usize, L: LaneVec<N>>(l: usize, src: &[f64], dst: &mut [L]) {
     for (d, &s) in dst.iter_mut().zip(src) {
         d.set(l, s);
     }
 }
 
 #[inline(always)]
-fn mask_of<const N: usize, L: LaneVec<N>>(b: [bool; N]) -> L::Mask {
+pub(super) fn mask_of<const N: usize, L: LaneVec<N>>(b: [bool; N]) -> L::Mask {
     L::from_fn(|l| if b[l] { 1.0 } else { 0.0 }).gt(L::splat(0.5))
 }
 
 /// The scalar context of the system in a lane.
-fn ctx_of<'a>(sh: &'a Shared, job: &'a DpJob) -> SystemCtx<'a> {
+pub(super) fn ctx_of<'a>(sh: &'a Shared, job: &'a LaneJob) -> SystemCtx<'a> {
     SystemCtx {
         topo: sh.topo,
         consts: job.consts,
@@ -154,7 +150,7 @@ fn ctx_of<'a>(sh: &'a Shared, job: &'a DpJob) -> SystemCtx<'a> {
 #[inline(always)]
 pub fn integrate_lanes_dp5<const N: usize, L: LaneVec<N>>(
     sh: &Shared,
-    jobs: &mut [DpJob],
+    jobs: &mut [LaneJob],
     method: Method,
     resolved_period: Option<f64>,
     work: &mut DpLaneWork<L>,
@@ -184,12 +180,14 @@ pub fn integrate_lanes_dp5<const N: usize, L: LaneVec<N>>(
         consts,
         level,
         factor,
+        load_rate,
         sc,
         scale,
         ybuf,
         dbuf,
         fbuf,
     } = work;
+    let breaks = sh.load.breakpoints();
     let cancel_every = (CANCEL_WORK / (y.len() as u64).max(1)).clamp(1, CANCEL_EVERY);
     let controller = |h_prop| StepController {
         h_prop,
@@ -275,9 +273,11 @@ pub fn integrate_lanes_dp5<const N: usize, L: LaneVec<N>>(
                             continue;
                         }
                         // A segment: up to the next breakpoint, at its power factors.
-                        let tb = next_break(slot.t, t_end, &slot.drive, &[]);
-                        factors(0.5 * (slot.t + tb), &slot.drive, fbuf);
+                        let tb = next_break(slot.t, t_end, &slot.drive, breaks);
+                        let mid = 0.5 * (slot.t + tb);
+                        factors(mid, &slot.drive, fbuf);
                         load_lane(l, fbuf, factor);
+                        load_rate.set(l, segment_load_rate(sh.load, mid));
                         slot.tb = Some(tb);
                         slot.k0 = K0::Stale;
                         tb
@@ -322,7 +322,7 @@ pub fn integrate_lanes_dp5<const N: usize, L: LaneVec<N>>(
         let sd = StepDriveOf {
             level,
             factor,
-            load_rate: 0.0,
+            load_rate: *load_rate,
             front_tolerance: FRONT_TOLERANCE,
         };
 
@@ -478,13 +478,21 @@ pub fn integrate_lanes_dp5<const N: usize, L: LaneVec<N>>(
     }
 }
 
+/// The rate of a prescribed contraction over a segment around `mid` (0 for other loads).
+pub(super) fn segment_load_rate(load: &crate::load::Load, mid: f64) -> f64 {
+    match load {
+        crate::load::Load::Prescribed { t, x } => interp_hold(t, x, mid).1,
+        _ => 0.0,
+    }
+}
+
 /// Store lane `l`'s system back into its job and record its outcome; the lane is free.
 #[allow(clippy::too_many_arguments)] // the lane, its system and where the outcome goes
 #[inline(always)]
 fn retire<const N: usize, L: LaneVec<N>>(
     l: usize,
     slot: &mut Slot,
-    job: &mut DpJob,
+    job: &mut LaneJob,
     y: &[L],
     disc: &[L],
     status: Status,
@@ -492,13 +500,27 @@ fn retire<const N: usize, L: LaneVec<N>>(
     out: &mut [Option<Outcome>],
 ) {
     let Some(j) = slot.job.take() else { return };
-    store_lane(l, y, job.y);
-    store_lane(l, disc, job.disc);
-    out[j] = Some(Outcome {
+    let outcome = Outcome {
         status,
         steps: slot.steps,
         rejected: slot.rejected,
         time,
-    });
+    };
+    hand_back(l, job, y, disc, outcome, &mut out[j]);
     slot.tb = None;
+}
+
+/// Store lane `l`'s system back into its job, with its outcome.
+#[inline(always)]
+pub(super) fn hand_back<const N: usize, L: LaneVec<N>>(
+    l: usize,
+    job: &mut LaneJob,
+    y: &[L],
+    disc: &[L],
+    outcome: Outcome,
+    out: &mut Option<Outcome>,
+) {
+    store_lane(l, y, job.y);
+    store_lane(l, disc, job.disc);
+    *out = Some(outcome);
 }

@@ -11,6 +11,7 @@
 mod dp5;
 pub(crate) mod lanes;
 pub(crate) mod lanes_dp5;
+pub(crate) mod lanes_rk4;
 mod rk4;
 
 pub(crate) use rk4::{past_front, rk4_stages, FRONT_GAP};

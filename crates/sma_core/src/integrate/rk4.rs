@@ -14,11 +14,11 @@ use crate::system::{
 use crate::topology::wd;
 
 /// Most consecutive RK4 steps shortened to land past a frontier.
-const MAX_SPLITS: u32 = 8;
+pub(super) const MAX_SPLITS: u32 = 8;
 
 /// Most sub-steps a step of `dt` is cut into at the stability limit; beyond, the system stops
 /// with [`Status::StepTooSmall`] (its stable step is below `dt / MAX_SUBSTEPS`).
-const MAX_SUBSTEPS: f64 = 1000.0;
+pub(super) const MAX_SUBSTEPS: f64 = 1000.0;
 
 /// How far (rad) behind its frontier a wire counts as having reached it.
 pub(crate) const FRONT_GAP: f64 = 1e-9;
@@ -151,24 +151,44 @@ pub(crate) fn rk4_stages<R: Real>(
     ynew: &mut [R],
     sc: &mut ScratchOf<R>,
 ) {
+    rk4_stages_each(ctx, t, R::splat(h), y, disc, sd, k, ytmp, ynew, sc);
+}
+
+/// [`rk4_stages`] with a step per lane (lanes of systems each at its own time and step,
+/// `crate::integrate::lanes_rk4`): the same operations on the same values, so the same bits.
+#[allow(clippy::too_many_arguments)]
+#[inline(always)] // inlined into each instruction set of crate::dispatch
+pub(crate) fn rk4_stages_each<R: Real>(
+    ctx: &SystemCtxOf<R>,
+    t: f64,
+    h: R,
+    y: &[R],
+    disc: &[R],
+    sd: &StepDriveOf<R>,
+    k: (&[R], &mut [R], &mut [R], &mut [R]),
+    ytmp: &mut [R],
+    ynew: &mut [R],
+    sc: &mut ScratchOf<R>,
+) {
     let n = y.len();
     let (k1, k2, k3, k4) = (&k.0[..n], &mut k.1[..n], &mut k.2[..n], &mut k.3[..n]);
     let (ytmp, ynew) = (&mut ytmp[..n], &mut ynew[..n]);
-    let hh = R::splat(0.5 * h);
+    // 0.5 h and h / 6 per lane: the products and quotient the scalar step forms.
+    let hh = R::splat(0.5) * h;
     for ((o, &yi), &ki) in ytmp.iter_mut().zip(y).zip(k1.iter()) {
         *o = yi + hh * ki;
     }
-    rhs(ctx, t + 0.5 * h, ytmp, disc, sd, k2, sc);
+    rhs(ctx, t, ytmp, disc, sd, k2, sc);
     for ((o, &yi), &ki) in ytmp.iter_mut().zip(y).zip(k2.iter()) {
         *o = yi + hh * ki;
     }
-    rhs(ctx, t + 0.5 * h, ytmp, disc, sd, k3, sc);
-    let hf = R::splat(h);
+    rhs(ctx, t, ytmp, disc, sd, k3, sc);
+    let hf = h;
     for ((o, &yi), &ki) in ytmp.iter_mut().zip(y).zip(k3.iter()) {
         *o = yi + hf * ki;
     }
-    rhs(ctx, t + h, ytmp, disc, sd, k4, sc);
-    let h6 = R::splat(h / 6.0);
+    rhs(ctx, t, ytmp, disc, sd, k4, sc);
+    let h6 = h / R::splat(6.0);
     let two = R::splat(2.0);
     let ks = k1.iter().zip(k2.iter()).zip(k3.iter()).zip(k4.iter());
     for ((o, &yi), (((&a, &b), &c), &d)) in ynew.iter_mut().zip(y).zip(ks) {

@@ -88,8 +88,9 @@ pub struct StepDriveOf<'a, R> {
     pub level: &'a [R],
     /// Power factor per channel.
     pub factor: &'a [R],
-    /// dX/dt of a prescribed load over the step, m/s.
-    pub load_rate: f64,
+    /// dX/dt of a prescribed load over the step, m/s (per lane: lanes of systems at their own
+    /// times are between different breakpoints).
+    pub load_rate: R,
     /// How close (rad) behind its frontier a wire already transforms: 0 for RK4, which ends its
     /// steps on the frontier; [`FRONT_TOLERANCE`] for the adaptive solver.
     pub front_tolerance: f64,

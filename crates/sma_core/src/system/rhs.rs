@@ -167,7 +167,7 @@ pub(crate) fn rhs_core<R: Real>(
         let taut = d_rest[ch].gt(half);
         let fdot = match ctx.load {
             Load::Blocked => -c_sum / s_sum,
-            Load::Prescribed { .. } => -(s(drive.load_rate) + c_sum) / s_sum,
+            Load::Prescribed { .. } => -(drive.load_rate + c_sum) / s_sum,
             Load::Joint(j) => {
                 let xg_rate = if ch == 0 {
                     s(j.moment_arm) * omega

@@ -1,6 +1,7 @@
-//! The adaptive solver in lanes (each lane its own system, time and step; lanes that finish are
-//! refilled) gives every system the bits, step counts and statuses of the scalar path, at every
-//! instruction set, for every load law, averaged and resolved PWM, and systems that fail.
+//! Lanes whose systems each keep their own time and step (the adaptive solver; RK4 with resolved
+//! PWM, a prescribed load or a joint; lanes that finish are refilled) give every system the bits,
+//! step counts and statuses of the scalar path, at every instruction set, for every load law,
+//! averaged and resolved PWM, and systems that fail.
 mod common;
 use common::*;
 use sma_core::dispatch::{self, SimdLevel};
@@ -36,7 +37,7 @@ fn joint() -> Load {
 
 /// Every state value, readout, counter and status of every system, as bits, after heating,
 /// cooling and a partial re-heat (`load`, PWM period or averaged, step budget per call).
-fn run(load: Load, period: Option<f64>, max_steps: u64) -> Vec<Vec<u64>> {
+fn run(load: Load, period: Option<f64>, method: Method) -> Vec<Vec<u64>> {
     let mut sp = spec(N, 4, load);
     sp.topology = Topology::new(sp.load.chains(), 2, 4, 1).unwrap();
     sp.load_scale = (0..N).map(|s| 0.7 + 0.6 * ((s * 7) % N) as f64 / N as f64).collect();
@@ -65,7 +66,7 @@ fn run(load: Load, period: Option<f64>, max_steps: u64) -> Vec<Vec<u64>> {
             },
             resolved_period: period,
         };
-        bank.advance(dur, &drive, adaptive(max_steps), &AtomicBool::new(false))
+        bank.advance(dur, &drive, method, &AtomicBool::new(false))
             .unwrap();
         // Counters are per call: summed over the calls.
         let (st, rj) = bank.steps().unwrap();
@@ -102,15 +103,15 @@ fn run(load: Load, period: Option<f64>, max_steps: u64) -> Vec<Vec<u64>> {
 }
 
 /// `run` on the scalar path, then through the lanes at every level this CPU has: the same bits.
-fn lanes_match_scalar(load: Load, period: Option<f64>, max_steps: u64) -> Vec<Vec<u64>> {
+fn lanes_match_scalar(load: Load, period: Option<f64>, method: Method) -> Vec<Vec<u64>> {
     dispatch::use_lanes(false);
-    let scalar = run(load.clone(), period, max_steps);
+    let scalar = run(load.clone(), period, method);
     dispatch::use_lanes(true);
     for level in SimdLevel::ALL.into_iter().filter(|l| l.supported()) {
         dispatch::force(level).unwrap();
-        let lanes = run(load.clone(), period, max_steps);
+        let lanes = run(load.clone(), period, method);
         for (s, (a, b)) in scalar.iter().zip(&lanes).enumerate() {
-            assert_eq!(a, b, "{load:?}, {period:?}: system {s} at {}", level.name());
+            assert_eq!(a, b, "{load:?} {period:?} {method:?}: system {s}, {}", level.name());
         }
     }
     dispatch::force(dispatch::detected()).unwrap();
@@ -118,8 +119,15 @@ fn lanes_match_scalar(load: Load, period: Option<f64>, max_steps: u64) -> Vec<Ve
 }
 
 // One test (the lane switch and the level are process-wide): every case in turn.
+fn prescribed() -> Load {
+    Load::Prescribed {
+        t: vec![0.0, 0.2, 0.45, 0.7],
+        x: vec![0.0, 1.5e-3, 2.5e-3, 0.5e-3],
+    }
+}
+
 #[test]
-fn adaptive_lanes_give_the_scalar_bits() {
+fn lanes_on_their_own_time_give_the_scalar_bits() {
     let spring = Load::Spring {
         stiffness: 500.0,
         preload: 1.0,
@@ -139,18 +147,39 @@ fn adaptive_lanes_give_the_scalar_bits() {
         (Load::Blocked, None, 1_000_000),
         (joint(), None, 1_000_000),
         (joint(), Some(2e-3), 1_000_000),
+        (prescribed(), None, 1_000_000),
+        (prescribed(), Some(2e-3), 1_000_000),
     ];
-    for (load, period, budget) in cases {
-        let bits = lanes_match_scalar(load.clone(), period, budget);
+    let rk4_cases = [
+        (spring.clone(), Some(2e-3)),
+        (Load::Blocked, Some(5e-3)),
+        (joint(), None),
+        (joint(), Some(2e-3)),
+        (prescribed(), None),
+        (prescribed(), Some(5e-3)),
+    ];
+    let all = cases
+        .into_iter()
+        .map(|(load, period, budget)| (load, period, adaptive(budget)))
+        .chain(
+            rk4_cases
+                .into_iter()
+                .map(|(load, period)| (load, period, rk4(1e-4))),
+        );
+    for (load, period, method) in all {
+        let bits = lanes_match_scalar(load.clone(), period, method);
         // The systems differ (the scattered drive did something), and none failed.
         assert_ne!(bits[0], bits[1], "{load:?}");
         assert!(bits.iter().all(|b| b[b.len() - 1] == 0), "{load:?}");
         let steps: Vec<u64> = bits.iter().map(|b| b[b.len() - 3]).collect();
-        assert!(steps.iter().min() < steps.iter().max(), "{load:?}: {steps:?}");
+        if matches!(method, Method::Adaptive { .. }) {
+            // Lanes retire at different passes.
+            assert!(steps.iter().min() < steps.iter().max(), "{load:?}: {steps:?}");
+        }
     }
     // A budget some systems exhaust and others not: the failed ones retire from their lanes
     // with the scalar path's status, time and state, and their lanes are refilled.
-    let bits = lanes_match_scalar(spring, None, 140);
+    let bits = lanes_match_scalar(spring, None, adaptive(140));
     let failed = bits.iter().filter(|b| b[b.len() - 1] == 1).count();
     assert!(failed > 0 && failed < N, "{failed} of {N} exhausted the budget");
 }
