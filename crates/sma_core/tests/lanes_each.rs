@@ -40,7 +40,9 @@ fn joint() -> Load {
 fn run(load: Load, period: Option<f64>, method: Method) -> Vec<Vec<u64>> {
     let mut sp = spec(N, 4, load);
     sp.topology = Topology::new(sp.load.chains(), 2, 4, 1).unwrap();
-    sp.load_scale = (0..N).map(|s| 0.7 + 0.6 * ((s * 7) % N) as f64 / N as f64).collect();
+    sp.load_scale = (0..N)
+        .map(|s| 0.7 + 0.6 * ((s * 7) % N) as f64 / N as f64)
+        .collect();
     let mut bank = Bank::new(sp).unwrap();
     let channels = bank.topology().channels();
     let cols = channels;
@@ -111,7 +113,12 @@ fn lanes_match_scalar(load: Load, period: Option<f64>, method: Method) -> Vec<Ve
         dispatch::force(level).unwrap();
         let lanes = run(load.clone(), period, method);
         for (s, (a, b)) in scalar.iter().zip(&lanes).enumerate() {
-            assert_eq!(a, b, "{load:?} {period:?} {method:?}: system {s}, {}", level.name());
+            assert_eq!(
+                a,
+                b,
+                "{load:?} {period:?} {method:?}: system {s}, {}",
+                level.name()
+            );
         }
     }
     dispatch::force(dispatch::detected()).unwrap();
@@ -174,12 +181,18 @@ fn lanes_on_their_own_time_give_the_scalar_bits() {
         let steps: Vec<u64> = bits.iter().map(|b| b[b.len() - 3]).collect();
         if matches!(method, Method::Adaptive { .. }) {
             // Lanes retire at different passes.
-            assert!(steps.iter().min() < steps.iter().max(), "{load:?}: {steps:?}");
+            assert!(
+                steps.iter().min() < steps.iter().max(),
+                "{load:?}: {steps:?}"
+            );
         }
     }
     // A budget some systems exhaust and others not: the failed ones retire from their lanes
     // with the scalar path's status, time and state, and their lanes are refilled.
     let bits = lanes_match_scalar(spring, None, adaptive(140));
     let failed = bits.iter().filter(|b| b[b.len() - 1] == 1).count();
-    assert!(failed > 0 && failed < N, "{failed} of {N} exhausted the budget");
+    assert!(
+        failed > 0 && failed < N,
+        "{failed} of {N} exhausted the budget"
+    );
 }

@@ -266,8 +266,7 @@ pub(super) fn dp5_stages<R: Real, K: AsMut<[R]> + AsRef<[R]>>(
     }
     rhs(ctx, t, ytmp, disc, sd, k3, sc);
     for i in 0..n {
-        ytmp[i] = y[i]
-            + h * (s(A51) * k0[i] + s(A52) * k1[i] + s(A53) * k2[i] + s(A54) * k3[i]);
+        ytmp[i] = y[i] + h * (s(A51) * k0[i] + s(A52) * k1[i] + s(A53) * k2[i] + s(A54) * k3[i]);
     }
     rhs(ctx, t, ytmp, disc, sd, k4, sc);
     for i in 0..n {

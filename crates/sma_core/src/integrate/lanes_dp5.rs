@@ -23,10 +23,11 @@ use crate::load::interp_hold;
 use crate::num::{LaneVec, Real};
 use crate::params::{WireConsts, WireConstsOf};
 use crate::system::{
-    project, rhs_core, thermal, time_to_band_entry, update_wire_branch, ScratchOf, StepDriveOf,
-    SystemCtx, SystemCtxOf, FRONT_TOLERANCE,
+    project, project_quiet, rhs_core, thermal, time_to_band_entry, update_wire_branch, ScratchOf,
+    StepDriveOf, SystemCtx, SystemCtxOf, FRONT_TOLERANCE,
 };
 use crate::topology::{wd, wv, Topology};
+use std::f64::consts::PI;
 use std::sync::atomic::{AtomicBool, Ordering};
 
 /// One system's part of a call through lanes whose systems each keep their own time.
@@ -68,6 +69,7 @@ pub struct DpLaneWork<L> {
     ybuf: Vec<f64>,
     dbuf: Vec<f64>,
     fbuf: Vec<f64>,
+    saved: Vec<L>,
 }
 
 impl<L: Real> DpLaneWork<L> {
@@ -91,6 +93,7 @@ impl<L: Real> DpLaneWork<L> {
             ybuf: vec![0.0; n],
             dbuf: vec![0.0; nd],
             fbuf: vec![0.0; nc],
+            saved: Vec::with_capacity(2 * topo.wires()),
         }
     }
 }
@@ -186,6 +189,7 @@ pub fn integrate_lanes_dp5<const N: usize, L: LaneVec<N>>(
         ybuf,
         dbuf,
         fbuf,
+        saved,
     } = work;
     let breaks = sh.load.breakpoints();
     let cancel_every = (CANCEL_WORK / (y.len() as u64).max(1)).clamp(1, CANCEL_EVERY);
@@ -304,11 +308,9 @@ pub fn integrate_lanes_dp5<const N: usize, L: LaneVec<N>>(
         }
         if refilled {
             consts.clear();
-            consts.extend(
-                (0..nw).map(|w| {
-                    WireConstsOf::from_lanes(std::array::from_fn(|l| &jobs[lane_job[l]].consts[w]))
-                }),
-            );
+            consts.extend((0..nw).map(|w| {
+                WireConstsOf::from_lanes(std::array::from_fn(|l| &jobs[lane_job[l]].consts[w]))
+            }));
         }
         let ctx = SystemCtxOf {
             topo,
@@ -428,20 +430,21 @@ pub fn integrate_lanes_dp5<const N: usize, L: LaneVec<N>>(
         for (yi, &yn) in y.iter_mut().zip(ynew.iter()) {
             *yi = L::select(take, yn, *yi);
         }
+        for l in (0..N).filter(|&l| accepted[l]) {
+            let slot = &mut slots[l];
+            let tb = slot.tb.unwrap_or(slot.t);
+            slot.t = if slot.clipped { tb } else { slot.t + slot.h };
+        }
+        let t_new = std::array::from_fn(|l| slots[l].t);
+        let bufs = (&mut ybuf[..], &mut dbuf[..], &mut *saved);
+        let projected = project_lanes(sh, jobs, &lane_job, &ctx, y, disc, accepted, t_new, bufs);
         for l in (0..N).filter(|&l| active[l]) {
             let slot = &mut slots[l];
             let j = lane_job[l];
             let e = err.lane(l);
             if accepted[l] {
-                let tb = slot.tb.unwrap_or(slot.t);
-                slot.t = if slot.clipped { tb } else { slot.t + slot.h };
-                store_lane(l, y, ybuf);
-                store_lane(l, disc, dbuf);
-                let projected = project(&ctx_of(sh, &jobs[j]), slot.t, ybuf, dbuf);
-                load_lane(l, ybuf, y);
-                load_lane(l, dbuf, disc);
                 // The last stage saw the held frontiers: it is no first stage for the next step.
-                slot.k0 = if projected || !slot.held.is_empty() {
+                slot.k0 = if projected[l] || !slot.held.is_empty() {
                     K0::Stale
                 } else {
                     K0::Fsal
@@ -476,6 +479,63 @@ pub fn integrate_lanes_dp5<const N: usize, L: LaneVec<N>>(
             return;
         }
     }
+}
+
+/// After a pass, the projection of the lanes in `take` (their step was accepted), each at its
+/// time `t_new`: over the lanes where nothing discrete happens ([`project_quiet`]), with
+/// [`project`] on each of the others. Lanes not in `take` are left as they were. Returns per lane
+/// what [`project`] returns (whether anything the right-hand side reads changed): on a quiet
+/// lane, whether a wire reached the end of its band (its frontier moves there).
+#[allow(clippy::too_many_arguments)] // the lanes, their systems and the work arrays
+#[inline(always)]
+pub(super) fn project_lanes<const N: usize, L: LaneVec<N>>(
+    sh: &Shared,
+    jobs: &[LaneJob],
+    lane_job: &[usize; N],
+    ctx: &SystemCtxOf<L>,
+    y: &mut [L],
+    disc: &mut [L],
+    take: [bool; N],
+    t_new: [f64; N],
+    (ybuf, dbuf, saved): (&mut [f64], &mut [f64], &mut Vec<L>),
+) -> [bool; N] {
+    let nw = sh.topo.wires();
+    saved.clear();
+    for w in 0..nw {
+        saved.push(disc[w * wd::N + wd::FRONT]);
+        saved.push(disc[w * wd::N + wd::PEAK]);
+    }
+    let event = project_quiet(ctx, y, disc);
+    let keep = mask_of::<N, L>(take);
+    let (zero, pi) = (L::splat(0.0), L::splat(PI));
+    let mut reached = L::mask(false);
+    for w in 0..nw {
+        let dw = &mut disc[w * wd::N..(w + 1) * wd::N];
+        let (before, after) = (saved[2 * w], dw[wd::FRONT]);
+        dw[wd::FRONT] = L::select(keep, after, before);
+        dw[wd::PEAK] = L::select(keep, dw[wd::PEAK], saved[2 * w + 1]);
+        // `band_target` of `project`: a branch with an anchor whose frontier was inside the band
+        // and whose angle reached its end (the fraction is at the end value on a quiet lane).
+        let cooling = dw[wd::BRANCH].gt(L::splat(0.5));
+        let end = L::select(cooling, zero, pi);
+        let inside = L::select_mask(cooling, before.gt(zero), pi.gt(before));
+        let at_end = L::and(after.ge(end), end.ge(after));
+        let anchored = dw[wd::COEF].lt(zero);
+        reached = L::or(reached, L::and(anchored, L::and(inside, at_end)));
+    }
+    let mut changed = [false; N];
+    for l in (0..N).filter(|&l| take[l]) {
+        if L::mask_lane(event, l) {
+            store_lane(l, y, ybuf);
+            store_lane(l, disc, dbuf);
+            changed[l] = project(&ctx_of(sh, &jobs[lane_job[l]]), t_new[l], ybuf, dbuf);
+            load_lane(l, ybuf, y);
+            load_lane(l, dbuf, disc);
+        } else {
+            changed[l] = L::mask_lane(reached, l);
+        }
+    }
+    changed
 }
 
 /// The rate of a prescribed contraction over a segment around `mid` (0 for other loads).

@@ -11,7 +11,7 @@
 
 use super::lanes::Shared;
 use super::lanes_dp5::{
-    ctx_of, hand_back, load_lane, mask_of, segment_load_rate, store_lane, LaneJob,
+    ctx_of, hand_back, load_lane, mask_of, project_lanes, segment_load_rate, store_lane, LaneJob,
 };
 use super::rk4::{rk4_stages_each, MAX_SPLITS, MAX_SUBSTEPS};
 use super::{
@@ -21,8 +21,7 @@ use super::{
 use crate::num::{LaneVec, Real};
 use crate::params::WireConstsOf;
 use crate::system::{
-    project, rhs_core, thermal, time_to_band_entry, update_wire_branch, ScratchOf, StepDriveOf,
-    SystemCtxOf,
+    rhs_core, thermal, time_to_band_entry, update_wire_branch, ScratchOf, StepDriveOf, SystemCtxOf,
 };
 use crate::topology::{wd, wv, Topology};
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -41,6 +40,7 @@ pub struct Rk4LaneWork<L> {
     ybuf: Vec<f64>,
     dbuf: Vec<f64>,
     fbuf: Vec<f64>,
+    saved: Vec<L>,
 }
 
 impl<L: Real> Rk4LaneWork<L> {
@@ -61,6 +61,7 @@ impl<L: Real> Rk4LaneWork<L> {
             ybuf: vec![0.0; n],
             dbuf: vec![0.0; nd],
             fbuf: vec![0.0; nc],
+            saved: Vec::with_capacity(2 * topo.wires()),
         }
     }
 }
@@ -111,6 +112,7 @@ pub fn integrate_lanes_rk4<const N: usize, L: LaneVec<N>>(
         ybuf,
         dbuf,
         fbuf,
+        saved,
     } = work;
     let breaks = sh.load.breakpoints();
     let cancel_every = (CANCEL_WORK / (y.len() as u64).max(1)).clamp(1, CANCEL_EVERY);
@@ -323,6 +325,9 @@ pub fn integrate_lanes_rk4<const N: usize, L: LaneVec<N>>(
         for (yi, &yn) in y.iter_mut().zip(ynew.iter()) {
             *yi = L::select(take, yn, *yi);
         }
+        let t_new = std::array::from_fn(|l| slots[l].t_new);
+        let bufs = (&mut ybuf[..], &mut dbuf[..], &mut *saved);
+        project_lanes(sh, jobs, &lane_job, &ctx, y, disc, ok, t_new, bufs);
         for l in (0..N).filter(|&l| live[l]) {
             let slot = &mut slots[l];
             if !ok[l] {
@@ -331,16 +336,18 @@ pub fn integrate_lanes_rk4<const N: usize, L: LaneVec<N>>(
                 finish(l, slot, jobs, y, disc, Status::NonFinite, t, out);
                 continue;
             }
-            store_lane(l, y, ybuf);
-            store_lane(l, disc, dbuf);
-            let one = ctx_of(sh, &jobs[lane_job[l]]);
-            project(&one, slot.t_new, ybuf, dbuf);
-            // A held wire that landed within the gap that counts as reached is on its frontier.
-            for &(w, _) in &slot.held {
-                meet_frontier(&one, w, ybuf, dbuf, FRONT_GAP);
+            if !slot.held.is_empty() {
+                // A held wire that landed within the gap that counts as reached is on its
+                // frontier.
+                store_lane(l, y, ybuf);
+                store_lane(l, disc, dbuf);
+                let one = ctx_of(sh, &jobs[lane_job[l]]);
+                for &(w, _) in &slot.held {
+                    meet_frontier(&one, w, ybuf, dbuf, FRONT_GAP);
+                    let f = w * wd::N + wd::FRONT;
+                    disc[f].set(l, dbuf[f]);
+                }
             }
-            load_lane(l, ybuf, y);
-            load_lane(l, dbuf, disc);
             slot.t = slot.t_new;
             slot.steps += 1;
             if slot.steps.is_multiple_of(cancel_every) && cancel.load(Ordering::Relaxed) {

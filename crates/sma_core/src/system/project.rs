@@ -354,7 +354,7 @@ pub fn joint_pretension(j: &crate::load::Joint, load_scale: f64, ch: usize) -> f
 /// (no chain or wire going slack or taking load, no SDS without a taut wire, no wire at a band
 /// end): then it only advances the active branch's frontier and the peak temperature, as
 /// [`project`] does. Returns the lanes where something else happens, which it leaves untouched for
-/// [`project`] on each. Not for joints or prescribed loads. The state must be finite.
+/// [`project`] on each. The state must be finite.
 #[inline(always)] // inlined into each instruction set of crate::dispatch
 pub(crate) fn project_quiet<R: Real>(ctx: &SystemCtxOf<R>, y: &mut [R], disc: &mut [R]) -> R::Mask {
     let s = R::splat;
@@ -375,7 +375,20 @@ pub(crate) fn project_quiet<R: Real>(ctx: &SystemCtxOf<R>, y: &mut [R], disc: &m
             x += xs;
         }
         match ctx.load {
-            Load::Blocked => {}
+            // Held by a state (taut and at a non-negative tension: the checks above).
+            Load::Blocked | Load::Prescribed { .. } => {}
+            Load::Joint(j) => {
+                // The tendon's tension, as `project` computes it.
+                let theta = y_tail[topo.chains];
+                let xg = if ch == 0 {
+                    s(j.moment_arm) * theta
+                } else {
+                    s(-j.moment_arm) * theta
+                };
+                let f0 = R::from_fn(|l| joint_pretension(j, ctx.load_scale.lane(l), ch));
+                let f = f0 + s(j.tendon_stiffness) * (x - xg);
+                event = R::or(event, R::not(f.ge(s(0.0))));
+            }
             law => {
                 let f = law
                     .law_of(x, ctx.load_scale)
