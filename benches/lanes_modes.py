@@ -73,8 +73,9 @@ def main() -> int:
         for m in args.modes:
             for on in (True, False):
                 rates[(m, on)].append(rate(m, args.systems, on))
-    print(f"CPU: {cpu_model()}; load average {os.getloadavg()[0]:.1f}; AMM_SIMD={os.environ.get('AMM_SIMD', '(widest)')}")
-    print(f"| mode | lanes, wire-steps/CPU-s | scalar path | lanes / scalar |\n|---|---:|---:|---:|")
+    level = os.environ.get("AMM_SIMD", "(widest)")
+    print(f"CPU: {cpu_model()}; load average {os.getloadavg()[0]:.1f}; AMM_SIMD={level}")
+    print("| mode | lanes, wire-steps/CPU-s | scalar path | lanes / scalar |\n|---|---:|---:|---:|")
     for m in args.modes:
         on, off = statistics.median(rates[(m, True)]), statistics.median(rates[(m, False)])
         print(f"| {m} | {on:.3g} | {off:.3g} | {on / off:.2f}x |")

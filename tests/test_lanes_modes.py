@@ -94,4 +94,5 @@ def test_lanes_give_the_scalar_bits_at_every_level(mode: str) -> None:
         # Systems need different numbers of steps: lanes retire and are refilled at different passes.
         assert int(fewest) < int(most)
     for level in _supported():
-        assert _run(mode, level, lanes=True)[0] == digest, f"{mode}: lanes at {level} differ from the scalar path"
+        lanes = _run(mode, level, lanes=True)[0]
+        assert lanes == digest, f"{mode}: lanes at {level} differ from the scalar path"
