@@ -106,7 +106,12 @@ fn advance_block_lanes<const LANES: usize, L: LaneVec<LANES>>(
         }
         _ => None,
     };
-    let mut lane_work = lane_dt.map(|_| LaneWork::<L>::new(&topo));
+    // Not `Option::map`: a closure would be compiled outside the dispatched kernel.
+    let mut lane_work = if lane_dt.is_some() {
+        Some(LaneWork::<L>::new(&topo))
+    } else {
+        None
+    };
     let mut held = Held::default();
     let (ns, nd) = (topo.n_state(), topo.n_disc());
     let (mut lv, mut du) = (vec![0.0; LANES * nc], vec![0.0; LANES * nc]);

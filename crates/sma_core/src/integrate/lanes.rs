@@ -79,7 +79,8 @@ pub struct LaneWork<L> {
 }
 
 impl<L: Real> LaneWork<L> {
-    /// Sized for a topology.
+    /// Sized for a topology (inlined into each dispatched kernel, as its lane type needs).
+    #[inline(always)]
     pub fn new(topo: &Topology) -> Self {
         let (n, nd, nc) = (topo.n_state(), topo.n_disc(), topo.channels());
         let z = L::default();

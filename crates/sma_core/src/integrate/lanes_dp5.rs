@@ -73,7 +73,8 @@ pub struct DpLaneWork<L> {
 }
 
 impl<L: Real> DpLaneWork<L> {
-    /// Sized for a topology.
+    /// Sized for a topology (inlined into each dispatched kernel, as its lane type needs).
+    #[inline(always)]
     pub fn new(topo: &Topology) -> Self {
         let (n, nd, nc) = (topo.n_state(), topo.n_disc(), topo.channels());
         let z = L::default();
@@ -131,7 +132,11 @@ pub(super) fn load_lane<const N: usize, L: LaneVec<N>>(l: usize, src: &[f64], ds
 
 #[inline(always)]
 pub(super) fn mask_of<const N: usize, L: LaneVec<N>>(b: [bool; N]) -> L::Mask {
-    L::from_fn(|l| if b[l] { 1.0 } else { 0.0 }).gt(L::splat(0.5))
+    L::from_fn(
+        #[inline(always)]
+        |l| if b[l] { 1.0 } else { 0.0 },
+    )
+    .gt(L::splat(0.5))
 }
 
 /// The scalar context of the system in a lane.
@@ -419,13 +424,16 @@ pub fn integrate_lanes_dp5<const N: usize, L: LaneVec<N>>(
                 disc[w * wd::N + wd::FRONT].set(l, front);
             }
         }
-        let finite = ynew
-            .iter()
-            .fold(L::mask(true), |ok, v| L::and(ok, v.finite()));
-        let accepted: [bool; N] = std::array::from_fn(|l| {
+        // Loops, not iterator adapters: these run inside the dispatched kernel only if inlined.
+        let mut finite = L::mask(true);
+        for v in ynew.iter() {
+            finite = L::and(finite, v.finite());
+        }
+        let mut accepted = [false; N];
+        for l in 0..N {
             let e = err.lane(l);
-            active[l] && e.is_finite() && L::mask_lane(finite, l) && e <= 1.0
-        });
+            accepted[l] = active[l] && e.is_finite() && L::mask_lane(finite, l) && e <= 1.0;
+        }
         let take = mask_of::<N, L>(accepted);
         for (yi, &yn) in y.iter_mut().zip(ynew.iter()) {
             *yi = L::select(take, yn, *yi);

@@ -44,7 +44,8 @@ pub struct Rk4LaneWork<L> {
 }
 
 impl<L: Real> Rk4LaneWork<L> {
-    /// Sized for a topology.
+    /// Sized for a topology (inlined into each dispatched kernel, as its lane type needs).
+    #[inline(always)]
     pub fn new(topo: &Topology) -> Self {
         let (n, nd, nc) = (topo.n_state(), topo.n_disc(), topo.channels());
         let z = L::default();
@@ -138,25 +139,6 @@ pub fn integrate_lanes_rk4<const N: usize, L: LaneVec<N>>(
     let mut stopping = false;
     // Consts of lanes without a system: any system's (their results are not read).
     let mut lane_job = [0usize; N];
-    let finish = |l: usize,
-                  slot: &mut Slot,
-                  jobs: &mut [LaneJob],
-                  y: &[L],
-                  disc: &[L],
-                  status: Status,
-                  time: f64,
-                  out: &mut [Option<Outcome>]| {
-        if let Some(j) = slot.job.take() {
-            let outcome = Outcome {
-                status,
-                steps: slot.steps,
-                rejected: 0,
-                time,
-            };
-            hand_back(l, &mut jobs[j], y, disc, outcome, &mut out[j]);
-            slot.tb = None;
-        }
-    };
     loop {
         // Each lane's step of this pass: retire systems that are done, refill, open segments.
         let mut refilled = false;
@@ -191,7 +173,7 @@ pub fn integrate_lanes_rk4<const N: usize, L: LaneVec<N>>(
                     Some(tb) => tb,
                     None => {
                         if t_end - slot.t <= tiny(t_end) {
-                            finish(l, slot, jobs, y, disc, Status::Ok, t_end, out);
+                            finish::<N, L>(l, slot, jobs, y, disc, Status::Ok, t_end, out);
                             continue;
                         }
                         // A segment: up to the next breakpoint, at its power factors.
@@ -281,7 +263,7 @@ pub fn integrate_lanes_rk4<const N: usize, L: LaneVec<N>>(
             // just past a frontier (at most MAX_SPLITS in a row): as `rk4::segment`.
             let stable = stable.lane(l);
             if dt > MAX_SUBSTEPS * stable {
-                finish(l, slot, jobs, y, disc, Status::StepTooSmall, t, out);
+                finish::<N, L>(l, slot, jobs, y, disc, Status::StepTooSmall, t, out);
                 continue;
             }
             let h_max = dt.min(stable);
@@ -317,10 +299,15 @@ pub fn integrate_lanes_rk4<const N: usize, L: LaneVec<N>>(
                 disc[w * wd::N + wd::FRONT].set(l, front);
             }
         }
-        let finite = ynew
-            .iter()
-            .fold(L::mask(true), |ok, v| L::and(ok, v.finite()));
-        let ok: [bool; N] = std::array::from_fn(|l| live[l] && L::mask_lane(finite, l));
+        // Loops, not iterator adapters: these run inside the dispatched kernel only if inlined.
+        let mut finite = L::mask(true);
+        for v in ynew.iter() {
+            finite = L::and(finite, v.finite());
+        }
+        let mut ok = [false; N];
+        for l in 0..N {
+            ok[l] = live[l] && L::mask_lane(finite, l);
+        }
         let take = mask_of::<N, L>(ok);
         for (yi, &yn) in y.iter_mut().zip(ynew.iter()) {
             *yi = L::select(take, yn, *yi);
@@ -333,7 +320,7 @@ pub fn integrate_lanes_rk4<const N: usize, L: LaneVec<N>>(
             if !ok[l] {
                 // The last finite state stays, from this step's start.
                 let t = slot.t;
-                finish(l, slot, jobs, y, disc, Status::NonFinite, t, out);
+                finish::<N, L>(l, slot, jobs, y, disc, Status::NonFinite, t, out);
                 continue;
             }
             if !slot.held.is_empty() {
@@ -358,9 +345,34 @@ pub fn integrate_lanes_rk4<const N: usize, L: LaneVec<N>>(
             // Ctrl-C: every lane stops where it is, and no system starts.
             for l in 0..N {
                 let t = slots[l].t;
-                finish(l, &mut slots[l], jobs, y, disc, Status::Ok, t, out);
+                finish::<N, L>(l, &mut slots[l], jobs, y, disc, Status::Ok, t, out);
             }
             return;
         }
+    }
+}
+
+/// Store lane `l`'s system back into its job with its outcome; the lane is free.
+#[allow(clippy::too_many_arguments)] // the lane, its system and where the outcome goes
+#[inline(always)]
+fn finish<const N: usize, L: LaneVec<N>>(
+    l: usize,
+    slot: &mut Slot,
+    jobs: &mut [LaneJob],
+    y: &[L],
+    disc: &[L],
+    status: Status,
+    time: f64,
+    out: &mut [Option<Outcome>],
+) {
+    if let Some(j) = slot.job.take() {
+        let outcome = Outcome {
+            status,
+            steps: slot.steps,
+            rejected: 0,
+            time,
+        };
+        hand_back(l, &mut jobs[j], y, disc, outcome, &mut out[j]);
+        slot.tb = None;
     }
 }

@@ -124,7 +124,8 @@ pub(crate) struct ScratchOf<R> {
 }
 
 impl<R: Real> ScratchOf<R> {
-    /// Work arrays for a topology.
+    /// Work arrays for a topology (inlined into each dispatched kernel, as its lane type needs).
+    #[inline(always)]
     pub(crate) fn new(topo: &Topology) -> Self {
         let w = topo.wires();
         let s = topo.sds();
