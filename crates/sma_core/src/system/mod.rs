@@ -131,9 +131,18 @@ impl<R: Real> ScratchOf<R> {
         let s = topo.sds();
         ScratchOf {
             w: vec![
+                // Spelled out, not `..Default::default()`: that would be a call outside the
+                // dispatched kernel.
                 WireScratch {
+                    lt: R::splat(0.0),
+                    ls: R::splat(0.0),
                     inv_d: R::splat(1.0),
-                    ..WireScratch::default()
+                    e_mod: R::splat(0.0),
+                    e_tr: R::splat(0.0),
+                    g: R::splat(0.0),
+                    q: R::splat(0.0),
+                    power: R::splat(0.0),
+                    loss: R::splat(0.0),
                 };
                 w
             ],
