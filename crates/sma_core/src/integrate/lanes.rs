@@ -79,7 +79,8 @@ pub struct LaneWork<L> {
 }
 
 impl<L: Real> LaneWork<L> {
-    /// Sized for a topology.
+    /// Sized for a topology (inlined into each dispatched kernel, as its lane type needs).
+    #[inline(always)]
     pub fn new(topo: &Topology) -> Self {
         let (n, nd, nc) = (topo.n_state(), topo.n_disc(), topo.channels());
         let z = L::default();
@@ -196,7 +197,7 @@ pub fn integrate_lanes<const N: usize, L: LaneVec<N>>(
     let sd = StepDriveOf {
         level,
         factor,
-        load_rate: 0.0,
+        load_rate: L::splat(0.0),
         front_tolerance: 0.0,
     };
     let cancel_every = (CANCEL_WORK / (y.len() as u64).max(1)).clamp(1, CANCEL_EVERY);

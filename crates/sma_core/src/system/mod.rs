@@ -88,8 +88,9 @@ pub struct StepDriveOf<'a, R> {
     pub level: &'a [R],
     /// Power factor per channel.
     pub factor: &'a [R],
-    /// dX/dt of a prescribed load over the step, m/s.
-    pub load_rate: f64,
+    /// dX/dt of a prescribed load over the step, m/s (per lane: lanes of systems at their own
+    /// times are between different breakpoints).
+    pub load_rate: R,
     /// How close (rad) behind its frontier a wire already transforms: 0 for RK4, which ends its
     /// steps on the frontier; [`FRONT_TOLERANCE`] for the adaptive solver.
     pub front_tolerance: f64,
@@ -123,15 +124,25 @@ pub(crate) struct ScratchOf<R> {
 }
 
 impl<R: Real> ScratchOf<R> {
-    /// Work arrays for a topology.
+    /// Work arrays for a topology (inlined into each dispatched kernel, as its lane type needs).
+    #[inline(always)]
     pub(crate) fn new(topo: &Topology) -> Self {
         let w = topo.wires();
         let s = topo.sds();
         ScratchOf {
             w: vec![
+                // Spelled out, not `..Default::default()`: that would be a call outside the
+                // dispatched kernel.
                 WireScratch {
+                    lt: R::splat(0.0),
+                    ls: R::splat(0.0),
                     inv_d: R::splat(1.0),
-                    ..WireScratch::default()
+                    e_mod: R::splat(0.0),
+                    e_tr: R::splat(0.0),
+                    g: R::splat(0.0),
+                    q: R::splat(0.0),
+                    power: R::splat(0.0),
+                    loss: R::splat(0.0),
                 };
                 w
             ],
