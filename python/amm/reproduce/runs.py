@@ -351,6 +351,11 @@ def cast_torque(ctx: Context) -> Outcome:
     return Outcome(r, {"cast_fig08_torque": cast_sds.torque_figure(ctx.results["torque"], r)})
 
 
+def _cast_geometry(ctx: Context) -> AnkleGeometry:
+    """The run's ankle (the paper's model) with every wire cast in the paper's SDS silicone."""
+    return ctx.geometry.replace(sheath=Sheath.ecoflex_00_30())
+
+
 def cast_holding(ctx: Context) -> Outcome:
     """Fig. 13 and Fig. 15 on the cast ankle (`cast.cast_hold`: the bare `holding`'s set-points
     and loads, then the cooling), beside the bare hold; `--quick` holds 2 s, as the bare."""

@@ -50,9 +50,14 @@ pub(crate) fn wire_heat<R: Real>(c: &WireConstsOf<R>, yw: &[R], i2f: R, s: &mut 
 }
 
 /// Whether [`thermal`] is [`wire_heat`] of each wire on its own (one strand per channel,
-/// current drive), so that a loop over the wires can do it in passing.
+/// current drive, the linear loss law), so that a loop over the wires can do it in passing.
 #[inline(always)]
 pub(crate) fn heat_per_wire<R>(ctx: &SystemCtxOf<R>) -> bool {
+    one_current_strand(ctx) && !ctx.consts.first().is_some_and(|c| c.beyond_linear)
+}
+
+#[inline(always)]
+fn one_current_strand<R>(ctx: &SystemCtxOf<R>) -> bool {
     ctx.topo.strands_per_channel == 1 && ctx.kind == DriveKind::Current
 }
 
@@ -94,7 +99,7 @@ fn joule_and_linear_loss<R: Real>(
 ) {
     let k = ctx.topo.strands_per_channel;
     let nw = ctx.consts.len();
-    if heat_per_wire(ctx) {
+    if one_current_strand(ctx) {
         // One strand per channel, current drive: the same arithmetic in one flat loop.
         let wires = ctx
             .consts
