@@ -36,9 +36,9 @@ from __future__ import annotations
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
-from scipy.linalg import expm
 
 from .._core import Sheath, WireParams
+from .._extras import require
 from ..errors import ParameterError
 
 #: Shells of the observer's model of the cast. With 6 geometric shells the wire's rise after a
@@ -150,6 +150,9 @@ class CastThermalModel:
             k[j + 1, j] -= g
         k[n, n] += outer
         a = -k / cap[:, None]
+        require("the cast thermal model", "identify", "scipy")
+        from scipy.linalg import expm  # an optional dependency: only a cast AMM needs it
+
         self.transition = expm(a * period)
         # zero-order hold of a power at node 0: Gamma = A^-1 (Phi - I) e0 / C0
         self.input = np.linalg.solve(a, (self.transition - np.eye(n + 1))[:, 0] / cap[0])
