@@ -17,7 +17,7 @@ from ._faults import FAULT_KINDS, SensorFault
 from ._loop import DEFAULT_RECORD, READOUTS, RECORDABLE, ClosedLoop, DutyFilter, LoopResult, Period, Sample
 from ._selfsensing import DONE, SEEKING_A, SEEKING_B, TransformationDetector
 from ._sensor import DEFAULT_ADC_BITS, DEFAULT_ADC_REFERENCE, SamplingVoltageSensor, counter_normal
-from ._thermal import OBSERVER_SHELLS, CastThermalModel, steady_power, thermal_resistance
+from ._thermal import OBSERVER_SHELLS, CastThermalModel, JouleHeatModel, steady_power, thermal_resistance
 from ._watchdog import KINDS, SAFE_TEMPERATURE, SENSOR_CHECKS, Breach, PlantModel, Watchdog
 from ._workflows import BIAS_BELOW_AS, HoldResult, hold, self_sensing_heating
 
@@ -42,6 +42,7 @@ __all__ = [
     "Controller",
     "DutyFilter",
     "HoldResult",
+    "JouleHeatModel",
     "LoopResult",
     "Measurement",
     "OpenLoop",

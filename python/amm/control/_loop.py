@@ -215,6 +215,9 @@ class ClosedLoop:
             ambient=p.ambient_temperature,
             a_f=p.a_f,
             latent_kelvin=p.latent_heat / p.specific_heat,
+            wire=p,
+            sheath=sheath,
+            strands=strands,
         )
 
     @property

@@ -94,6 +94,37 @@ def steady_power(params: WireParams, sheath: Sheath | None, temperature: float) 
     return rise / thermal_resistance(params, sheath)
 
 
+def _cast_network(
+    params: WireParams, sheath: Sheath, shells: int
+) -> tuple[NDArray[np.float64], NDArray[np.float64], float]:
+    """The radial conduction of `CastThermalModel` (its docstring) as `dx/dt = A x + e0 P / C_0`
+    for the rises `x` over the ambient: the system matrix `A`, the node heat capacities (J/K)
+    and the conductance from the wire to the first shell's centre (W/K)."""
+    r_w, r_c, length = params.diameter / 2, sheath.cell_radius, params.length
+    thermal_resistance(params, sheath)  # validates the cell against the wire
+    n = shells
+    two_pi_kl = 2 * np.pi * sheath.conductivity * length
+    half = 0.5 * np.log(r_c / r_w) / n / two_pi_kl
+    contact = 1.0 / (sheath.contact_conductance * 2 * np.pi * r_w * length)
+    faces = r_w * (r_c / r_w) ** (np.arange(n + 1) / n)
+    cap = np.concatenate(
+        [
+            [wire_heat_capacity(params)],
+            sheath.density * sheath.specific_heat * np.pi * np.diff(faces**2) * length,
+        ]
+    )
+    links = np.concatenate([[1.0 / (contact + half)], np.full(n - 1, 1.0 / (2 * half))])
+    outer = 1.0 / (half + 1.0 / (sheath.outer_h * sheath.outer_area_ratio * 2 * np.pi * r_c * length))
+    k = np.zeros((n + 1, n + 1))
+    for j, g in enumerate(links):
+        k[j, j] += g
+        k[j + 1, j + 1] += g
+        k[j, j + 1] -= g
+        k[j + 1, j] -= g
+    k[n, n] += outer
+    return -k / cap[:, None], cap, float(links[0])
+
+
 class CastThermalModel:
     """Reduced-order radial conduction of a strand cast in `sheath` (module docstring),
     vectorised over arrays of strands of any `shape`, advanced one control `period` at a time.
@@ -127,40 +158,18 @@ class CastThermalModel:
                 value=shells,
                 allowed="an integer >= 1",
             )
-        r_w, r_c, length = params.diameter / 2, sheath.cell_radius, params.length
-        thermal_resistance(params, sheath)  # validates the cell against the wire
-        n = int(shells)
-        two_pi_kl = 2 * np.pi * sheath.conductivity * length
-        half = 0.5 * np.log(r_c / r_w) / n / two_pi_kl
-        contact = 1.0 / (sheath.contact_conductance * 2 * np.pi * r_w * length)
-        faces = r_w * (r_c / r_w) ** (np.arange(n + 1) / n)
-        cap = np.concatenate(
-            [
-                [wire_heat_capacity(params)],
-                sheath.density * sheath.specific_heat * np.pi * np.diff(faces**2) * length,
-            ]
-        )
-        links = np.concatenate([[1.0 / (contact + half)], np.full(n - 1, 1.0 / (2 * half))])
-        outer = 1.0 / (half + 1.0 / (sheath.outer_h * sheath.outer_area_ratio * 2 * np.pi * r_c * length))
-        k = np.zeros((n + 1, n + 1))
-        for j, g in enumerate(links):
-            k[j, j] += g
-            k[j + 1, j + 1] += g
-            k[j, j + 1] -= g
-            k[j + 1, j] -= g
-        k[n, n] += outer
-        a = -k / cap[:, None]
+        a, cap, first_link = _cast_network(params, sheath, int(shells))
         require("the cast thermal model", "identify", "scipy")
         from scipy.linalg import expm  # an optional dependency: only a cast AMM needs it
 
         self.transition = expm(a * period)
         # zero-order hold of a power at node 0: Gamma = A^-1 (Phi - I) e0 / C0
-        self.input = np.linalg.solve(a, (self.transition - np.eye(n + 1))[:, 0] / cap[0])
+        self.input = np.linalg.solve(a, (self.transition - np.eye(cap.size))[:, 0] / cap[0])
         self.capacity = cap
-        self.first_link = float(links[0])
+        self.first_link = first_link
         self.period = float(period)
         self.ambient = params.ambient_temperature
-        self.rise = np.zeros((*shape, n + 1))
+        self.rise = np.zeros((*shape, cap.size))
 
     @property
     def wire(self) -> NDArray[np.float64]:
@@ -179,3 +188,98 @@ class CastThermalModel:
         warms, to the steady `steady_power`."""
         t = self.wire if temperature is None else np.asarray(temperature, dtype=float)
         return self.first_link * (t - self.ambient - self.rise[..., 1])
+
+
+class JouleHeatModel:
+    """A strand's temperature from its Joule power alone, bare or cast in `sheath`, vectorised over
+    strands of any `shape`: the watchdog's heat model of its on-time check (`Watchdog`,
+    `overheat_temperature`).
+
+    Bare: the lumped wire, `C dT/dt = P - h0 S (T - T0)` (time constant `C / (h0 S)`, 2.0 s for
+    Table A1 in still air; the `h2 T^2` part of the loss is left out, which only raises the
+    model's temperature). Cast: the radial conduction of `CastThermalModel` (`shells` geometric
+    shells, the same network). No latent heat: the transformation only absorbs heat, so for a
+    wire fed the model's power the model is at least as hot as the wire. `step(power, seconds)`
+    holds `power` (W per strand) over `seconds` and is exact for that (`x <- Phi x + Gamma P`,
+    `Phi = expm(A t)`; the matrices of each step length are kept); `wire` is the wire's
+    temperature (C)."""
+
+    def __init__(
+        self,
+        params: WireParams,
+        sheath: Sheath | None,
+        shape: tuple[int, ...],
+        shells: int = OBSERVER_SHELLS,
+    ) -> None:
+        if sheath is None:
+            cap = np.array([wire_heat_capacity(params)])
+            self._a = np.array([[-params.h0 * wire_surface(params) / cap[0]]])
+        else:
+            if isinstance(shells, bool) or not isinstance(shells, int | np.integer) or shells < 1:
+                raise ParameterError(
+                    f"invalid `shells`: {shells!r} (allowed: an integer >= 1)",
+                    field="shells",
+                    value=shells,
+                    allowed="an integer >= 1",
+                )
+            self._a, cap, _link = _cast_network(params, sheath, int(shells))
+        self.capacity = cap
+        self.ambient = params.ambient_temperature
+        self.rise = np.zeros((*shape, cap.size))
+        self._steps: dict[float, tuple[NDArray[np.float64], NDArray[np.float64]]] = {}
+
+    @property
+    def wire(self) -> NDArray[np.float64]:
+        """The wire's temperature, C."""
+        return self.ambient + self.rise[..., 0]
+
+    def _matrices(self, seconds: float) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """`Phi` and `Gamma` of a step of `seconds`."""
+        got = self._steps.get(seconds)
+        if got is None:
+            a = self._a
+            if a.shape == (1, 1):
+                phi = np.exp(a * seconds)  # bare: no scipy needed
+            else:
+                require("the cast heat model", "identify", "scipy")
+                from scipy.linalg import expm
+
+                phi = expm(a * seconds)
+            gamma = np.linalg.solve(a, (phi - np.eye(a.shape[0]))[:, 0] / self.capacity[0])
+            got = self._steps[seconds] = (phi, gamma)
+        return got
+
+    def step(self, power: ArrayLike, seconds: float) -> None:
+        """`seconds` with `power` (W per strand, broadcast to the shape; 0: cooling) at the wire."""
+        if not (np.isfinite(seconds) and seconds >= 0):
+            raise ParameterError(
+                f"invalid `seconds`: {seconds} (allowed: finite and >= 0)",
+                field="seconds",
+                value=seconds,
+                allowed="finite and >= 0 s",
+            )
+        if seconds == 0:
+            return
+        phi, gamma = self._matrices(float(seconds))
+        u = np.asarray(power, dtype=float)
+        self.rise = self.rise @ phi.T + u[..., None] * gamma
+
+    def time_to(self, temperature: float, power: float, limit_s: float = 600.0) -> float:
+        """Seconds a strand at the ambient takes to reach `temperature` (C) at a constant `power`
+        (W), to 1 ms (inf if not within `limit_s`): how long a stuck-on drive runs before the
+        on-time check cuts it."""
+        model = JouleHeatModel.__new__(JouleHeatModel)
+        model.__dict__ = {**self.__dict__, "rise": np.zeros(self.capacity.size)}
+        dt, t = 1e-3, 0.0
+        # coarse steps, then back one and fine ones: the rise is monotone at constant power
+        for big in (1.0, 0.05, dt):
+            while t < limit_s:
+                before = model.rise.copy()
+                model.step(power, big)
+                if model.wire >= temperature:
+                    model.rise = before
+                    break
+                t += big
+            else:
+                return float("inf")
+        return t + dt

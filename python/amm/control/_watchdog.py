@@ -8,7 +8,16 @@ checks several consecutive periods at once, with the same records):
   `q <- q exp(-T/tau) + duty T`, with `tau` about the thermal time constant of a bare 0.15 mm
   wire in still air (rho c d / (4 h) = 2.0 s for Table A1 and h = 100). Breach when
   `q > max_on_time`. Holding at a few % duty keeps `q` near `duty * tau`, a runaway full-power
-  drive reaches the limit after `max_on_time`.
+  drive reaches the limit after `max_on_time`. That is a bare-wire heuristic: a wire cast in
+  silicone needs several times the bare duty for seconds in a healthy hold (the cast soaks the
+  heat) and trips it. **Physical instead** (`overheat_temperature`, `Watchdog.with_heat_model`):
+  the watchdog runs a heat model of one strand (`amm.control.JouleHeatModel`: the lumped wire
+  bare, the cast's radial conduction cast, from the attached `PlantModel`) fed the commanded
+  duty times the most power the set can take at the nominal supply (over the range check's
+  resistance band), without latent heat; breach when the model's wire passes
+  `overheat_temperature`. The longest on-time is then the time the wire would take to reach
+  that temperature at the commanded power: at full power and 12 V, 0.24 s bare and 7.2 s cast
+  in the paper's Ecoflex sheet for 150 C (`JouleHeatModel.time_to`).
 * ``temperature``: the hottest strand of a channel above `temperature_limit` (C). Only a
   simulation can do this (true state); hardware would need a thermocouple (paper Fig. 14).
 * ``resistance``: what hardware can do. The set resistance is computed from the measured sampling
@@ -58,7 +67,9 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from .._core import Sheath, WireParams
 from ..errors import ParameterError
+from ._thermal import JouleHeatModel
 
 KINDS = ("on_time", "temperature", "resistance", "current")
 #: Highest wire temperature a controller may let a sensor fault cause, C (the fault matrix's
@@ -66,6 +77,8 @@ KINDS = ("on_time", "temperature", "resistance", "current")
 #: (`amm.montecarlo.Thresholds.ageing_temperature`), above which NiTi's transformation
 #: temperatures shift with the time spent there.
 SAFE_TEMPERATURE = 150.0
+#: Default half-width of the range check's band of set resistances, relative to the cold value.
+RESISTANCE_BAND = 0.25
 #: Kinds of the sensor checks (records of `Watchdog.faults`).
 SENSOR_CHECKS = ("missing", "out_of_range", "noise", "implausible")
 
@@ -77,7 +90,9 @@ class PlantModel:
     at commissioning) and the wires' part of it (`wire_resistance`), the `sampling_resistance`
     (ohm), the ADC's `full_scale` (V at the resistor), and the design values of the channel's
     strands: total `heat_capacity` (J/K), `surface` (m^2), `h` (W/m^2/K), `ambient` (C), `a_f`
-    (C) and the latent heat as a temperature `latent_kelvin` (K)."""
+    (C) and the latent heat as a temperature `latent_kelvin` (K). For the on-time check's heat
+    model (`Watchdog.overheat_temperature`): the strands' `wire` parameters, their `sheath`
+    (None: bare) and the `strands` per set."""
 
     cold_resistance: Any
     wire_resistance: Any
@@ -89,6 +104,9 @@ class PlantModel:
     ambient: float
     a_f: float
     latent_kelvin: float
+    wire: WireParams | None = None
+    sheath: Sheath | None = None
+    strands: int = 1
 
 
 @dataclass(frozen=True)
@@ -110,6 +128,7 @@ class Watchdog:
     enforce: bool = True
     max_on_time: float | None = 0.4
     on_time_tau: float = 2.0
+    overheat_temperature: float | None = None
     temperature_limit: float | None = None
     resistance_rise: float | None = 0.002
     resistance_arm_drop: float = 0.05
@@ -118,7 +137,7 @@ class Watchdog:
     current_limit: float | None = 1.6
     missing_limit: float | None = 3e-3
     missing_window: float = 0.02
-    range_margin: float | None = 0.25
+    range_margin: float | None = RESISTANCE_BAND
     range_samples: int = 1
     noise_limit: float | None = 0.02
     noise_window: float = 0.02
@@ -141,12 +160,13 @@ class Watchdog:
             "range_margin": "> 0",
             "noise_limit": "> 0 V",
             "implausible_margin": "finite K",
+            "overheat_temperature": "finite C",
         }
         for name, allowed in limits.items():
             v = getattr(self, name)
             if v is None:
                 continue
-            signed = name in ("temperature_limit", "implausible_margin")
+            signed = name in ("temperature_limit", "implausible_margin", "overheat_temperature")
             if not (number(v) and np.isfinite(v) and (signed or v > 0)):
                 raise ParameterError(f"invalid `{name}`: {v!r} (allowed: {allowed}, or None for no check)")
         for name in (
@@ -166,6 +186,15 @@ class Watchdog:
         n = self.range_samples
         if isinstance(n, bool) or not isinstance(n, int | np.integer) or n < 1:
             raise ParameterError(f"invalid `range_samples`: {n!r} (allowed: an integer >= 1)")
+        if self.overheat_temperature is not None and self.max_on_time is not None:
+            raise ParameterError(
+                f"invalid `max_on_time`: {self.max_on_time!r} with `overheat_temperature` "
+                f"{self.overheat_temperature!r} (allowed: None; the on-time check is either the "
+                "leaky integral or the heat model, e.g. Watchdog.with_heat_model())",
+                field="max_on_time",
+                value=self.max_on_time,
+                allowed="None with overheat_temperature",
+            )
         drop = self.resistance_arm_drop
         if not (number(drop) and 0 <= drop < 1):
             raise ParameterError(f"invalid `resistance_arm_drop`: {drop!r} (allowed: 0 <= drop < 1)")
@@ -174,6 +203,26 @@ class Watchdog:
     def off() -> Watchdog:
         """A watchdog that only records (no cut-offs enforced)."""
         return Watchdog(enforce=False)
+
+    @staticmethod
+    def with_heat_model(overheat_temperature: float = SAFE_TEMPERATURE, **changes: Any) -> Watchdog:
+        """The default watchdog with its on-time check physical (module docstring): the heat
+        model of the attached plant, bare or cast, breaching at `overheat_temperature` (C; default
+        `SAFE_TEMPERATURE`); `changes` set any other field."""
+        return Watchdog(max_on_time=None, overheat_temperature=overheat_temperature, **changes)
+
+    @property
+    def heat_temperature(self) -> NDArray[np.float64] | None:
+        """The on-time check's heat model: its wire temperature per channel `(n_amms, channels)`,
+        C (None without `overheat_temperature`, or before the first check)."""
+        heat = getattr(self, "_heat", None)
+        return None if heat is None else heat.wire.copy()
+
+    @property
+    def heat_peak(self) -> NDArray[np.float64] | None:
+        """The heat model's highest wire temperature per channel since `reset`, C (None as
+        `heat_temperature`)."""
+        return None if getattr(self, "_heat", None) is None else self._heat_peak.copy()
 
     def reset(self, n_amms: int, channels: int) -> None:
         """Clear every state and record for `n_amms` AMMs of `channels` channels."""
@@ -199,6 +248,7 @@ class Watchdog:
         self._v_last2 = np.full(shape, np.nan)
         self._dv2 = np.zeros(shape)
         self._t_low = np.full(shape, np.nan if self.plant is None else self.plant.ambient)
+        self._heat: JouleHeatModel | None = None
 
     def attach(self, plant: PlantModel | None) -> None:
         """The hardware model of the sensor checks that need one (range, implausible); the
@@ -222,6 +272,8 @@ class Watchdog:
                 allowed="after reset",
             )
         self._q = self._q * np.exp(-max(0.0, idle) / self.on_time_tau)
+        if self._heat is not None:
+            self._heat.step(0.0, max(0.0, idle))
         self._r_filt = np.full(self.tripped.shape, np.nan)
         self._r_cold = np.full(self.tripped.shape, np.nan)
         self._r_min = np.full(self.tripped.shape, np.inf)
@@ -294,14 +346,18 @@ class Watchdog:
         shape = v.shape
         duty = np.broadcast_to(np.asarray(duty, dtype=float), shape)
         times_a = np.asarray(times, dtype=float)
-        decay = np.exp(-period / self.on_time_tau)
-        q = np.empty(shape)
-        for j in range(len(v)):
-            self._q = self._q * decay + duty[j] * period
-            q[j] = self._q
         conds: list[tuple[int, NDArray[np.bool_], NDArray[np.float64]]] = []
-        if self.max_on_time is not None:
-            conds.append((0, q > self.max_on_time, q))
+        if self.overheat_temperature is None:
+            decay = np.exp(-period / self.on_time_tau)
+            q = np.empty(shape)
+            for j in range(len(v)):
+                self._q = self._q * decay + duty[j] * period
+                q[j] = self._q
+            if self.max_on_time is not None:
+                conds.append((0, q > self.max_on_time, q))
+        else:
+            hot = self._heat_model(period, duty, supply_voltage)
+            conds.append((0, hot > self.overheat_temperature, hot))
         if self.temperature_limit is not None and channel_temperature is not None:
             conds.append((1, channel_temperature > self.temperature_limit, channel_temperature))
         ok = np.isfinite(v) & (v > 0)
@@ -325,6 +381,41 @@ class Watchdog:
             hit = np.isfinite(trips)
             self.trip_time = np.where(hit & ~self.tripped, trips, self.trip_time)
             self.tripped |= hit
+
+    def _heat_model(
+        self, period: float, duty: NDArray[np.float64], supply_voltage: float
+    ) -> NDArray[np.float64]:
+        """The on-time check's heat model (module docstring) through `k` periods of `duty`
+        `(k, n_amms, channels)`: the model's wire temperature after each, C."""
+        plant = self.plant
+        if plant is None or plant.wire is None:
+            raise ParameterError(
+                "invalid watchdog: `overheat_temperature` needs the plant's wires (allowed: a "
+                "PlantModel with `wire`, as a ClosedLoop attaches)",
+                field="overheat_temperature",
+                value=self.overheat_temperature,
+                allowed="a plant model with wire parameters",
+            )
+        if self._heat is None:
+            self._heat = JouleHeatModel(plant.wire, plant.sheath, self.tripped.shape)
+            self._heat_peak = self._heat.wire
+        rs, r0 = plant.sampling_resistance, np.asarray(plant.cold_resistance)
+        rw = np.asarray(plant.wire_resistance)
+        lead = r0 - rw
+        # the most power a set takes over the range check's band (largest where f rw = lead + rs);
+        # without the check, over the default band (a healthy austenite reads about 14 % below
+        # the cold martensite of Table A1)
+        m = self.range_margin if self.range_margin is not None else RESISTANCE_BAND
+        lo, hi = 1.0 - m, 1.0 + m
+        fs = (np.full(rw.shape, lo), np.full(rw.shape, hi), np.clip((lead + rs) / rw, lo, hi))
+        power = np.maximum.reduce([supply_voltage**2 * f * rw / (f * rw + lead + rs) ** 2 for f in fs])
+        per_strand = power / plant.strands
+        hot = np.empty(duty.shape)
+        for j in range(len(duty)):
+            self._heat.step(duty[j] * per_strand, period)
+            hot[j] = self._heat.wire
+        self._heat_peak = np.maximum(self._heat_peak, hot.max(axis=0))
+        return hot
 
     def _filter_resistance(
         self, r: NDArray[np.float64], ok: NDArray[np.bool_], period: float
