@@ -7,6 +7,7 @@ import pytest
 from amm import paper
 from amm.ankle import AnkleGeometry
 from amm.ankle.control import HoldSettings
+from amm.control import SAFE_TEMPERATURE
 from amm.experiments.ankle import HOLD_TOLERANCE_DEG, OVERHEAT_MARGIN_K
 from amm.reproduce.cast import cast_hold
 
@@ -38,10 +39,15 @@ def test_cast_hold_holds_the_angle_for_ten_seconds(held):
 
 
 def test_cast_hold_stays_below_the_overheat_limit_and_the_observer_tracks(held):
+    """The wires stay under the overheat margin, the observer within 2 K, and the armed watchdog
+    (its on-time check on the cast's heat model) records nothing: its model, fed the commanded
+    duty at the set's most power without latent heat, stays above the wires and under its limit."""
     g, r = held
     assert np.all(r.hold.peak_temperature < g.wire.a_f + OVERHEAT_MARGIN_K), r.hold.peak_temperature
     assert np.all(r.observer_error_K() < 2.0), r.observer_error_K()
-    assert r.hold.breaches == []
+    assert r.hold.breaches == [] and r.hold.faults == []
+    assert r.watchdog_limit_C == SAFE_TEMPERATURE and r.watchdog_peak_C is not None
+    assert np.all((r.hold.peak_temperature < r.watchdog_peak_C) & (r.watchdog_peak_C < r.watchdog_limit_C))
 
 
 def test_cast_thermocouple_reads_below_the_held_wire_and_both_cool(held):

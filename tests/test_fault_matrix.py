@@ -237,16 +237,17 @@ def test_ankle_hold_fails_safe_under_every_sensor_fault() -> None:
 @pytest.mark.slow
 def test_cast_ankle_hold_fails_safe_under_every_sensor_fault() -> None:
     """The same on the ankle cast in silicone, with its observer's feed-forward
-    (`amm.reproduce.cast`): the watchdog's gate comes after it, so every fault still cuts. Without
-    the on-time limit: its leaky duty integral (0.4 s of full power within ~2 s) is the bare
-    wire's heuristic, and the cast's hold needs half its power for seconds (it tripped the healthy
-    hold); the thermal ceiling and the sensor checks guard the cast."""
+    (`amm.reproduce.cast`): the watchdog's gate comes after it, so every fault still cuts. The
+    on-time check runs on the strand's heat model in the cast (`Watchdog.with_heat_model`, the cast
+    hold's `cast_watchdog`): the default leaky duty integral (0.4 s of full power within ~2 s) is
+    the bare wire's heuristic and tripped the healthy cast hold, which needs half its power for
+    seconds."""
     from amm.ankle import AnkleGeometry, HoldSettings
-    from amm.reproduce.cast import CAST_APPROACH_DUTY, CAST_K_ANGLE, CAST_SETTLE_S
+    from amm.reproduce.cast import CAST_APPROACH_DUTY, CAST_K_ANGLE, CAST_SETTLE_S, cast_watchdog
 
     cast = AnkleGeometry(sheath=amm.Sheath.ecoflex_00_30())
     settings = HoldSettings(heat_duty=CAST_APPROACH_DUTY, k_angle=CAST_K_ANGLE)
-    column = ankle_column(2.0, 1.0, cast, settings, CAST_SETTLE_S, Watchdog(max_on_time=None))
+    column = ankle_column(2.0, 1.0, cast, settings, CAST_SETTLE_S, cast_watchdog())
     check_column(column, healthy_peak_max=AMM().params.a_f + 13.0)
 
 

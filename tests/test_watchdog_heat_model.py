@@ -88,7 +88,9 @@ def test_cast_heat_model_is_the_observers_network_with_its_steady_state() -> Non
         observer.advance(power)
     np.testing.assert_allclose(heat.wire, observer.wire, rtol=1e-12)
     heat.step(power, 1e5)  # minutes of time constant: 1e5 s is steady
-    np.testing.assert_allclose(heat.wire - P.ambient_temperature, power * thermal_resistance(P, CAST), rtol=1e-9)
+    np.testing.assert_allclose(
+        heat.wire - P.ambient_temperature, power * thermal_resistance(P, CAST), rtol=1e-9
+    )
     # a step of 0 s changes nothing; a negative one is refused
     before = heat.rise.copy()
     heat.step(power, 0.0)

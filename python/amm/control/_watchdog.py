@@ -539,8 +539,9 @@ class Watchdog:
         for k, cond, value in conds:
             any_amm = cond.any(axis=2)
             hit = any_amm.any(axis=0)
-            first_time[:, k] = np.where(hit & np.isnan(first_time[:, k]), times[any_amm.argmax(axis=0)],
-                                        first_time[:, k])
+            first_time[:, k] = np.where(
+                hit & np.isnan(first_time[:, k]), times[any_amm.argmax(axis=0)], first_time[:, k]
+            )
             peak[:, k] = np.maximum(peak[:, k], np.where(cond, value, -np.inf).max(axis=(0, 2)))
             # the time in breach in the order `check` would add it, period by period
             steps = np.concatenate([duration[None, :, k], np.where(any_amm, period, 0.0)])

@@ -30,6 +30,7 @@ from .. import paper
 from .._core import Load, Sheath, WireBank
 from ..ankle.geometry import AnkleGeometry
 from ..ankle.selection import HoldSettings
+from ..control import Watchdog
 from ..errors import ParameterError
 from ..experiments.style import DEG_C, LIMIT, new_figure, panel_label, paper_style
 
@@ -542,6 +543,16 @@ CAST_K_ANGLE = 0.04
 #: Ours: the cast's approach to A takes about twice the bare's, and the heaviest load's sets reach
 #: their angle about 2 s after the start.
 CAST_SETTLE_S = 3.0
+
+
+def cast_watchdog() -> Watchdog:
+    """A fresh watchdog for a cast hold: the default checks with the on-time check physical
+    (`Watchdog.with_heat_model`: the strand's heat model in the cast, cut at `SAFE_TEMPERATURE`).
+    The bare wire's leaky on-time limit (0.4 s of full power within about 2 s) trips a healthy
+    cast hold, which needs half its power for seconds."""
+    return Watchdog.with_heat_model()
+
+
 #: Cooling recorded after the cast hold (the paper's Fig. 15 shows heating and cooling), s, and
 #: its record step.
 HOLD_COOL_S = paper.TABLE1_COOL_S
@@ -557,7 +568,10 @@ class CastHold:
     `wire_C` the hottest driven wire, `reading_C` the thermocouple on it with its band
     (`reading_inner_C`, `reading_outer_C`), `estimate_C` the observer's estimate of the hottest
     driven set during the hold (NaN while cooling: the observer runs with the controller),
-    `angle_deg` the true angle. `hold_end` is the index of the hold's last record."""
+    `angle_deg` the true angle. `hold_end` is the index of the hold's last record.
+    `watchdog_peak_C`: per system the highest temperature of the watchdog's heat model over the
+    hold (its on-time check, `Watchdog.with_heat_model`), against its limit `watchdog_limit_C`
+    (None for a watchdog without the heat model)."""
 
     hold: Any
     approach_duty: float
@@ -571,6 +585,8 @@ class CastHold:
     estimate_C: NDArray[np.float64]
     angle_deg: NDArray[np.float64]
     hold_end: int
+    watchdog_peak_C: NDArray[np.float64] | None = None
+    watchdog_limit_C: float | None = None
 
     def observer_error_K(self) -> NDArray[np.float64]:
         """Largest |estimate - hottest driven wire| over the hold, K, per system."""
@@ -606,6 +622,9 @@ class CastHold:
             "k_angle": self.k_angle,
             "cool_s": self.cool_s,
             "watchdog_breaches": len(h.breaches),
+            "watchdog_faults": len(h.faults),
+            "watchdog_peak_C": None if self.watchdog_peak_C is None else self.watchdog_peak_C.tolist(),
+            "watchdog_limit_C": self.watchdog_limit_C,
         }
 
     def to_dict(self) -> dict[str, Any]:
@@ -635,8 +654,8 @@ def cast_hold(
     """The angle hold of `amm.ankle.control` on `geometry` cast in its sheath (a `ParameterError`
     without one), whatever its constitutive law: `settle_s` of heating and settling, `hold_s` of
     hold, then `cool_s` of cooling; the thermocouple read on the hottest driven wire all along.
-    `settings` default to the bare hold's with the approach duty `CAST_APPROACH_DUTY` and the
-    encoder-loop gain `CAST_K_ANGLE`. The number
+    `settings` default to the bare hold's with the approach duty `CAST_APPROACH_DUTY`, the
+    encoder-loop gain `CAST_K_ANGLE` and the watchdog armed (`cast_watchdog`). The number
     sequences are chosen on the bare twin's envelopes (`select_holds`): the full stroke is the
     wires' mechanics, and the envelope's short pulse does not complete the transformation in the
     cast."""
@@ -651,7 +670,7 @@ def cast_hold(
             value=None,
             allowed="an amm.Sheath",
         )
-    s = settings or HoldSettings(heat_duty=CAST_APPROACH_DUTY, k_angle=CAST_K_ANGLE)
+    s = settings or HoldSettings(heat_duty=CAST_APPROACH_DUTY, k_angle=CAST_K_ANGLE, watchdog=cast_watchdog())
     tc = thermocouple or Thermocouple()
     plan = select_holds(geometry, setpoints_deg, loads_Nm, s)  # (n, m) from the bare twin's envelopes
     cal = calibrate_holds(geometry, plan, s)
@@ -682,6 +701,9 @@ def cast_hold(
         on_record=on_record,
     )
     hold_end = len(rows) - 1
+    wd = s.watchdog
+    heat = None if wd is None else wd.heat_peak
+    watchdog_peak = None if heat is None else np.where(cmask, heat, -np.inf).max(axis=1)
     t_end = hold.time[-1]
     n_cool = max(1, round(cool_s / HOLD_COOL_RECORD_S))
     nan = np.full(cmask.shape[0], np.nan)
@@ -704,6 +726,8 @@ def cast_hold(
         estimate_C=a[5],
         angle_deg=a[6],
         hold_end=hold_end,
+        watchdog_peak_C=watchdog_peak,
+        watchdog_limit_C=None if wd is None else wd.overheat_temperature,
     )
 
 

@@ -770,7 +770,48 @@ def cast_hold_text(ch: Any, bare: Any | None = None) -> str:
             "into the cast, so the reading sits well below the wire, unlike the small steady gap of the "
             f"cast section above. After the hold every switch opens for {ch.cool_s:g} s: the wire and the "
             f"reading fall to {_list(sm['end_wire_C'], '.1f')} C and {_list(sm['end_reading_C'], '.1f')} C, "
-            f"the angles return to {_list(sm['end_angle_deg'], '+.2f')} deg. Watchdog breaches: "
-            f"{sm['watchdog_breaches']}.",
+            f"the angles return to {_list(sm['end_angle_deg'], '+.2f')} deg.",
+            "",
+            _cast_watchdog_text(sm),
         ]
+    )
+
+
+def _cast_watchdog_text(sm: Mapping[str, Any]) -> str:
+    """The cast hold's watchdog: what was armed and what it saw."""
+    from ..control import JouleHeatModel, Watchdog
+    from ..control._thermal import wire_heat_capacity
+
+    counts = f"limit breaches {sm['watchdog_breaches']}, sensor faults {sm['watchdog_faults']}"
+    limit = sm.get("watchdog_limit_C")
+    if limit is None or sm.get("watchdog_peak_C") is None:
+        return f"**The watchdog in the cast hold**: {counts}."
+    from .._core import Sheath
+    from ..ankle.geometry import AnkleGeometry
+
+    g, volts = AnkleGeometry(), HoldSettings().heat_voltage
+    w = g.wire
+    strand = w.resistance_per_length * w.length
+    cold_set = g.strands * strand + g.lead_resistance
+    power = (volts / (cold_set + g.sampling_resistance)) ** 2 * strand  # W per strand, full duty
+    cast_s = JouleHeatModel(w, Sheath.ecoflex_00_30(), ()).time_to(limit, power)
+    bare_s = JouleHeatModel(w, None, ()).time_to(limit, power)
+    adiabatic = Watchdog().max_on_time * power / wire_heat_capacity(w)
+    return (
+        "**The watchdog in the cast hold** is armed, enforcing: the default checks, with the on-time "
+        "check made physical (`Watchdog.with_heat_model`). The default on-time limit is a leaky "
+        f"integral of the duty, {Watchdog().max_on_time:g} s of full power within about "
+        f"{Watchdog().on_time_tau:g} s (the bare wire's time constant): the cast hold needs half its "
+        "power for seconds and trips it when healthy. Instead the watchdog runs a heat model of one "
+        "strand in the cast (the observer's radial conduction, 6 shells, exact over each period), fed "
+        "the commanded duty times the most power the set takes over the range check's resistance band, "
+        f"without latent heat, and cuts a channel whose model passes {limit:g} C (the ageing threshold, "
+        f"`SAFE_TEMPERATURE`). At full power ({power:.2f} W per strand: {volts:g} V through a cold set "
+        f"of {cold_set:.2f} ohm and the {g.sampling_resistance:g} ohm sampling resistor) that takes "
+        f"{cast_s:.1f} s cast and {bare_s:.2f} s bare; the bare limit corresponds to a rise of "
+        f"{adiabatic:.0f} K of a wire that keeps its heat. In these holds the model peaked at "
+        f"{_list(sm['watchdog_peak_C'], '.1f')} C (the wires at {_list(sm['peak_temperature_C'], '.1f')} C): "
+        f"{counts}. A stuck-on heater and a heater whose sensor fails are cut before the wire reaches "
+        "the limit (tests/test_watchdog_heat_model.py), and the fault matrix's cast column runs with "
+        "this watchdog (tests/test_fault_matrix.py, slow)."
     )
