@@ -326,13 +326,15 @@ def select_holds(
     loads_Nm: Sequence[float],
     settings: HoldSettings | None = None,
     envelope_geometry: AnkleGeometry | None = None,
+    nm: Sequence[tuple[int, int]] | None = None,
 ) -> HoldPlan:
     """Step 1 of `hold_angles`: check the set-points, choose each `(n, m)` from simulated
     envelopes (one per direction present) and build the bank of all ankles. The envelopes are
     simulated on `envelope_geometry`, by default `geometry` itself if bare and its bare twin if
     cast: the envelope's short pulse completes the transformation on the bare wire but not in
     the cast, and the full stroke is the wires' mechanics (the sheath changes how long the
-    heating takes, not where it ends)."""
+    heating takes, not where it ends). `nm`: the `(n, m)` of each set-point given instead (no
+    envelope is simulated)."""
     s = settings or HoldSettings()
     sp = np.asarray(setpoints_deg, dtype=float)
     ld = np.asarray(loads_Nm, dtype=float)
@@ -352,22 +354,35 @@ def select_holds(
         )
     direction = np.where(sp > 0, 0, 1)
     lmax = float(np.max(np.abs(ld)))
-    env_g = envelope_geometry or (geometry if geometry.sheath is None else geometry.replace(sheath=None))
-    envs = {
-        d: AnkleEnvelope.compute(env_g, np.unique(np.concatenate([[0.0], ld])), d, s.heat_voltage)
-        for d in sorted(set(direction.tolist()))
-    }
-    nm = [
-        select_nm(
-            geometry,
-            float(a),
-            float(lo),
-            envs[int(d)],
-            force_per_strand=s.force_per_strand,
-            stroke_margin=s.stroke_margin,
-        )
-        for a, lo, d in zip(sp, ld, direction, strict=True)
-    ]
+    if nm is not None:
+        nm = [(int(n), int(m)) for n, m in nm]
+        if len(nm) != sp.size or not all(
+            1 <= n <= geometry.channels and 1 <= m <= geometry.sds for n, m in nm
+        ):
+            raise ParameterError(
+                f"invalid `nm`: {nm} (allowed: one (n, m) per set-point, 1 <= n <= "
+                f"{geometry.channels}, 1 <= m <= {geometry.sds})",
+                field="nm",
+                value=nm,
+                allowed=f"{sp.size} pairs (n, m)",
+            )
+    else:
+        env_g = envelope_geometry or (geometry if geometry.sheath is None else geometry.replace(sheath=None))
+        envs = {
+            d: AnkleEnvelope.compute(env_g, np.unique(np.concatenate([[0.0], ld])), d, s.heat_voltage)
+            for d in sorted(set(direction.tolist()))
+        }
+        nm = [
+            select_nm(
+                geometry,
+                float(a),
+                float(lo),
+                envs[int(d)],
+                force_per_strand=s.force_per_strand,
+                stroke_margin=s.stroke_margin,
+            )
+            for a, lo, d in zip(sp, ld, direction, strict=True)
+        ]
     masks = (
         np.array([geometry.channel_mask(n, m, int(d)) for (n, m), d in zip(nm, direction, strict=True)]) > 0.5
     )

@@ -650,15 +650,16 @@ def cast_hold(
     cool_s: float = HOLD_COOL_S,
     thermocouple: Thermocouple | None = None,
     progress: Callable[[float], None] | None = None,
+    nm: Sequence[tuple[int, int]] | None = None,
 ) -> CastHold:
     """The angle hold of `amm.ankle.control` on `geometry` cast in its sheath (a `ParameterError`
     without one), whatever its constitutive law: `settle_s` of heating and settling, `hold_s` of
     hold, then `cool_s` of cooling; the thermocouple read on the hottest driven wire all along.
     `settings` default to the bare hold's with the approach duty `CAST_APPROACH_DUTY`, the
     encoder-loop gain `CAST_K_ANGLE` and the watchdog armed (`cast_watchdog`). The number
-    sequences are chosen on the bare twin's envelopes (`select_holds`): the full stroke is the
-    wires' mechanics, and the envelope's short pulse does not complete the transformation in the
-    cast."""
+    sequences `nm` (one `(n, m)` per set-point) are by default chosen on the bare twin's envelopes
+    (`select_holds`): the full stroke is the wires' mechanics, and the envelope's short pulse does
+    not complete the transformation in the cast."""
     from ..ankle.control import calibrate_holds, hold_calibrated, select_holds
 
     sheath = geometry.sheath
@@ -672,7 +673,7 @@ def cast_hold(
         )
     s = settings or HoldSettings(heat_duty=CAST_APPROACH_DUTY, k_angle=CAST_K_ANGLE, watchdog=cast_watchdog())
     tc = thermocouple or Thermocouple()
-    plan = select_holds(geometry, setpoints_deg, loads_Nm, s)  # (n, m) from the bare twin's envelopes
+    plan = select_holds(geometry, setpoints_deg, loads_Nm, s, nm=nm)  # default: the bare twin's envelopes
     cal = calibrate_holds(geometry, plan, s)
     bank, wmask, cmask = plan.bank, plan.wire_masks, plan.masks
     d_wire = geometry.wire.diameter

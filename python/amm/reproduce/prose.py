@@ -796,12 +796,14 @@ def _cast_watchdog_text(sm: Mapping[str, Any]) -> str:
     power = (volts / (cold_set + g.sampling_resistance)) ** 2 * strand  # W per strand, full duty
     cast_s = JouleHeatModel(w, Sheath.ecoflex_00_30(), ()).time_to(limit, power)
     bare_s = JouleHeatModel(w, None, ()).time_to(limit, power)
-    adiabatic = Watchdog().max_on_time * power / wire_heat_capacity(w)
+    leaky = Watchdog()
+    assert leaky.max_on_time is not None  # the default leaky limit
+    adiabatic = leaky.max_on_time * power / wire_heat_capacity(w)
     return (
         "**The watchdog in the cast hold** is armed, enforcing: the default checks, with the on-time "
         "check made physical (`Watchdog.with_heat_model`). The default on-time limit is a leaky "
-        f"integral of the duty, {Watchdog().max_on_time:g} s of full power within about "
-        f"{Watchdog().on_time_tau:g} s (the bare wire's time constant): the cast hold needs half its "
+        f"integral of the duty, {leaky.max_on_time:g} s of full power within about "
+        f"{leaky.on_time_tau:g} s (the bare wire's time constant): the cast hold needs half its "
         "power for seconds and trips it when healthy. Instead the watchdog runs a heat model of one "
         "strand in the cast (the observer's radial conduction, 6 shells, exact over each period), fed "
         "the commanded duty times the most power the set takes over the range check's resistance band, "
