@@ -318,3 +318,20 @@ def test_the_table_sets_the_actuator_as_built_beside_the_paper_model(report_dir)
     text = (report_dir / "report.md").read_text()
     header = "| key | quantity | paper | amm | amm, as built | unit | rel. diff. | as built: rel. diff. |"
     assert header in text
+
+
+def test_cast_hold_runs_with_the_watchdog_armed(report_dir):
+    """The cast holds run with the watchdog enforcing, its on-time check on the strand's heat
+    model in the cast: a healthy hold records nothing, and the model (the set's most power, no
+    latent heat) stays above the wires and under its limit."""
+    from amm.control import SAFE_TEMPERATURE
+
+    data = json.loads((report_dir / "results.json").read_text())
+    ch = data["experiments"]["cast_holding"]
+    assert ch["watchdog_breaches"] == 0 and ch["watchdog_faults"] == 0
+    assert ch["watchdog_limit_C"] == SAFE_TEMPERATURE
+    model, wire = np.asarray(ch["watchdog_peak_C"]), np.asarray(ch["peak_temperature_C"])
+    assert np.all((wire < model) & (model < SAFE_TEMPERATURE)), (wire, model)
+    text = (report_dir / "report.md").read_text()
+    assert "**The watchdog in the cast hold** is armed" in text
+    assert ", ".join(f"{x:.1f}" for x in model) in text
