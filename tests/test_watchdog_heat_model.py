@@ -179,3 +179,19 @@ def test_heat_model_settings_are_checked() -> None:
     with pytest.raises(ParameterError) as e:  # no plant model: nothing to model the heat of
         wd.check(1e-3, 1e-3, np.ones((1, 1)), np.full((1, 1), 1.0), 1.0, 12.0, None)
     assert e.value.field == "overheat_temperature"
+
+
+def test_hold_plan_takes_given_number_sequences() -> None:
+    """`select_holds(..., nm=...)` builds the plan on the given `(n, m)` without simulating
+    envelopes, and refuses pairs outside the ankle."""
+    from amm.ankle import AnkleGeometry
+    from amm.ankle.control import select_holds
+
+    g = AnkleGeometry()
+    plan = select_holds(g, [10.0, -5.0], [0.0, 0.0], nm=[(2, 3), (1, 1)])
+    assert plan.nm == [(2, 3), (1, 1)]
+    assert plan.masks.sum(axis=1).tolist() == [6, 1]
+    for bad in ([(2, 3)], [(0, 1), (1, 1)], [(1, 1), (1, g.sds + 1)]):
+        with pytest.raises(ParameterError) as e:
+            select_holds(g, [10.0, -5.0], [0.0, 0.0], nm=bad)
+        assert e.value.field == "nm"
