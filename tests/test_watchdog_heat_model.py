@@ -104,9 +104,9 @@ def test_stuck_on_heater_on_a_cast_wire_is_cut_before_it_overheats() -> None:
     """A heater stuck at full duty on a cast set. The heat model cuts it when its wire passes
     the overheat temperature: not earlier than the model fed the most power of the range band
     predicts, not later than fed the cold power; the core's wire is then below the limit (the
-    model has no latent heat and the band's most power). The old bare-wire limit (0.4 s of full
-    power) would cut this heater, and a healthy cast hold, within half a second; without a
-    watchdog the same drive takes the wire past the limit."""
+    model has no latent heat and the band's most power). The bare-wire limit (0.4 s of full
+    power) cuts this heater within 0.6 s (and a healthy cast hold too); without a watchdog the
+    same drive takes the wire past the limit."""
     wd = Watchdog.with_heat_model(**ON_TIME_ONLY)
     loop = _cast_loop(wd)
     # the band's most power is at its low end here (the wires are most of the set's resistance)
