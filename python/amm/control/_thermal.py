@@ -34,6 +34,8 @@ is measured instead (tests/test_control_cast_thermal.py, docs/physics.md "Holdin
 
 from __future__ import annotations
 
+import copy
+
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
@@ -268,8 +270,8 @@ class JouleHeatModel:
         """Seconds a strand at the ambient takes to reach `temperature` (C) at a constant `power`
         (W), to 1 ms (inf if not within `limit_s`): how long a stuck-on drive runs before the
         on-time check cuts it."""
-        model = JouleHeatModel.__new__(JouleHeatModel)
-        model.__dict__ = {**self.__dict__, "rise": np.zeros(self.capacity.size)}
+        model = copy.copy(self)  # shares the step matrices, not the state
+        model.rise = np.zeros(self.capacity.size)
         dt, t = 1e-3, 0.0
         # coarse steps, then back one and fine ones: the rise is monotone at constant power
         for big in (1.0, 0.05, dt):
