@@ -4,6 +4,12 @@
 SDSs `m` whose simulated full stroke under that load (`AnkleEnvelope`, one bank for every
 `(n, m)`) exceeds the set-point by a margin; `holding_duty` and `steady_duty` are the heat-balance
 feed-forwards of the hold (`amm.ankle.control`).
+
+The force is a static balance of the joint against the idle side (`antagonist_tension`): on the
+paper's model (`liang_rogers`, whose cold wires cannot be stretched) the lumped tendon; on the
+actuator as built (`brinson`, `AnkleGeometry.paper_actuator()`) the idle AMM's real wires,
+stretched through the line until they detwin, solved on the core's own law and installation
+(the lump stays available there with `tendon_lump=True`).
 """
 
 from __future__ import annotations
@@ -14,10 +20,11 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from .. import paper
+from .._core import Load, WireBank
 from ..control import SamplingVoltageSensor, Watchdog, steady_power
 from ..errors import SelectionError
 from .encoder import Encoder
-from .geometry import AnkleGeometry
+from .geometry import DORSIFLEXION, PLANTARFLEXION, AnkleGeometry
 from .joint import Pulse, pulse_response
 
 #: Working force per loaded strand for the choice of `n`, N: the vendor's maximum pull of the
@@ -69,13 +76,86 @@ class HoldSettings:
     atol: float = 1e-7
 
 
+#: Candidate tensions per pass of `stretched_tension`'s bracketing (each pass shrinks the bracket
+#: 63-fold; `STRETCH_PASSES` passes leave about 1e-9 of it).
+STRETCH_GRID = 64
+STRETCH_PASSES = 5
+
+
+def stretched_tension(geometry: AnkleGeometry, installed: float, stretch: ArrayLike) -> NDArray[np.float64]:
+    """Tension (N) of one idle side of the ankle, installed at `installed` N and cold, whose
+    tendon end is pulled `stretch` m (>= 0) further: its chain of `sds` SDSs lengthens by
+    `e(F)` and its line by `(F - installed) / line_stiffness`, so `F` solves
+    `e(F) + (F - installed) / k = stretch`. `e(F)` is the core's: `sds` times the lengthening
+    of one of this ankle's wires (its law and installation, `install_stress` the installed
+    tension shared over an SDS's `channels x strands` wires) brought to `F / wires` at
+    constant temperature, detwinning on Brinson's branch above `detwin_start_stress` (the
+    wires of an SDS are alike, so they share the tension evenly and the SDSs of the chain
+    lengthen alike). The root is bracketed in `[installed, installed + k stretch]` (the wires
+    cannot shorten cold) and narrowed on `STRETCH_GRID` candidates per pass."""
+    g = geometry
+    s = np.atleast_1d(np.asarray(stretch, dtype=float))
+    k = g.line_stiffness
+    wires = g.channels * g.strands
+    area = np.pi * g.wire.diameter**2 / 4
+    lo = np.full(s.shape, float(installed))
+    hi = installed + k * s
+    u = np.linspace(0.0, 1.0, STRETCH_GRID)
+    for _ in range(STRETCH_PASSES):
+        force = lo[:, None] + (hi - lo)[:, None] * u[None, :]
+        wire = WireBank(
+            g.wire,
+            force.size,
+            load=Load.constant(1.0),
+            load_scale=force.ravel() / wires,
+            install_stress=float(installed) / (wires * area),
+            **g.law.bank_kwargs(),
+        )
+        lengthening = -g.sds * np.asarray(wire.displacement)[:, 0].reshape(force.shape)
+        residual = lengthening + (force - installed) / k - s[:, None]
+        # the first candidate at or beyond the root (the residual rises with F)
+        j = np.clip(np.argmax(residual >= 0.0, axis=1), 1, STRETCH_GRID - 1)
+        rows = np.arange(s.size)
+        lo, hi = force[rows, j - 1], force[rows, j]
+    return np.asarray(0.5 * (lo + hi))
+
+
+def installed_tensions(geometry: AnkleGeometry, load_torque: float = 0.0) -> NDArray[np.float64]:
+    """Tension of each chain (dorsiflexion, plantarflexion) of the ankle as the core installs it
+    at rest under `load_torque`, N: the dorsiflexion chain also carries the foot plate's weight
+    and the load (`F0 + (G + tau_L) / r`), the other its preload."""
+    bank = geometry.bank(1, load=geometry.load(load_torque=load_torque))
+    return np.asarray(bank.force)[0].astype(float)
+
+
+def antagonist_tension(geometry: AnkleGeometry, theta: float, load_torque: float = 0.0) -> float:
+    """Tension of the idle side's tendon with the joint held at `theta` (rad), N.
+
+    The lump (`geometry.lumped`: the paper's model) is `F0 + k_t r |theta|`. Otherwise the idle
+    side is its real wires: the plantarflexion chain for `theta >= 0`, the dorsiflexion chain
+    (installed carrying the plate and `load_torque`) for `theta < 0`, stretched by `r |theta|`
+    from its installed tension (`stretched_tension`)."""
+    g = geometry
+    if g.lumped:
+        return float(g.tendon_preload + g.tendon_stiffness * g.moment_arm * abs(theta))
+    idle = PLANTARFLEXION if theta >= 0 else DORSIFLEXION
+    installed = float(installed_tensions(g, load_torque)[idle])
+    if theta == 0:
+        return installed
+    return float(stretched_tension(g, installed, g.moment_arm * abs(theta))[0])
+
+
 def tendon_force(geometry: AnkleGeometry, theta: float, load_torque: float) -> float:
-    """Tension the driving chain needs to hold `theta` (rad) against the other tendon, the foot
-    plate's gravity and `load_torque` (N m, resisting dorsiflexion), N (static balance)."""
+    """Tension the driving chain needs to hold `theta` (rad) against the other tendon
+    (`antagonist_tension`), the foot plate's gravity and `load_torque` (N m, resisting
+    dorsiflexion), N (static balance)."""
     g = geometry
     r = g.moment_arm
     pre = g.tendon_preload
-    antagonist = pre + g.tendon_stiffness * r * abs(theta)
+    if g.lumped:
+        antagonist = pre + g.tendon_stiffness * r * abs(theta)
+    else:
+        antagonist = antagonist_tension(g, theta, load_torque)
     gravity = g.gravity_torque * np.cos(theta)
     if theta >= 0:
         return float(antagonist + (gravity + load_torque) / r)
