@@ -6,10 +6,12 @@ from amm.config import example_configs, load_config, run_config
 
 #: Shipped examples that take more than a couple of seconds (10 s holds, full envelopes).
 SLOW = {
+    "fig07_actuator_m4_dorsiflexion",
     "fig09_self_sensing_detector",
     "fig10_envelope",
     "fig12_holding",
     "fig13_holding",
+    "fig15_actuator_pulse",
     "fig15_temperature",
     "table2",
 }

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import io
 import json
 from collections.abc import Callable
@@ -41,15 +42,17 @@ def build_system(cfg: Config) -> tuple[Any, MaskOf, Any]:
 
     params = wire_params(cfg)
     doc = cfg.file
+    emissivity = 0.0 if doc.convection is None else doc.convection.emissivity
     if cfg.kind == "ankle":
         a = doc.ankle
-        geo = ankle_geometry(cfg.located, a, params).replace(sheath=cfg.sheath)
+        geo = ankle_geometry(cfg.located, a, params, cfg.law).replace(sheath=cfg.sheath)
         load = (
             geo.blocked_load()
             if a.blocked
             else geo.load(load_torque=a.load_torque, load_torque_slope=a.load_torque_slope)
         )
-        bank = geo.bank(1, load=load)
+        side = dataclasses.replace(geo.amm(), convection=cfg.convection, emissivity=emissivity)
+        bank = side.build(1, load=load)
 
         def mask_ankle(seg: DriveSegment) -> Any:
             n = geo.channels if seg.n is None else seg.n
@@ -70,6 +73,9 @@ def build_system(cfg: Config) -> tuple[Any, MaskOf, Any]:
         lead_resistance=a_.lead_resistance,
         silicone_stiffness=a_.silicone_stiffness,
         sheath=cfg.sheath,
+        convection=cfg.convection,
+        emissivity=emissivity,
+        **cfg.law.bank_kwargs(),
     )
 
     def mask_matrix(seg: DriveSegment) -> Any:

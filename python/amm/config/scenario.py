@@ -13,14 +13,15 @@ from __future__ import annotations
 import inspect
 import math
 from collections.abc import Callable
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Annotated, Any
 
 from pydantic import BaseModel, Field, ValidationError, create_model
 
-from .._core import MAX_COUNT, Sheath, WireParams, parameter_names
+from .._core import MAX_COUNT, Convection, Sheath, WireParams, parameter_names
 from ..errors import ConfigError, ParameterError
+from ..matrix.law import CONSTITUTIVE, INITIAL_MARTENSITE, WireLaw
 from ..simulate import MAX_SAMPLES
 from .lines import read_toml
 from .loads import DEFAULT_LOAD, LOAD_KEYS, LOAD_KINDS, LoadTable, check_load
@@ -43,6 +44,10 @@ SHEATH_KEYS = {
         "contact_conductance",
     ),
 }
+#: `[convection] kind`: a constant coefficient or natural convection (Churchill-Chu), and the keys
+#: each kind takes (`emissivity` applies to both).
+CONVECTION_KINDS = ("constant", "natural")
+CONVECTION_KEYS = {"constant": ("h",), "natural": ("orientation", "length")}
 #: The keys `preset = "custom"` must give (the others have `amm.Sheath`'s defaults).
 SHEATH_REQUIRED = ("cell_radius", "conductivity", "density", "specific_heat", "outer_h")
 #: Absolute zero, degrees C: no temperature of a scenario may be below it.
@@ -136,8 +141,40 @@ class SheathTable(Table):
         return {k: getattr(self, k) for k in keys if self.given(k)}
 
 
+class LawTable(Table):
+    """`[law]`: the wires' constitutive law (`amm.matrix.WireLaw`): `constitutive =
+    "liang_rogers"` (the paper's rate form, the default) or `"brinson"` (the total form with two
+    martensites, docs/physics.md), and for `brinson` how the wires are installed:
+    `initial_martensite` ("detwinned", as delivered and the default; "twinned"; "austenite") and
+    `pre_strain` (the strain from the austenite length the wire is stretched to and unloaded from
+    before it is installed), or `antagonist = true` for the ankle's antagonistic pair
+    (`WireLaw.antagonist`: twinned, pre-stretched half way through the detwinning band)."""
+
+    constitutive: Annotated[str, Choice(CONSTITUTIVE).field] = "liang_rogers"
+    initial_martensite: Annotated[str | None, Choice(INITIAL_MARTENSITE).field] = None
+    pre_strain: Annotated[float | None, Number(0.0, 0.2).field] = None
+    antagonist: Annotated[bool, Flag().field] = False
+
+
+class ConvectionTable(Table):
+    """`[convection]`: how the surface in air loses heat (docs/physics.md, "Convection in the
+    bank"), the bare wires' or, with a `[sheath]`, the sheet's free surface: `kind = "constant"`
+    with `h` (W/(m^2 K)), or `kind = "natural"` (Churchill-Chu) with an optional `orientation`
+    ("horizontal", the default, or "vertical") and `length` (m, the plate's; left out, the core's
+    default); `emissivity` (0..1, 0 by default: no radiation) for either. Without the table the
+    wires lose `h0 + h2 T^2` (the `[wire]` parameters) or the sheath's `outer_h`."""
+
+    kind: Annotated[str, Choice(CONVECTION_KINDS).field]
+    h: Annotated[float | None, _positive("W/(m^2 K)")] = None
+    orientation: Annotated[str | None, Choice(("horizontal", "vertical")).field] = None
+    length: Annotated[float | None, _positive("m")] = None
+    emissivity: Annotated[float, Number(0.0, 1.0).field] = 0.0
+
+
 class AnkleTable(Table):
-    """`[ankle]`: any `AnkleGeometry` field (its default when left out), the load torque
+    """`[ankle]`: any `AnkleGeometry` field (its default when left out; `tendon_lump`: whether
+    the free joint's tendons are the lumped `tendon_stiffness` or only the line, left out: the
+    lump for `liang_rogers`, the line for `brinson`, whose antagonist detwins), the load torque
     (N m, and its slope in N m/rad) or a `blocked` joint."""
 
     moment_arm: Annotated[float | None, _positive("m")] = None
@@ -153,6 +190,7 @@ class AnkleTable(Table):
     strands: Annotated[int | None, _COUNT] = None
     sampling_resistance: Annotated[float | None, _OHM] = None
     lead_resistance: Annotated[float | None, _OHM] = None
+    tendon_lump: Annotated[bool | None, Flag().field] = None
     load_torque: Annotated[float, Number(unit="N m").field] = 0.0
     load_torque_slope: Annotated[float, Number(unit="N m/rad").field] = 0.0
     blocked: Annotated[bool, Flag().field] = False
@@ -216,7 +254,9 @@ class ScenarioFile(Table):
     amm: AmmTable = AmmTable()
     load: LoadTable = DEFAULT_LOAD
     ankle: AnkleTable = AnkleTable()
+    law: LawTable = LawTable()
     sheath: SheathTable | None = None
+    convection: ConvectionTable | None = None
     drive: tuple[DriveSegment, ...] = ()
     solver: SolverTable = SolverTable()
     output: OutputTable = OutputTable()
@@ -232,7 +272,9 @@ SPECS: dict[str, dict[str, Spec]] = {
         ("amm", AmmTable),
         ("load", LoadTable),
         ("ankle", AnkleTable),
+        ("law", LawTable),
         ("sheath", SheathTable),
+        ("convection", ConvectionTable),
         ("drive", DriveSegment),
         ("solver", SolverTable),
         ("output", OutputTable),
@@ -242,8 +284,8 @@ SPECS: dict[str, dict[str, Spec]] = {
 TABLES: dict[str, tuple[str, ...]] = {t: tuple(s) for t, s in SPECS.items()}
 #: The tables each scenario kind takes (besides [scenario]).
 KIND_TABLES = {
-    "amm": ("wire", "amm", "sheath", "load", "drive", "solver", "output"),
-    "ankle": ("wire", "ankle", "sheath", "drive", "solver", "output"),
+    "amm": ("wire", "law", "amm", "sheath", "convection", "load", "drive", "solver", "output"),
+    "ankle": ("wire", "law", "ankle", "sheath", "convection", "drive", "solver", "output"),
     "experiment": ("experiment",),
 }
 
@@ -348,14 +390,17 @@ def _experiment(loc: Located, table: dict[str, Any]) -> ExperimentCall:
 # ----------------------------------------------------------------------------- the scenario
 @dataclass(frozen=True)
 class Config:
-    """A validated scenario: its `kind` and typed tables, the `wire` and the `sheath` (None:
-    bare) they make; `path`, `where` (its name in messages)
+    """A validated scenario: its `kind` and typed tables, the `wire`, the `sheath` (None:
+    bare), the wires' `law` and the `convection` (None: the wire's or the sheath's own) they
+    make; `path`, `where` (its name in messages)
     and `text` where it came from (for the lines of later errors), `data` the TOML as parsed."""
 
     kind: str
     file: ScenarioFile
     wire: WireParams | None = None
     sheath: Sheath | None = None
+    law: WireLaw = field(default_factory=WireLaw)
+    convection: Convection | None = None
     experiment: ExperimentCall | None = None
     path: Path | None = None
     text: str = ""
@@ -438,6 +483,61 @@ def _sheath(loc: Located, table: SheathTable | None) -> Sheath | None:
         ) from exc
 
 
+def _law(loc: Located, table: LawTable, wire: WireParams) -> WireLaw:
+    """The `[law]` table as an `amm.matrix.WireLaw` (its ranges and combinations through it)."""
+    if table.antagonist:
+        for key in ("initial_martensite", "pre_strain"):
+            if table.given(key):
+                raise loc.error(
+                    ("law", key),
+                    "does not apply with antagonist = true (the antagonist is installed twinned, "
+                    "half detwinned; give initial_martensite and pre_strain instead of antagonist)",
+                )
+        if table.constitutive != "brinson":
+            raise loc.error(
+                ("law", "antagonist"),
+                f"needs constitutive = 'brinson' (got {table.constitutive!r}: the rate form's cold "
+                "wires cannot be stretched, so it has no antagonist installation)",
+                value=True,
+                allowed="constitutive = 'brinson'",
+            )
+        return WireLaw.antagonist(wire)
+    args = {k: getattr(table, k) for k in ("initial_martensite", "pre_strain") if table.given(k)}
+    try:
+        return WireLaw(table.constitutive, **args)
+    except ParameterError as exc:
+        key = exc.field if exc.field in args else "constitutive"
+        raise loc.error(("law", key), str(exc), value=exc.value, allowed=exc.allowed) from exc
+
+
+def _convection(loc: Located, table: ConvectionTable | None) -> Convection | None:
+    """The `[convection]` table as an `amm.Convection` (None without the table)."""
+    if table is None:
+        return None
+    for key in ("h", "orientation", "length"):
+        if table.given(key) and key not in CONVECTION_KEYS[table.kind]:
+            other = next(k for k, keys in CONVECTION_KEYS.items() if key in keys)
+            raise loc.error(
+                ("convection", key),
+                f"does not apply to kind = {table.kind!r} (it is a key of kind = {other!r}; "
+                f"{table.kind!r} takes: {', '.join((*CONVECTION_KEYS[table.kind], 'emissivity'))})",
+            )
+    if table.kind == "constant":
+        if table.h is None:
+            raise loc.error(
+                ("convection",),
+                'kind = "constant" needs `h` (W/(m^2 K))',
+                allowed="h > 0 W/(m^2 K)",
+            )
+        return Convection.constant(table.h)
+    kwargs: dict[str, Any] = {}
+    if table.orientation is not None:
+        kwargs["orientation"] = table.orientation
+    if table.length is not None:
+        kwargs["length"] = table.length
+    return Convection.natural(**kwargs)
+
+
 def _check_wires(loc: Located, table: str, sds: int, channels: int, strands: int, sides: int = 1) -> None:
     wires = sides * sds * channels * strands
     if wires > MAX_WIRES:
@@ -450,12 +550,12 @@ def _check_wires(loc: Located, table: str, sds: int, channels: int, strands: int
         )
 
 
-def ankle_geometry(loc: Located, ankle: AnkleTable, wire: WireParams) -> Any:
-    """The `AnkleGeometry` of `[ankle]`."""
+def ankle_geometry(loc: Located, ankle: AnkleTable, wire: WireParams, law: WireLaw | None = None) -> Any:
+    """The `AnkleGeometry` of `[ankle]` with the wires' `law` (default the paper's)."""
     from ..ankle.geometry import AnkleGeometry
 
     try:
-        return AnkleGeometry(wire=wire, **ankle.geometry_fields())
+        return AnkleGeometry(wire=wire, law=law or WireLaw(), **ankle.geometry_fields())
     except ParameterError as exc:
         key = exc.field if exc.field in ankle.model_fields else None
         raise loc.error(
@@ -590,6 +690,8 @@ def parse_config(text: str, where: str = "<config>", path: Path | None = None) -
             where=where,
         )
     wire = _wire(loc, doc.wire)
+    law = _law(loc, doc.law, wire)
+    convection = _convection(loc, doc.convection)
     if kind == "amm":
         check_load(loc, doc.load, ("load",))
         a = doc.amm
@@ -600,7 +702,7 @@ def parse_config(text: str, where: str = "<config>", path: Path | None = None) -
             for key in ("load_torque", "load_torque_slope"):
                 if doc.ankle.given(key):
                     raise loc.error(("ankle", key), "does not apply to a blocked joint (blocked = true)")
-        geo = ankle_geometry(loc, doc.ankle, wire)
+        geo = ankle_geometry(loc, doc.ankle, wire, law)
         _check_wires(loc, "ankle", geo.sds, geo.channels, geo.strands, sides=2)
         channels, sds = geo.channels, geo.sds
     _check_drive(loc, kind, doc.drive, channels, sds)
@@ -609,7 +711,18 @@ def parse_config(text: str, where: str = "<config>", path: Path | None = None) -
     sheath = _sheath(loc, doc.sheath)
     if sheath is not None:
         _check_sheath_fits(loc, doc.sheath, sheath, wire)
-    return Config(kind, doc, wire=wire, sheath=sheath, path=path, text=text, data=data, where=where)
+    return Config(
+        kind,
+        doc,
+        wire=wire,
+        sheath=sheath,
+        law=law,
+        convection=convection,
+        path=path,
+        text=text,
+        data=data,
+        where=where,
+    )
 
 
 def _check_sheath_fits(loc: Located, table: SheathTable | None, sheath: Sheath, wire: WireParams) -> None:
@@ -641,6 +754,7 @@ def experiment_error(cfg: Config, message: str) -> ConfigError:
 
 __all__ = [
     "ABSOLUTE_ZERO_C",
+    "CONVECTION_KINDS",
     "KINDS",
     "KIND_TABLES",
     "LOAD_KEYS",
@@ -654,8 +768,10 @@ __all__ = [
     "AmmTable",
     "AnkleTable",
     "Config",
+    "ConvectionTable",
     "DriveSegment",
     "ExperimentCall",
+    "LawTable",
     "OutputTable",
     "ScenarioFile",
     "ScenarioTable",
