@@ -39,6 +39,7 @@ CAST_QUICK_SDS = (paper.AMM_SDS,)
 CAST_QUICK_N = (paper.TORQUE_N[-1],)
 #: Their cooling under `--quick`, s: Table 1's peak comes about 0.1 s after the pulse and the
 #: joint as built has latched within 1 s; a blocked wire's stress peaks when its heating ends.
+#: The cast hold's cooling under `--quick` is `CAST_QUICK_COOL_S` too.
 CAST_QUICK_COOL_S = 1.0
 CAST_QUICK_TORQUE_COOL_S = 0.1
 #: A constant-load cycle is recoverable while it leaves less unrecoverable strain than this (ours;
@@ -358,14 +359,18 @@ def _cast_geometry(ctx: Context) -> AnkleGeometry:
 
 def cast_holding(ctx: Context) -> Outcome:
     """Fig. 13 and Fig. 15 on the cast ankle (`cast.cast_hold`: the bare `holding`'s set-points
-    and loads, then the cooling), beside the bare hold; `--quick` holds 2 s, as the bare."""
+    and loads, then the cooling), beside the bare hold; `--quick` holds 2 s, as the bare, and
+    cools for `CAST_QUICK_COOL_S` instead of the paper's 6 s (the cooling is half of the quick
+    run's simulated time; the full cooling is run in full and in tests/test_ankle_cast_hold.py)."""
     bare = ctx.results["holding"].hold
+    cool = {"cool_s": CAST_QUICK_COOL_S} if ctx.quick else {}
     r = cast_sds.cast_hold(
         _cast_geometry(ctx),
         bare.setpoint_deg.tolist(),
         bare.load_Nm.tolist(),
         hold_s=bare.hold_s,
         progress=ctx.progress,
+        **cool,
     )
     a_f = ctx.geometry.wire.a_f
     figures = {
