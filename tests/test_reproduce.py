@@ -318,3 +318,40 @@ def test_the_table_sets_the_actuator_as_built_beside_the_paper_model(report_dir)
     text = (report_dir / "report.md").read_text()
     header = "| key | quantity | paper | amm | amm, as built | unit | rel. diff. | as built: rel. diff. |"
     assert header in text
+
+
+def test_beyond_runs_the_actuator_as_built_beside_the_paper_model(report_dir):
+    """The bandwidth sweep also runs the actuator as built (brinson wires in the cast, the
+    antagonist its real wires, the rigid-lever arm) at its own, smaller set of points, under the
+    same loop and reference; it stays within the tracker's thermal ceiling and its words are the
+    report's."""
+    from amm.design.report import BUILT_QUICK_DURATION_S, BUILT_QUICK_FREQUENCIES_HZ, QUICK_CAST_H
+
+    data = json.loads((report_dir / "results.json").read_text())
+    bw = data["experiments"]["beyond"]
+    built = bw["built"]
+    assert built["constitutive"] == "brinson"
+    assert built["frequencies_hz"] == list(BUILT_QUICK_FREQUENCIES_HZ)
+    assert built["h_W_per_m2K"] == [QUICK_CAST_H]
+    assert built["duration_s"] == pytest.approx(BUILT_QUICK_DURATION_S)
+    assert built["moment_arm_m"] == AnkleGeometry.paper_actuator().moment_arm
+    assert built["amplitude_deg"] == bw["amplitude_deg"] and built["set_angle_deg"] == bw["set_angle_deg"]
+    gain = np.asarray(built["gain"], dtype=float)
+    assert gain.shape == (1, len(BUILT_QUICK_FREQUENCIES_HZ)) and np.all(np.isfinite(gain) & (gain >= 0))
+    from amm.design.tracking import TrackerSettings
+
+    assert np.all(np.asarray(built["peak_temperature_C"], dtype=float) <= TrackerSettings().temperature_limit)
+    words = built["sentence"][1:]  # set in the sweep's sentence after a comma
+    assert words in bw["sentence"]
+    text = (report_dir / "report.md").read_text()
+    assert words in text.split("## Beyond the paper", 1)[1]
+
+
+def test_quick_cast_hold_cools_for_the_quick_cooling(report_dir):
+    """`--quick` cools the cast hold for `CAST_QUICK_COOL_S` (the paper's 6 s run in the full
+    report and in tests/test_ankle_cast_hold.py); the holds are the bare run's."""
+    from amm.reproduce.runs import CAST_QUICK_COOL_S
+
+    ex = json.loads((report_dir / "results.json").read_text())["experiments"]
+    ch = ex["cast_holding"]
+    assert ch["cool_s"] == CAST_QUICK_COOL_S < paper.TABLE1_COOL_S

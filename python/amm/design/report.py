@@ -56,6 +56,15 @@ QUICK_LOWEST_HZ = 0.1
 #: cast's sheets barely warm (their time constant is 6 to 60 s over the sweep's h), and the full
 #: sweep's gains differ by at most 0.2 across 30 to 1000 W/(m^2 K).
 QUICK_CAST_H = 100.0
+#: The sweep of the paper's actuator as built (`AnkleGeometry.paper_actuator()`: `brinson` wires
+#: cast in Ecoflex 00-30, the antagonist its real wires on the line): the core steps that law on
+#: its scalar path (12-18 ms of CPU per 64-wire ankle step while it transforms, at the tracker's
+#: 1 ms), so it runs fewer points than the paper's model, at one h (`QUICK_CAST_H`), lasting
+#: `BUILT_MIN_DURATION_S` (`--quick`: its one frequency, `BUILT_QUICK_DURATION_S`).
+BUILT_FREQUENCIES_HZ = (0.5, 1.0)
+BUILT_QUICK_FREQUENCIES_HZ = (1.0,)
+BUILT_MIN_DURATION_S = 4.0
+BUILT_QUICK_DURATION_S = 2.0
 
 
 def _fmt_bw(x: float, fmax: float, fmin: float) -> str:
@@ -233,6 +242,45 @@ def paper_bandwidth(
         set_angle_deg=bws.set_angle_deg,
         settings=_sweep_settings(problem),
         label="the paper's cast ankle" if cast else "the paper's ankle",
+        progress=progress,
+    )
+    return bw, bandwidth_sentence(bw, PAPER_CYCLE_HZ)
+
+
+def built_design(ankle: AnkleGeometry) -> Design:
+    """The paper's cast ankle as a design on `ankle`'s moment arm (the actuator as built: its
+    rigid lever on the installed stroke, `AnkleGeometry.paper_actuator()`)."""
+    d = PAPER_CAST_DESIGN
+    return Design(d.sds, d.channels, d.strands, d.diameter, d.length, ankle.moment_arm, d.sheath_thickness)
+
+
+def built_bandwidth(
+    problem: DesignProblem | None = None,
+    *,
+    quick: bool = False,
+    progress: Callable[[float], None] | None = None,
+) -> tuple[BandwidthResult, str]:
+    """The closed-loop bandwidth of the paper's actuator as built (`AnkleGeometry.paper_actuator()`
+    with the problem's wire: `brinson` wires cast in the 2.4 mm sheet, the antagonist the other
+    AMM's real wires, which the agonist must detwin, on the 1e4 N/m line, the rigid-lever moment
+    arm) under the same closed loop and reference as `paper_bandwidth`, at `BUILT_FREQUENCIES_HZ`
+    and one h (`QUICK_CAST_H`), and its plain sentence; `quick`: `BUILT_QUICK_FREQUENCIES_HZ` over
+    `BUILT_QUICK_DURATION_S`."""
+    from .targets import Space, Targets
+
+    problem = problem or DesignProblem(Targets(), Space())
+    bws = problem.bandwidth
+    ankle = AnkleGeometry.paper_actuator(wire=problem.ankle.wire)
+    bw = ankle_bandwidth(
+        built_design(ankle),
+        ankle,
+        frequencies=BUILT_QUICK_FREQUENCIES_HZ if quick else BUILT_FREQUENCIES_HZ,
+        h_values=(QUICK_CAST_H,),
+        amplitude_deg=bws.amplitude_deg,
+        set_angle_deg=bws.set_angle_deg,
+        min_duration=BUILT_QUICK_DURATION_S if quick else BUILT_MIN_DURATION_S,
+        settings=_sweep_settings(problem),
+        label="the paper's actuator as built",
         progress=progress,
     )
     return bw, bandwidth_sentence(bw, PAPER_CYCLE_HZ)

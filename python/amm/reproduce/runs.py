@@ -17,7 +17,12 @@ from .. import paper
 from .._core import Load, Sheath, WireBank, WireParams
 from ..ankle.geometry import AnkleGeometry
 from ..design import DesignProblem, Space, Targets, bode_figure, paper_bandwidth
-from ..design.report import PAPER_CAST_DESIGN, PAPER_CYCLE_HZ, cast_sentence
+from ..design.report import (
+    PAPER_CAST_DESIGN,
+    PAPER_CYCLE_HZ,
+    built_bandwidth,
+    cast_sentence,
+)
 from ..experiments import ankle as ankle_ex
 from ..experiments import matrix as matrix_ex
 from ..experiments.results import figures_of, to_plain
@@ -239,12 +244,17 @@ def table2(ctx: Context) -> Outcome:
 def beyond(ctx: Context) -> Outcome:
     """Beyond the paper: the paper's ankle under its closed loop following sinusoidal references,
     bare and cast in its silicone sheet (`amm.design.paper_bandwidth`; `--quick` drops the
-    sweep's lowest frequencies, and runs the cast at one h)."""
+    sweep's lowest frequencies, and runs the cast at one h), and beside them the actuator as
+    built (`amm.design.built_bandwidth`: `brinson` wires in the cast, the antagonist its real
+    wires; fewer points, its law runs on the core's scalar path)."""
     problem = DesignProblem(Targets(), Space(), ankle=ctx.geometry)
     walking = problem.bandwidth.walking_hz
-    bw, sentence = paper_bandwidth(problem, quick=ctx.quick, progress=lambda f: ctx.progress(0.1 * f))
+    bw, sentence = paper_bandwidth(problem, quick=ctx.quick, progress=lambda f: ctx.progress(0.05 * f))
     cast_bw, cast_words = paper_bandwidth(
-        problem, quick=ctx.quick, cast=True, progress=lambda f: ctx.progress(0.1 + 0.9 * f)
+        problem, quick=ctx.quick, cast=True, progress=lambda f: ctx.progress(0.05 + 0.45 * f)
+    )
+    built_bw, built_words = built_bandwidth(
+        problem, quick=ctx.quick, progress=lambda f: ctx.progress(0.5 + 0.5 * f)
     )
     data = bw.to_dict()
     data.pop("wall_s")  # a timing, not a result (the report's wall-time table has it)
@@ -259,11 +269,20 @@ def beyond(ctx: Context) -> Outcome:
     words = f"{cast_words} {cast_sentence(cast_bw, PAPER_CAST_DESIGN, problem.ankle)}"
     cast_data["sentence"] = words
     data["cast"] = cast_data
+    built_data = built_bw.to_dict()
+    built_data.pop("wall_s")
+    built_data["constitutive"] = "brinson"
+    built_data["moment_arm_m"] = AnkleGeometry.paper_actuator(wire=ctx.geometry.wire).moment_arm
+    built_data["followed_at_paper_cycle"] = [bool(x) for x in built_bw.followed(PAPER_CYCLE_HZ)]
+    built_data["followed_at_walking"] = [bool(x) for x in built_bw.followed(walking)]
+    built_data["sentence"] = built_words
+    data["built"] = built_data
     data["sentence"] = (
         f"{sentence} As built, cast in its {paper.SDS_HEIGHT_MM:g} mm silicone sheet, "
-        f"{words[:1].lower()}{words[1:]}"
+        f"{words[:1].lower()}{words[1:]} With the actuator's own law (brinson) and its antagonist's "
+        f"real wires, {built_words[:1].lower()}{built_words[1:]}"
     )
-    return Outcome(data, {"beyond_bandwidth": bode_figure([bw, cast_bw])})
+    return Outcome(data, {"beyond_bandwidth": bode_figure([bw, cast_bw, built_bw])})
 
 
 def cast(ctx: Context) -> Outcome:
