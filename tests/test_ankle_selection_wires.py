@@ -58,8 +58,10 @@ def test_plantarflexion_stretches_the_dorsiflexion_side_as_installed_under_load(
         s_i = installed / (wires * np.pi * w.diameter**2 / 4)
         if s_i > w.detwin_finish_stress:  # detwinned at installation: elastic from there on
             l_a = w.length / (1.0 + s_i / w.e_m + w.eps_r)
-            theta = (g.sds * l_a * (force - installed) / (wires * np.pi * w.diameter**2 / 4) / w.e_m
-                     + (force - installed) / g.line_stiffness) / g.moment_arm
+            theta = (
+                g.sds * l_a * (force - installed) / (wires * np.pi * w.diameter**2 / 4) / w.e_m
+                + (force - installed) / g.line_stiffness
+            ) / g.moment_arm
         else:
             theta = _brinson_angle(g, force, installed)
         assert antagonist_tension(g, -theta, load) == pytest.approx(force, abs=1e-7)

@@ -113,12 +113,20 @@ def test_sheath_and_convection_reach_the_bank():
     [
         ('[law]\nconstitutive = "rate"\n', "law.constitutive", "'liang_rogers', 'brinson'", 6),
         ('[law]\ninitial_martensite = "twinned"\n', "law.initial_martensite", "liang_rogers", 6),
-        ('[law]\nconstitutive = "brinson"\ninitial_martensite = "cold"\n', "law.initial_martensite",
-         "'detwinned', 'twinned', 'austenite'", 7),
+        (
+            '[law]\nconstitutive = "brinson"\ninitial_martensite = "cold"\n',
+            "law.initial_martensite",
+            "'detwinned', 'twinned', 'austenite'",
+            7,
+        ),
         ('[law]\nconstitutive = "brinson"\npre_strain = 0.5\n', "law.pre_strain", "0.2", 7),
-        ('[law]\nantagonist = true\n', "law.antagonist", "brinson", 6),
-        ('[law]\nconstitutive = "brinson"\nantagonist = true\npre_strain = 0.01\n', "law.pre_strain",
-         "antagonist = true", 8),
+        ("[law]\nantagonist = true\n", "law.antagonist", "brinson", 6),
+        (
+            '[law]\nconstitutive = "brinson"\nantagonist = true\npre_strain = 0.01\n',
+            "law.pre_strain",
+            "antagonist = true",
+            8,
+        ),
         ('[convection]\nkind = "forced"\n', "convection.kind", "'constant', 'natural'", 6),
         ('[convection]\nkind = "constant"\n', "convection", "needs `h`", 5),
         ('[convection]\nkind = "natural"\nh = 10.0\n', "convection.h", "kind = 'constant'", 7),
@@ -138,7 +146,7 @@ def test_bad_values_name_the_key_the_line_and_what_is_allowed(extra, key, fragme
 def test_a_data_file_is_data():
     """Nothing in a scenario runs as code: a string where a law belongs is refused as a value."""
     with pytest.raises(ConfigError) as exc:
-        parse_config(_with('[law]\nconstitutive = "__import__(\'os\').system(\'true\')"\n'), "s.toml")
+        parse_config(_with("[law]\nconstitutive = \"__import__('os').system('true')\"\n"), "s.toml")
     assert exc.value.key == "law.constitutive" and exc.value.allowed == "one of 'liang_rogers', 'brinson'"
 
 

@@ -382,14 +382,13 @@ def cast_holding(ctx: Context) -> Outcome:
     cools for `CAST_QUICK_COOL_S` instead of the paper's 6 s (the cooling is half of the quick
     run's simulated time; the full cooling is run in full and in tests/test_ankle_cast_hold.py)."""
     bare = ctx.results["holding"].hold
-    cool = {"cool_s": CAST_QUICK_COOL_S} if ctx.quick else {}
     r = cast_sds.cast_hold(
         _cast_geometry(ctx),
         bare.setpoint_deg.tolist(),
         bare.load_Nm.tolist(),
         hold_s=bare.hold_s,
+        cool_s=CAST_QUICK_COOL_S if ctx.quick else cast_sds.HOLD_COOL_S,
         progress=ctx.progress,
-        **cool,
     )
     a_f = ctx.geometry.wire.a_f
     figures = {
