@@ -25,14 +25,14 @@ from .montecarlo import cli as mc_cli
 
 #: What `amm reproduce` and `amm reproduce --quick` cost (user + sys of `/usr/bin/time -v`,
 #: beyond-the-paper sweep included) on the machine named by `MEASURED_ON`; CPU seconds, because
-#: wall time depends on the machine's load. The quick run is measured (130 s for
-#: tests/test_reproduce.py, which runs it once). The full run is estimated from measured parts:
-#: 330 s before the ankle as built, less about 20 s of the rate-form cast ankle it replaces, plus
-#: about 21 s per 14 V / 300 ms pulse of the cast brinson ankle (8 for Table 1) and about 23 s per
-#: blocked pulse (8 for Fig. 8): the brinson joint runs the core's scalar implicit step.
-REPRODUCE_CPU_S = 700
-QUICK_CPU_S = 125
-MEASURED_ON = "a 2-core x86-64 (Intel Xeon, AVX-512, 2026-12-17)"
+#: wall time depends on the machine's load (load average 11 to 16 on its 2 cores while measured).
+#: The full run is measured: 657 s (646.7 user + 10.0 sys, 63 min of wall time) before the sweep
+#: of the actuator as built was added to `beyond`, which adds its 8 ankle-seconds at the measured
+#: 14 ms per 64-wire brinson ankle step (28.5 s for the quick sweep's 2): about 115 s. The quick
+#: run is measured with it, as tests/test_reproduce.py runs it once: 165 s (162.5 user + 2.3 sys).
+REPRODUCE_CPU_S = 770
+QUICK_CPU_S = 165
+MEASURED_ON = "a 2-core x86-64 (Intel Xeon, AVX-512, 2026-12-18)"
 FULL_RUN_COST = f"about {REPRODUCE_CPU_S} s of CPU"
 QUICK_RUN_COST = f"about {QUICK_CPU_S} s of CPU"
 
