@@ -17,7 +17,12 @@ from .. import paper
 from .._core import Load, Sheath, WireBank, WireParams
 from ..ankle.geometry import AnkleGeometry
 from ..design import DesignProblem, Space, Targets, bode_figure, paper_bandwidth
-from ..design.report import PAPER_CAST_DESIGN, PAPER_CYCLE_HZ, cast_sentence
+from ..design.report import (
+    PAPER_CAST_DESIGN,
+    PAPER_CYCLE_HZ,
+    built_bandwidth,
+    cast_sentence,
+)
 from ..experiments import ankle as ankle_ex
 from ..experiments import matrix as matrix_ex
 from ..experiments.results import figures_of, to_plain
@@ -39,6 +44,7 @@ CAST_QUICK_SDS = (paper.AMM_SDS,)
 CAST_QUICK_N = (paper.TORQUE_N[-1],)
 #: Their cooling under `--quick`, s: Table 1's peak comes about 0.1 s after the pulse and the
 #: joint as built has latched within 1 s; a blocked wire's stress peaks when its heating ends.
+#: The cast hold's cooling under `--quick` is `CAST_QUICK_COOL_S` too.
 CAST_QUICK_COOL_S = 1.0
 CAST_QUICK_TORQUE_COOL_S = 0.1
 #: A constant-load cycle is recoverable while it leaves less unrecoverable strain than this (ours;
@@ -238,12 +244,17 @@ def table2(ctx: Context) -> Outcome:
 def beyond(ctx: Context) -> Outcome:
     """Beyond the paper: the paper's ankle under its closed loop following sinusoidal references,
     bare and cast in its silicone sheet (`amm.design.paper_bandwidth`; `--quick` drops the
-    sweep's lowest frequencies, and runs the cast at one h)."""
+    sweep's lowest frequencies, and runs the cast at one h), and beside them the actuator as
+    built (`amm.design.built_bandwidth`: `brinson` wires in the cast, the antagonist its real
+    wires; fewer points, its law runs on the core's scalar path)."""
     problem = DesignProblem(Targets(), Space(), ankle=ctx.geometry)
     walking = problem.bandwidth.walking_hz
-    bw, sentence = paper_bandwidth(problem, quick=ctx.quick, progress=lambda f: ctx.progress(0.1 * f))
+    bw, sentence = paper_bandwidth(problem, quick=ctx.quick, progress=lambda f: ctx.progress(0.05 * f))
     cast_bw, cast_words = paper_bandwidth(
-        problem, quick=ctx.quick, cast=True, progress=lambda f: ctx.progress(0.1 + 0.9 * f)
+        problem, quick=ctx.quick, cast=True, progress=lambda f: ctx.progress(0.05 + 0.45 * f)
+    )
+    built_bw, built_words = built_bandwidth(
+        problem, quick=ctx.quick, progress=lambda f: ctx.progress(0.5 + 0.5 * f)
     )
     data = bw.to_dict()
     data.pop("wall_s")  # a timing, not a result (the report's wall-time table has it)
@@ -258,11 +269,20 @@ def beyond(ctx: Context) -> Outcome:
     words = f"{cast_words} {cast_sentence(cast_bw, PAPER_CAST_DESIGN, problem.ankle)}"
     cast_data["sentence"] = words
     data["cast"] = cast_data
+    built_data = built_bw.to_dict()
+    built_data.pop("wall_s")
+    built_data["constitutive"] = "brinson"
+    built_data["moment_arm_m"] = AnkleGeometry.paper_actuator(wire=ctx.geometry.wire).moment_arm
+    built_data["followed_at_paper_cycle"] = [bool(x) for x in built_bw.followed(PAPER_CYCLE_HZ)]
+    built_data["followed_at_walking"] = [bool(x) for x in built_bw.followed(walking)]
+    built_data["sentence"] = built_words
+    data["built"] = built_data
     data["sentence"] = (
         f"{sentence} As built, cast in its {paper.SDS_HEIGHT_MM:g} mm silicone sheet, "
-        f"{words[:1].lower()}{words[1:]}"
+        f"{words[:1].lower()}{words[1:]} With the actuator's own law (brinson) and its antagonist's "
+        f"real wires, {built_words[:1].lower()}{built_words[1:]}"
     )
-    return Outcome(data, {"beyond_bandwidth": bode_figure([bw, cast_bw])})
+    return Outcome(data, {"beyond_bandwidth": bode_figure([bw, cast_bw, built_bw])})
 
 
 def cast(ctx: Context) -> Outcome:
@@ -358,13 +378,16 @@ def _cast_geometry(ctx: Context) -> AnkleGeometry:
 
 def cast_holding(ctx: Context) -> Outcome:
     """Fig. 13 and Fig. 15 on the cast ankle (`cast.cast_hold`: the bare `holding`'s set-points
-    and loads, then the cooling), beside the bare hold; `--quick` holds 2 s, as the bare."""
+    and loads, then the cooling), beside the bare hold; `--quick` holds 2 s, as the bare, and
+    cools for `CAST_QUICK_COOL_S` instead of the paper's 6 s (the cooling is half of the quick
+    run's simulated time; the full cooling is run in full and in tests/test_ankle_cast_hold.py)."""
     bare = ctx.results["holding"].hold
     r = cast_sds.cast_hold(
         _cast_geometry(ctx),
         bare.setpoint_deg.tolist(),
         bare.load_Nm.tolist(),
         hold_s=bare.hold_s,
+        cool_s=CAST_QUICK_COOL_S if ctx.quick else cast_sds.HOLD_COOL_S,
         progress=ctx.progress,
     )
     a_f = ctx.geometry.wire.a_f
