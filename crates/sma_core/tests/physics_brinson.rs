@@ -310,7 +310,12 @@ fn invariants_under_pseudo_random_stress_and_temperature_drives() {
                 // Monotone on each branch.
                 match ph.mechanism {
                     Mechanism::Reverse => assert!(dxs <= 0.0 && dxt <= 0.0),
-                    Mechanism::Detwin => assert!(dxs >= 0.0 && dxt <= 0.0 && dxs + dxt >= 0.0),
+                    // below M_s the thermal branch may form (twinned) martensite in the
+                    // same move, after the detwinning; xi to rounding
+                    Mechanism::Detwin => assert!(
+                        dxs >= 0.0 && dxs + dxt >= -1e-15 && (dxt <= 0.0 || t1 < a.m_s),
+                        "{dxs} {dxt} at {t1} C"
+                    ),
                     Mechanism::Thermal => assert!(dxs >= 0.0 && dxt >= 0.0),
                     Mechanism::None => assert_eq!((dxs, dxt), (0.0, 0.0)),
                 }

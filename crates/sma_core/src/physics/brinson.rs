@@ -520,7 +520,7 @@ impl BrinsonLaw {
                     0.0
                 };
                 let dxs = -(1.0 - b.xi_s) * dh; // d xi_S / d theta
-                return Phases {
+                let detwinned = Phases {
                     xi_s,
                     xi_t: (t_share * (1.0 - xi_s)).min(s.xi_t),
                     mechanism: Mechanism::Detwin,
@@ -529,6 +529,7 @@ impl BrinsonLaw {
                     dxi_s_dt: dxs * dth_dt,
                     dxi_t_dt: -t_share * dxs * dth_dt,
                 };
+                return self.with_thermal_after_detwin(s, detwinned, t, sigma);
             }
         }
         // Thermal martensite from austenite below M_s.
@@ -564,6 +565,64 @@ impl BrinsonLaw {
         frozen
     }
 
+    /// The share of the austenite the thermal branch transforms past its frontier and its
+    /// temperature derivative, `(1 - c, -dc/dT)` with `c = (1 - cos psi)/(1 - cos psi_front)`
+    /// the austenite kept, or `None` where it does not move.
+    fn thermal_beyond(&self, s: &BrinsonState, t: f64) -> Option<(f64, f64)> {
+        let psi_raw = self.psi(t);
+        let psi = psi_raw.clamp(0.0, PI);
+        let norm = 1.0 - s.thermal.front.cos();
+        if !(psi < s.thermal.front && norm > 1e-14) {
+            return None;
+        }
+        let inside = psi_raw > 0.0 && psi_raw < PI;
+        let dc = if inside {
+            psi.sin() * self.a_m / norm
+        } else {
+            0.0
+        };
+        Some((1.0 - (1.0 - psi.cos()) / norm, -dc))
+    }
+
+    /// Cooling below `M_s` under a stress inside the detwinning band, once stress-induced
+    /// martensite put the detwinning frontier at that stress: both forward branches are past their
+    /// frontiers. The thermal branch then transforms its share of the austenite the detwinning
+    /// left, measured from its frontier (equal to its anchored form while no other branch moved),
+    /// so that the fractions stay continuous in the stress and reach 1 below `M_f`. (Taking
+    /// the detwinning alone left the thermal martensite out and stalled the wire with austenite
+    /// below `M_f`.)
+    fn with_thermal_after_detwin(
+        &self,
+        s: &BrinsonState,
+        ph: Phases,
+        t: f64,
+        sigma: f64,
+    ) -> Phases {
+        let Some((gone, dgone_dt)) = self.thermal_beyond(s, t) else {
+            return ph;
+        };
+        let aus = (1.0 - ph.xi_s - ph.xi_t).max(0.0);
+        if aus <= 0.0 {
+            return ph;
+        }
+        let formed = aus * gone;
+        let (w, dw) = self.detwinned_share(sigma.max(0.0));
+        let dw = if sigma > 0.0 { dw } else { 0.0 };
+        let daus_ds = -(ph.dxi_s_dsigma + ph.dxi_t_dsigma);
+        let daus_dt = -(ph.dxi_s_dt + ph.dxi_t_dt);
+        let dformed_ds = gone * daus_ds;
+        let dformed_dt = gone * daus_dt + aus * dgone_dt;
+        Phases {
+            xi_s: ph.xi_s + formed * w,
+            xi_t: ph.xi_t + formed * (1.0 - w),
+            mechanism: Mechanism::Detwin,
+            dxi_s_dsigma: ph.dxi_s_dsigma + dformed_ds * w + formed * dw,
+            dxi_t_dsigma: ph.dxi_t_dsigma + dformed_ds * (1.0 - w) - formed * dw,
+            dxi_s_dt: ph.dxi_s_dt + dformed_dt * w,
+            dxi_t_dt: ph.dxi_t_dt + dformed_dt * (1.0 - w),
+        }
+    }
+
     /// How far `(T, sigma)` lies beyond the frontier of `mechanism`'s branch in `s`, rad, in
     /// the branch's own angle (unclamped): positive where the branch would transform (given
     /// something to transform), negative before its frontier. Linear in `T` and `sigma` within
@@ -590,6 +649,9 @@ impl BrinsonLaw {
     /// `(T, sigma)` for this same state.
     pub fn commit(&self, s: &mut BrinsonState, ph: &Phases, t: f64, sigma: f64) {
         let moved = ph.xi_s != s.xi_s || ph.xi_t != s.xi_t;
+        let both_forward = ph.mechanism == Mechanism::Detwin
+            && s.xi_s + s.xi_t < 1.0
+            && self.thermal_beyond(s, t).is_some();
         s.xi_s = ph.xi_s.clamp(0.0, 1.0);
         s.xi_t = ph.xi_t.clamp(0.0, 1.0 - s.xi_s);
         if !moved {
@@ -597,6 +659,11 @@ impl BrinsonLaw {
         }
         match ph.mechanism {
             Mechanism::Reverse => s.reverse.front = self.phi(t, sigma).clamp(0.0, PI),
+            Mechanism::Detwin if both_forward => {
+                // Both forward branches moved: both anchored anew where they are.
+                self.reanchor(s, t, sigma, Mechanism::None);
+                return;
+            }
             Mechanism::Detwin => s.detwin.front = self.theta_angle(t, sigma).clamp(0.0, PI),
             Mechanism::Thermal => {
                 // The thermal branch's anchor fractions carry the austenite only: keep its
