@@ -65,7 +65,8 @@ class RadialReference:
         g = 2.0 * math.pi * self.faces[1:-1] * L * k / dr  # between cells
         self.g = np.concatenate([[inner], g])  # g[i]: between node i and node i + 1
         s_out = cell.outer_area_ratio * 2.0 * math.pi * cell.cell_radius * L
-        self.g_out = 1.0 / (1.0 / (2.0 * math.pi * cell.cell_radius * L * k / (0.5 * dr)) + 1.0 / (cell.outer_h * s_out))
+        half = 2.0 * math.pi * cell.cell_radius * L * k / (0.5 * dr)
+        self.g_out = 1.0 / (1.0 / half + 1.0 / (cell.outer_h * s_out))
         n = cells + 1
         diag = np.zeros(n)
         diag[:-1] -= self.g

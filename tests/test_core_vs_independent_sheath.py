@@ -66,7 +66,9 @@ def preset_reference() -> dict[str, np.ndarray]:
     return out
 
 
-def test_wire_temperature_under_a_current_step_and_in_cooling(preset_reference: dict[str, np.ndarray]) -> None:
+def test_wire_temperature_under_a_current_step_and_in_cooling(
+    preset_reference: dict[str, np.ndarray],
+) -> None:
     """The paper's cell (Ecoflex 00-30, 16 shells chosen automatically): 0.6 A for 1 s, then 2 s
     without current. The wire's rise is within MODEL's 0.5 % of the reference at every time
     (measured: 4.3e-3 at 10 ms, the documented worst case, below 1.3e-3 from 0.1 s on); with
@@ -106,7 +108,8 @@ def test_shell_temperatures_follow_the_radial_profile(preset_reference: dict[str
 
 def test_energy_counters_against_the_reference(preset_reference: dict[str, np.ndarray]) -> None:
     """The Joule energy agrees to 1e-4 of it (measured 2e-5), the heat held by the cast to 1e-3 of
-    it from 0.1 s on (at 10 ms, when it is a few mJ in the first shells, to 2e-2); the heat through the sheet's faces, a small quantity carried by
+    it from 0.1 s on (at 10 ms, when it is a few mJ in the first shells, to 2e-2); the heat
+    through the sheet's faces, a small quantity carried by
     the coarse outer shells, converges to the reference as the shells' square (16 -> 64 shells)."""
     ref = preset_reference
     sched = [(ON, CURRENT), (TIMES[-1] - ON, 0.0)]
@@ -133,7 +136,8 @@ def test_finite_contact_and_a_custom_cell() -> None:
     ours = _core(sheath, times, sched)
     rise = ref["wire"] - T0
     assert np.abs((ours["wire"] - T0) / rise - 1.0).max() < 2e-3
-    first = np.array([np.interp(_shell_centres(sheath, 32)[0], ref_model.centres, row) for row in ref["cells"]])
+    inner = _shell_centres(sheath, 32)[0]
+    first = np.array([np.interp(inner, ref_model.centres, row) for row in ref["cells"]])
     jump_ref = ref["wire"] - first
     jump = ours["wire"] - ours["shells"][:, 0]
     assert np.all(jump_ref[:4] > 0.2 * rise[:4])  # the bond holds back a good part of the rise

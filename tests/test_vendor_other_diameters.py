@@ -27,8 +27,8 @@ import pytest
 
 pytest.importorskip("pandas")
 
-from amm.identify.timing import response_times  # noqa: E402
-from amm.identify.vendor import PAPER_ROW, flexinol_lt_table  # noqa: E402
+from amm.identify.timing import response_times
+from amm.identify.vendor import PAPER_ROW, flexinol_lt_table
 
 OTHERS = [i for i in range(7) if i != PAPER_ROW]
 CONTRACTION = [0.216, 0.505, 0.601, 1.144, 1.335, 1.207]
