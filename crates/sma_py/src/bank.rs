@@ -152,8 +152,9 @@ pymethods_with_readouts! {
         strain: Wires, |b| b.wire_var(wv::EPS);
         /// Stress of every wire, Pa.
         stress: Wires, |b| b.wire_var(wv::SIG);
-        /// Unrecoverable strain accumulated by every wire.
-        plastic_strain: Wires, |b| b.wire_var(wv::EPS_P);
+        /// Unrecoverable strain accumulated by every wire: its permanent elongation over the
+        /// installed length ``L0``, under either law.
+        plastic_strain: Wires, |b| b.plastic_strain();
         /// Electrical energy into every wire since the start, J.
         energy_electrical: Wires, |b| b.wire_var(wv::E_EL);
         /// Heat lost by every wire to the surroundings, J (with a sheath: through the cast's

@@ -52,6 +52,13 @@ pub(super) struct BrinsonWire {
     austenite_length: f64,
 }
 
+impl BrinsonWire {
+    /// The wire's stress-free austenite length `L_A`, m.
+    pub(super) fn austenite_length(&self) -> f64 {
+        self.austenite_length
+    }
+}
+
 /// The law of a wire with parameters `p`.
 pub(super) fn law_of(p: &WireParams, modulus: ModulusRule) -> Result<BrinsonLaw> {
     BrinsonLaw::new(BrinsonParams {

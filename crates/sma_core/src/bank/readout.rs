@@ -48,6 +48,29 @@ impl Bank {
     pub fn wire_var(&self, var: usize) -> Result<Vec<f64>> {
         self.gather_wire(|_, y| y[var])
     }
+    /// Unrecoverable (plastic) strain of every wire as a share of its installed length `L0`:
+    /// its permanent elongation over `L0`, under either law. The Brinson step carries it from
+    /// the stress-free austenite length `L_A` (its strain's reference), so it is scaled by
+    /// `L_A/L0` here; the rate form's is from `L0` already (docs/physics.md, "Two martensites
+    /// in the bank").
+    pub fn plastic_strain(&self) -> Result<Vec<f64>> {
+        let w = self.topo.wires();
+        let mut out = room(self.n * w, "wire values")?;
+        for b in &self.blocks {
+            for s in 0..b.n {
+                let y = b.state.y.column(s);
+                for i in 0..w {
+                    let k = s * w + i;
+                    let eps_p = y[i * wv::N + wv::EPS_P];
+                    out.push(match b.brinson.get(k) {
+                        Some(bw) => eps_p * bw.austenite_length() / b.consts[k].length,
+                        None => eps_p,
+                    });
+                }
+            }
+        }
+        Ok(out)
+    }
     /// Electrical resistance of every wire, ohm.
     pub fn resistance(&self) -> Result<Vec<f64>> {
         self.gather_wire(|c, y| resistance(c, y[wv::T], y[wv::XI], y[wv::EPS]))
