@@ -124,12 +124,7 @@ def test_superelastic_loop_above_a_f_with_stress_shifted_plateaus() -> None:
     assert ours[-1]["length"][0] == pytest.approx(L0, abs=1e-12)  # back at its installed 1 MPa
 
 
-INSIDE_BAND = pytest.param(95e6, marks=pytest.mark.xfail(strict=True, reason=(
-    "core: the detwinning branch takes priority over the thermal branch below M_s, so a wire "
-    "cooled under 95 MPa stalls at xi 0.94 (fixed in physics/brinson.rs, next commit)")))
-
-
-@pytest.mark.parametrize("sigma", [50e6, INSIDE_BAND, 150e6])
+@pytest.mark.parametrize("sigma", [50e6, 95e6, 150e6])
 def test_constant_stress_thermal_cycle_shifts_the_bands_by_sigma_over_c(sigma: float) -> None:
     """A detwinned wire under a constant stress heated to 110 C and cooled to 25 C. Heating:
     xi = (1 + cos(a_A (T - A_s - sigma/C_A)))/2. Cooling: below s_s the martensite forms twinned

@@ -14,8 +14,7 @@ P = amm.WireParams.table_a1()
 SIGMA = 720e6  # above the bearing stress (679 MPa): g = trip (sigma/sigma_lim - 1) = 0.24
 
 
-@pytest.mark.parametrize("law", ["liang_rogers", pytest.param("brinson", marks=pytest.mark.xfail(
-    strict=True, reason="brinson's plastic_strain is read from L_A until the readout fix (next commit)"))])
+@pytest.mark.parametrize("law", ["liang_rogers", "brinson"])
 def test_plastic_strain_is_the_elongation_over_l0_under_both_laws(law: str) -> None:
     """A wire recovered at 720 MPa (heated to 170 C, past A_f + sigma/C_A) against the same wire
     without the trip term: the difference of their lengths is L0 plastic_strain to 1e-12 m, and
