@@ -32,6 +32,7 @@ from amm.config import Choice as _Str
 from amm.config import Flag as _Bool
 from amm.config import Number as _Num
 from amm.config import Numbers as _List
+from amm.config.scenario import CONVECTION_KEYS
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
@@ -526,6 +527,13 @@ def spec_documents(draw: st.DrawFn) -> str:
             specs = {k: specs[k] for k in LOAD_KEYS[load_kind]} if draw(st.integers(0, 9)) < strict else specs
             row = {"kind": load_kind, **{k: draw(_value(specs[k], strict)) for k in LOAD_KEYS[load_kind]}}
             data[table] = row
+            continue
+        if table == "convection" and strict:  # likewise a kind and (mostly) its own keys
+            how = draw(st.sampled_from(sorted(CONVECTION_KEYS)))
+            own = [*CONVECTION_KEYS[how], "emissivity"]
+            keys = draw(st.lists(st.sampled_from(own if draw(st.integers(0, 9)) < strict else list(specs)),
+                                 max_size=3, unique=True))
+            data[table] = {"kind": how, **{k: draw(_value(specs[k], strict)) for k in keys if k != "kind"}}
             continue
         for _ in range(draw(st.integers(1, 3)) if table == "drive" else 1):
             keys = draw(st.lists(st.sampled_from(list(specs)), max_size=5, unique=True))

@@ -510,8 +510,9 @@ def _law(loc: Located, table: LawTable, wire: WireParams) -> WireLaw:
         raise loc.error(("law", key), str(exc), value=exc.value, allowed=exc.allowed) from exc
 
 
-def _convection(loc: Located, table: ConvectionTable | None) -> Convection | None:
-    """The `[convection]` table as an `amm.Convection` (None without the table)."""
+def _convection(loc: Located, table: ConvectionTable | None, has_sheath: bool) -> Convection | None:
+    """The `[convection]` table as an `amm.Convection` (None without the table), for bare wires
+    or, `has_sheath`, the sheet of a cast."""
     if table is None:
         return None
     for key in ("h", "orientation", "length"):
@@ -522,6 +523,21 @@ def _convection(loc: Located, table: ConvectionTable | None) -> Convection | Non
                 f"does not apply to kind = {table.kind!r} (it is a key of kind = {other!r}; "
                 f"{table.kind!r} takes: {', '.join((*CONVECTION_KEYS[table.kind], 'emissivity'))})",
             )
+    if not has_sheath and table.given("length"):
+        raise loc.error(
+            ("convection", "length"),
+            "applies to a [sheath]'s sheet only (a bare wire's length scale is its diameter)",
+            value=table.length,
+            allowed="no `length` for bare wires",
+        )
+    if not has_sheath and table.orientation == "vertical":
+        raise loc.error(
+            ("convection", "orientation"),
+            'is "vertical", which needs a [sheath] (the sheet\'s face; a bare wire is Churchill '
+            "and Chu's horizontal cylinder)",
+            value=table.orientation,
+            allowed='"horizontal" for bare wires',
+        )
     if table.kind == "constant":
         if table.h is None:
             raise loc.error(
@@ -691,7 +707,7 @@ def parse_config(text: str, where: str = "<config>", path: Path | None = None) -
         )
     wire = _wire(loc, doc.wire)
     law = _law(loc, doc.law, wire)
-    convection = _convection(loc, doc.convection)
+    convection = _convection(loc, doc.convection, doc.sheath is not None)
     if kind == "amm":
         check_load(loc, doc.load, ("load",))
         a = doc.amm

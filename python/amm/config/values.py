@@ -297,8 +297,11 @@ class Located:
         )
 
     def invalid(self, exc: ValidationError, model: type[BaseModel], prefix: Path = ()) -> ConfigError:
-        """The first error of a pydantic validation of the table at `prefix`, as a `ConfigError`."""
-        err = exc.errors(include_url=False)[0]
+        """The first error of a pydantic validation of the table at `prefix`, as a `ConfigError`;
+        an unknown key first (a misspelt required key is both unknown and missing: its spelling
+        is the clue)."""
+        errors = exc.errors(include_url=False)
+        err = next((e for e in errors if e["type"] == "extra_forbidden"), errors[0])
         path: Path = (*prefix, *err["loc"])
         kind, value, ctx = err["type"], err.get("input"), err.get("ctx") or {}
         if kind == "amm_value":
