@@ -101,10 +101,18 @@ def _cast_network(
 ) -> tuple[NDArray[np.float64], NDArray[np.float64], float]:
     """The radial conduction of `CastThermalModel` (its docstring) as `dx/dt = A x + e0 P / C_0`
     for the rises `x` over the ambient: the system matrix `A`, the node heat capacities (J/K)
-    and the conductance from the wire to the first shell's centre (W/K)."""
+    and the conductance from the wire to the first shell's centre (W/K). `shells` is checked
+    here, for every model built on the network."""
+    if isinstance(shells, bool) or not isinstance(shells, int | np.integer) or shells < 1:
+        raise ParameterError(
+            f"invalid `shells`: {shells!r} (allowed: an integer >= 1)",
+            field="shells",
+            value=shells,
+            allowed="an integer >= 1",
+        )
     r_w, r_c, length = params.diameter / 2, sheath.cell_radius, params.length
     thermal_resistance(params, sheath)  # validates the cell against the wire
-    n = shells
+    n = int(shells)
     two_pi_kl = 2 * np.pi * sheath.conductivity * length
     half = 0.5 * np.log(r_c / r_w) / n / two_pi_kl
     contact = 1.0 / (sheath.contact_conductance * 2 * np.pi * r_w * length)
@@ -153,14 +161,7 @@ class CastThermalModel:
                 value=period,
                 allowed="finite and > 0 s",
             )
-        if isinstance(shells, bool) or not isinstance(shells, int | np.integer) or shells < 1:
-            raise ParameterError(
-                f"invalid `shells`: {shells!r} (allowed: an integer >= 1)",
-                field="shells",
-                value=shells,
-                allowed="an integer >= 1",
-            )
-        a, cap, first_link = _cast_network(params, sheath, int(shells))
+        a, cap, first_link = _cast_network(params, sheath, shells)
         require("the cast thermal model", "identify", "scipy")
         from scipy.linalg import expm  # an optional dependency: only a cast AMM needs it
 
@@ -217,14 +218,7 @@ class JouleHeatModel:
             cap = np.array([wire_heat_capacity(params)])
             self._a = np.array([[-params.h0 * wire_surface(params) / cap[0]]])
         else:
-            if isinstance(shells, bool) or not isinstance(shells, int | np.integer) or shells < 1:
-                raise ParameterError(
-                    f"invalid `shells`: {shells!r} (allowed: an integer >= 1)",
-                    field="shells",
-                    value=shells,
-                    allowed="an integer >= 1",
-                )
-            self._a, cap, _link = _cast_network(params, sheath, int(shells))
+            self._a, cap, _link = _cast_network(params, sheath, shells)
         self.capacity = cap
         self.ambient = params.ambient_temperature
         self.rise = np.zeros((*shape, cap.size))
