@@ -6,8 +6,9 @@ use super::Block;
 use crate::bank::Broadcast;
 use crate::bank::Drive;
 use crate::dispatch::{self, LaneTask};
+use crate::integrate::lane_slots::LaneJob;
 use crate::integrate::lanes::{self, Lane, LaneSys, LaneWork};
-use crate::integrate::lanes_dp5::{self, DpLaneWork, LaneJob};
+use crate::integrate::lanes_dp5::{self, DpLaneWork};
 use crate::integrate::lanes_rk4::{self, Rk4LaneWork};
 use crate::integrate::{
     integrate_system, Job, Method, Outcome, Run, Status, SysDrive, Work, BREAKING_STRESS,
