@@ -128,6 +128,32 @@ fn load_lane<const N: usize, L: LaneVec<N>>(l: usize, src: &[f64], dst: &mut [L]
     }
 }
 
+/// Every value of `dst` from the systems' values `src`, system `l` into lane `l`: each vector
+/// built at once ([`LaneVec::set`] per lane and value writes a vector register through memory
+/// and reads it back, a stalled store-to-load forward each time).
+#[inline(always)]
+fn gather<const N: usize, L: LaneVec<N>>(src: [&[f64]; N], dst: &mut [L]) {
+    let n = dst.len();
+    let src: [&[f64]; N] = std::array::from_fn(|l| &src[l][..n]);
+    for (i, d) in dst.iter_mut().enumerate() {
+        *d = L::from_fn(|l| src[l][i]);
+    }
+}
+
+/// Lane `l` of every value of `src` into `dst[l]`, for the lanes `keep` marks.
+#[inline(always)]
+fn scatter<const N: usize, L: LaneVec<N>>(src: &[L], dst: [&mut [f64]; N], keep: &[bool; N]) {
+    let n = src.len();
+    let dst = dst.map(|d| &mut d[..n]);
+    for (i, v) in src.iter().enumerate() {
+        for l in 0..N {
+            if keep[l] {
+                dst[l][i] = v.lane(l);
+            }
+        }
+    }
+}
+
 /// Which lanes of `v` are all finite, by a sum of every value: a value that is not finite
 /// makes it infinite or NaN. A sum that overflows flags a lane whose values are finite, which
 /// then goes on alone (where the exact check passes): slower, never different.
@@ -175,12 +201,10 @@ pub fn integrate_lanes<const N: usize, L: LaneVec<N>>(
         ybuf,
         dbuf,
     } = work;
-    for (l, s) in sys.iter().enumerate() {
-        load_lane(l, s.y, y);
-        load_lane(l, s.disc, disc);
-        load_lane(l, s.level, level);
-        load_lane(l, s.duty, factor);
-    }
+    gather(std::array::from_fn(|l| &*sys[l].y), y);
+    gather(std::array::from_fn(|l| &*sys[l].disc), disc);
+    gather(std::array::from_fn(|l| sys[l].level), level);
+    gather(std::array::from_fn(|l| sys[l].duty), factor);
     consts.clear();
     consts.extend(
         (0..nw).map(|w| WireConstsOf::from_lanes(std::array::from_fn(|l| &sys[l].consts[w]))),
@@ -232,10 +256,16 @@ pub fn integrate_lanes<const N: usize, L: LaneVec<N>>(
                 let q = sc.w[w].q;
                 let cooling = disc[w * wd::N + wd::BRANCH].gt(L::splat(0.5));
                 let zero = L::splat(0.0);
-                let flips = L::or(
-                    L::and(cooling, q.gt(zero)),
-                    L::and(L::not(cooling), q.lt(zero)),
-                );
+                let flips = if !L::any(cooling) {
+                    q.lt(zero)
+                } else if L::all(cooling) {
+                    q.gt(zero)
+                } else {
+                    L::or(
+                        L::and(cooling, q.gt(zero)),
+                        L::and(L::not(cooling), q.lt(zero)),
+                    )
+                };
                 if !L::any(flips) {
                     continue;
                 }
@@ -322,9 +352,9 @@ pub fn integrate_lanes<const N: usize, L: LaneVec<N>>(
         }
     }
     let time = if cancelled { t } else { t_end };
+    scatter(y, sys.each_mut().map(|s| &mut *s.y), &active);
+    scatter(disc, sys.each_mut().map(|s| &mut *s.disc), &active);
     for l in (0..N).filter(|&l| active[l]) {
-        store_lane(l, y, sys[l].y);
-        store_lane(l, disc, sys[l].disc);
         result[l] = Lane::Done(Outcome {
             status: Status::Ok,
             steps,

@@ -160,9 +160,18 @@ pub(crate) fn time_to_band_entry<R: Real>(
         // The branch transforms from its frontier on (0 or pi for a fresh branch).
         let front = dw[wd::FRONT];
         let cooling = dw[wd::BRANCH].gt(s(0.5));
-        let fresh = R::select_mask(cooling, front.ge(s(PI)), s(0.0).ge(front));
         // An exhausted branch (frontier at the band's end) has nothing left to transform.
-        let exhausted = R::select_mask(cooling, s(0.0).ge(front), front.ge(s(PI)));
+        let (at_pi, at_zero) = (front.ge(s(PI)), s(0.0).ge(front));
+        let (fresh, exhausted) = if !R::any(cooling) {
+            (at_zero, at_pi)
+        } else if R::all(cooling) {
+            (at_pi, at_zero)
+        } else {
+            (
+                R::select_mask(cooling, at_pi, at_zero),
+                R::select_mask(cooling, at_zero, at_pi),
+            )
+        };
         let skip = R::or(R::and(R::mask(!band_edges), fresh), exhausted);
         let (gap, rate) = R::choose2(
             cooling,

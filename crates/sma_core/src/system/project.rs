@@ -9,7 +9,7 @@ use super::branch::advance_frontier;
 use super::{SystemCtx, SystemCtxOf, K_FLOOR};
 use crate::load::{interp_hold, Load};
 use crate::num::Real;
-use crate::params::WireConsts;
+use crate::params::{WireConsts, WireConstsOf};
 use crate::topology::{wd, wv};
 use std::f64::consts::PI;
 
@@ -357,6 +357,42 @@ pub fn joint_pretension(j: &crate::load::Joint, load_scale: f64, ch: usize) -> f
 /// [`project`] on each. The state must be finite.
 #[inline(always)] // inlined into each instruction set of crate::dispatch
 pub(crate) fn project_quiet<R: Real>(ctx: &SystemCtxOf<R>, y: &mut [R], disc: &mut [R]) -> R::Mask {
+    #[inline(always)]
+    fn clamp<R: Real>(v: R, hi: f64) -> R {
+        R::select(
+            v.lt(R::splat(0.0)),
+            R::splat(0.0),
+            R::select(v.gt(R::splat(hi)), R::splat(hi), v),
+        )
+    }
+    // A wire that reached the end of its band from inside it, on either branch.
+    #[inline(always)]
+    fn cool_end<R: Real>(c: &WireConstsOf<R>, t: R, sig: R, front: R) -> R::Mask {
+        let s = R::splat;
+        R::and(
+            front.gt(s(0.0)),
+            s(0.0).ge(c.a_m * (t - c.m_f) + c.b_m * sig),
+        )
+    }
+    #[inline(always)]
+    fn heat_end<R: Real>(c: &WireConstsOf<R>, t: R, sig: R, front: R) -> R::Mask {
+        let s = R::splat;
+        R::and(
+            s(PI).gt(front),
+            (c.a_a * (t - c.a_s) + c.b_a * sig).ge(s(PI)),
+        )
+    }
+    // The frontier advanced to the band angle where that lies beyond it, on either branch.
+    #[inline(always)]
+    fn cool_front<R: Real>(c: &WireConstsOf<R>, t: R, sig: R, front: R) -> R {
+        let psi = clamp(c.a_m * (t - c.m_f) + c.b_m * sig, PI);
+        R::select(psi.lt(front), psi, front)
+    }
+    #[inline(always)]
+    fn heat_front<R: Real>(c: &WireConstsOf<R>, t: R, sig: R, front: R) -> R {
+        let phi = clamp(c.a_a * (t - c.a_s) + c.b_a * sig, PI);
+        R::select(phi.gt(front), phi, front)
+    }
     let s = R::splat;
     let topo = &ctx.topo;
     let nw = ctx.consts.len();
@@ -417,22 +453,29 @@ pub(crate) fn project_quiet<R: Real>(ctx: &SystemCtxOf<R>, y: &mut [R], disc: &m
             // inside it without ending exactly there (`band_target`).
             let (t, xi, sig) = (yw[wv::T], yw[wv::XI], yw[wv::SIG]);
             let (cooling, front) = (dw[wd::BRANCH].gt(s(0.5)), dw[wd::FRONT]);
-            let reached_end = R::and(
-                dw[wd::COEF].lt(s(0.0)),
-                R::select_mask(
-                    cooling,
-                    R::and(
-                        front.gt(s(0.0)),
-                        s(0.0).ge(c.a_m * (t - c.m_f) + c.b_m * sig),
+            // Every lane on the same branch (the usual case): that branch's angle only.
+            let (at_end, off_end) = if !R::any(cooling) {
+                (
+                    heat_end(c, t, sig, front),
+                    R::or(xi.gt(s(0.0)), xi.lt(s(0.0))),
+                )
+            } else if R::all(cooling) {
+                (
+                    cool_end(c, t, sig, front),
+                    R::or(xi.gt(s(1.0)), xi.lt(s(1.0))),
+                )
+            } else {
+                let end = R::select(cooling, s(1.0), s(0.0));
+                (
+                    R::select_mask(
+                        cooling,
+                        cool_end(c, t, sig, front),
+                        heat_end(c, t, sig, front),
                     ),
-                    R::and(
-                        s(PI).gt(front),
-                        (c.a_a * (t - c.a_s) + c.b_a * sig).ge(s(PI)),
-                    ),
-                ),
-            );
-            let end = R::select(cooling, s(1.0), s(0.0));
-            let off_end = R::or(xi.gt(end), xi.lt(end));
+                    R::or(xi.gt(end), xi.lt(end)),
+                )
+            };
+            let reached_end = R::and(dw[wd::COEF].lt(s(0.0)), at_end);
             event = R::or(event, R::or(xi.lt(s(0.0)), xi.gt(s(1.0))));
             event = R::or(event, R::and(reached_end, off_end));
             let slack = R::not(taut);
@@ -448,14 +491,6 @@ pub(crate) fn project_quiet<R: Real>(ctx: &SystemCtxOf<R>, y: &mut [R], disc: &m
     }
     // The rest of the lanes: what `project` does to a wire when nothing else happens.
     let quiet = R::not(event);
-    #[inline(always)]
-    fn clamp<R: Real>(v: R, hi: f64) -> R {
-        R::select(
-            v.lt(R::splat(0.0)),
-            R::splat(0.0),
-            R::select(v.gt(R::splat(hi)), R::splat(hi), v),
-        )
-    }
     let wires = ctx
         .consts
         .iter()
@@ -465,13 +500,17 @@ pub(crate) fn project_quiet<R: Real>(ctx: &SystemCtxOf<R>, y: &mut [R], disc: &m
         let (t, sig) = (yw[wv::T], yw[wv::SIG]);
         let cooling = dw[wd::BRANCH].gt(s(0.5));
         let front = dw[wd::FRONT];
-        let psi = clamp(c.a_m * (t - c.m_f) + c.b_m * sig, PI);
-        let phi = clamp(c.a_a * (t - c.a_s) + c.b_a * sig, PI);
-        let advanced = R::select(
-            cooling,
-            R::select(psi.lt(front), psi, front),
-            R::select(phi.gt(front), phi, front),
-        );
+        let advanced = if !R::any(cooling) {
+            heat_front(c, t, sig, front)
+        } else if R::all(cooling) {
+            cool_front(c, t, sig, front)
+        } else {
+            R::select(
+                cooling,
+                cool_front(c, t, sig, front),
+                heat_front(c, t, sig, front),
+            )
+        };
         dw[wd::FRONT] = R::select(quiet, advanced, front);
         dw[wd::PEAK] = R::select(quiet, dw[wd::PEAK].max(t), dw[wd::PEAK]);
     }

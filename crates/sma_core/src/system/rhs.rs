@@ -6,6 +6,7 @@ use super::electrical::{heat_per_wire, thermal, wire_heat};
 use super::{ScratchOf, StepDriveOf, SystemCtxOf, K_FLOOR};
 use crate::load::Load;
 use crate::num::Real;
+use crate::params::WireConstsOf;
 use crate::topology::{wd, wv};
 use std::f64::consts::PI;
 
@@ -50,6 +51,84 @@ pub(crate) fn sin_band<R: Real>(x: R) -> R {
 /// the right-hand side reads; the others (the energy counters and the plastic strain) are
 /// integrals of its rates, so a stage's trial state can leave them out.
 pub(crate) const READ_PER_WIRE: usize = 4;
+
+/// Which branch the lanes of a wire are on: all heating, all cooling, or some of each.
+const HEATING: u8 = 0;
+const COOLING: u8 = 1;
+const MIXED: u8 = 2;
+
+/// `cool` on the cooling branch, `heat` on the heating one, per lane (`B`: [`HEATING`],
+/// [`COOLING`] or [`MIXED`]).
+#[inline(always)]
+fn on_branch<R: Real, const B: u8>(cooling: R::Mask, cool: R, heat: R) -> R {
+    match B {
+        HEATING => heat,
+        COOLING => cool,
+        _ => R::select(cooling, cool, heat),
+    }
+}
+
+/// A wire's Liang-Rogers sensitivities `(lT, lS)`, its unrecoverable share `g` and whether it
+/// transforms, with every lane on the branch `B` says (`cooling` per lane for [`MIXED`]). On
+/// one branch, `sign * x` (sign -1 cooling, +1 heating) is `-x` or `x` exactly, so its compares
+/// are the compares of `x`: the same truth values without the multiplications and selects.
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn branch_terms<R: Real, const B: u8>(
+    c: &WireConstsOf<R>,
+    t_w: R,
+    sig: R,
+    dw: &[R],
+    q: R,
+    cooling: R::Mask,
+    tolerance: f64,
+) -> (R, R, R, R::Mask) {
+    let s = R::splat;
+    let a = on_branch::<R, B>(cooling, c.a_m, c.a_a);
+    let bb = on_branch::<R, B>(cooling, c.b_m, c.b_a);
+    let origin = on_branch::<R, B>(cooling, c.m_f, c.a_s);
+    let ang = a * (t_w - origin) + bb * sig;
+    // Transform only beyond the branch's frontier (in the branch's direction: sign * gap >=
+    // -tolerance) and while heating on the heating branch, cooling on the cooling one: a wire
+    // re-heated after a pause does not re-transform ground it already covered.
+    let gap = ang - dw[wd::FRONT];
+    let (heading, beyond) = match B {
+        HEATING => (q.gt(s(0.0)), gap.ge(s(-tolerance))),
+        COOLING => (q.lt(s(0.0)), s(tolerance).ge(gap)),
+        _ => {
+            let sign = R::select(cooling, s(-1.0), s(1.0));
+            ((sign * q).gt(s(0.0)), (sign * gap).ge(s(-tolerance)))
+        }
+    };
+    let active = R::and(
+        R::and(heading, beyond),
+        R::and(ang.gt(s(0.0)), ang.lt(s(PI))),
+    );
+    let coef = dw[wd::COEF];
+    let dxi = R::choose(
+        active,
+        #[inline(always)]
+        || coef * sin_band(ang),
+        || s(0.0),
+    );
+    // (x - 1 is never -0, so at_least and at_most are max and min here)
+    #[inline(always)]
+    fn bearing<R: Real>(c: &WireConstsOf<R>, sig: R) -> R {
+        let s = R::splat;
+        (c.fatigue + c.trip * (sig * c.inv_bearing - s(1.0)).at_least(s(0.0))).at_most(s(1.0))
+    }
+    let g = match B {
+        HEATING => bearing(c, sig),
+        COOLING => s(0.0),
+        _ => R::choose(
+            cooling,
+            || s(0.0),
+            #[inline(always)]
+            || bearing(c, sig),
+        ),
+    };
+    (a * dxi, bb * dxi, g, active)
+}
 
 /// Derivatives of one system's state at time `t` (the system is autonomous between
 /// breakpoints: time enters only through `drive`).
@@ -130,38 +209,15 @@ fn rhs_body<R: Real, const HEAT: bool>(
             }
             let (t_w, xi, sig) = (yw[wv::T], yw[wv::XI], yw[wv::SIG]);
             let cooling = dw[wd::BRANCH].gt(half);
-            let coef = dw[wd::COEF];
-            let q = sw.q;
-            let a = R::select(cooling, c.a_m, c.a_a);
-            let bb = R::select(cooling, c.b_m, c.b_a);
-            let origin = R::select(cooling, c.m_f, c.a_s);
-            let sign = R::select(cooling, s(-1.0), s(1.0));
-            let ang = a * (t_w - origin) + bb * sig;
-            // Transform only beyond the branch's frontier (sign flips the direction on cooling):
-            // a wire re-heated after a pause does not re-transform ground it already covered.
-            let beyond = (sign * (ang - dw[wd::FRONT])).ge(s(-drive.front_tolerance));
-            let active = R::and(
-                R::and((sign * q).gt(s(0.0)), beyond),
-                R::and(ang.gt(s(0.0)), ang.lt(s(PI))),
-            );
-            let dxi = R::choose(
-                active,
-                #[inline(always)]
-                || coef * sin_band(ang),
-                || s(0.0),
-            );
-            let lt = a * dxi;
-            let ls = bb * dxi;
-            let g = R::choose(
-                cooling,
-                || s(0.0),
-                #[inline(always)]
-                // (x - 1 is never -0, so at_least and at_most are max and min here)
-                || {
-                    (c.fatigue + c.trip * (sig * c.inv_bearing - s(1.0)).at_least(s(0.0)))
-                        .at_most(s(1.0))
-                },
-            );
+            let (q, tol) = (sw.q, drive.front_tolerance);
+            // Every lane on the same branch (the usual case) needs none of the selects.
+            let (lt, ls, g, active) = if !R::any(cooling) {
+                branch_terms::<R, HEATING>(c, t_w, sig, dw, q, cooling, tol)
+            } else if R::all(cooling) {
+                branch_terms::<R, COOLING>(c, t_w, sig, dw, q, cooling, tol)
+            } else {
+                branch_terms::<R, MIXED>(c, t_w, sig, dw, q, cooling, tol)
+            };
             let e_mod = c.e_a + xi * c.de;
             let e_tr = c.eps_r * (s(1.0) - g);
             let taut = dw[wd::TAUT];
