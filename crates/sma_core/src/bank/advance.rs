@@ -1,7 +1,8 @@
 //! One call on one block: systems go through the lane kernel a lane group at a time when they
-//! can (fixed-step RK4, averaged PWM, no joint or prescribed load or temperature, same time),
-//! alone otherwise. The group size and instruction set are [`crate::dispatch`]'s choice.
+//! can (fixed-step RK4, averaged PWM, no joint or prescribed load or temperature, same time;
+//! sheathed ones through `sheathed`'s coupling around it), alone otherwise. The group size and instruction set are [`crate::dispatch`]'s choice.
 
+use super::sheathed::SheathLaneWork;
 use super::Block;
 use crate::bank::Broadcast;
 use crate::bank::Drive;
@@ -79,7 +80,7 @@ fn advance_block_lanes<const LANES: usize, L: LaneVec<LANES>>(
         resolved_period: drive.resolved_period,
         t0: 0.0,
     };
-    // A sheathed block runs the scalar path (the coupling in `sheathed`).
+    // A sheathed block's lane groups run the coupling in `sheathed` around the lane kernel.
     let lane_dt = match method {
         Method::Rk4 { dt }
             if call.temperature.is_none()
@@ -92,6 +93,8 @@ fn advance_block_lanes<const LANES: usize, L: LaneVec<LANES>>(
         _ => None,
     };
     let mut lane_work = lane_dt.map(|_| LaneWork::<L>::new(&topo));
+    let sheath_dt = super::sheathed::lane_step(call, block);
+    let mut sheath_work = sheath_dt.map(|_| SheathLaneWork::<L>::new(&topo));
     let mut held = Held::default();
     let (ns, nd) = (topo.n_state(), topo.n_disc());
     let (mut lv, mut du) = (vec![0.0; LANES * nc], vec![0.0; LANES * nc]);
@@ -99,13 +102,7 @@ fn advance_block_lanes<const LANES: usize, L: LaneVec<LANES>>(
     while s < block.n {
         // A lane group of systems at the same time goes through the lane kernel together.
         if let (Some(dt), Some(lw)) = (lane_dt, lane_work.as_mut()) {
-            let group = s..s + LANES;
-            let st = &block.state;
-            if group.end <= block.n
-                && group
-                    .clone()
-                    .all(|i| st.status[i] == Status::Ok as u8 && st.time[i] == st.time[s])
-            {
+            if lock_step(block, s, LANES) {
                 if cancel.load(Ordering::Relaxed) {
                     return;
                 }
@@ -159,6 +156,13 @@ fn advance_block_lanes<const LANES: usize, L: LaneVec<LANES>>(
                 continue;
             }
         }
+        if let (Some(dt), Some(lw)) = (sheath_dt, sheath_work.as_mut()) {
+            if lock_step(block, s, LANES) {
+                super::sheathed::integrate_lane_group::<LANES, L>(call, first, block, s, dt, lw);
+                s += LANES;
+                continue;
+            }
+        }
         if block.state.status[s] != Status::Ok as u8 {
             block.state.steps[s] = 0;
             block.state.rejected[s] = 0;
@@ -205,6 +209,14 @@ fn advance_block_lanes<const LANES: usize, L: LaneVec<LANES>>(
             }
         }
     }
+}
+
+/// Whether systems `s..s + lanes` of `block` exist, are running and stand at the same time (a
+/// lane group).
+fn lock_step(block: &Block, s: usize, lanes: usize) -> bool {
+    let st = &block.state;
+    s + lanes <= block.n
+        && (s..s + lanes).all(|i| st.status[i] == Status::Ok as u8 && st.time[i] == st.time[s])
 }
 
 /// Where a system integrated alone stands in the call: the bank index of its block's first

@@ -28,9 +28,19 @@ use std::sync::atomic::{AtomicBool, Ordering};
 /// Systems per block. A block is the unit of parallel work (each system is integrated over the
 /// whole call on its own, so the block size does not matter for the cache): about 256 wires keep
 /// even a bank of a few hundred systems in enough blocks for every thread, and the per-block
-/// set-up negligible.
-fn systems_per_block(topo: &Topology) -> usize {
-    (WIRES_PER_BLOCK / topo.wires()).clamp(1, WIRES_PER_BLOCK)
+/// set-up negligible. A sheathed wire costs about what a bare one does per shell, so its blocks
+/// hold about 256 wire-shells, in whole lane groups of the widest level (a bank of 16 systems
+/// of 8 wires is then two blocks, one per thread, where it was one).
+fn systems_per_block(topo: &Topology, shells: Option<usize>) -> usize {
+    match shells {
+        None => (WIRES_PER_BLOCK / topo.wires()).clamp(1, WIRES_PER_BLOCK),
+        Some(n) => {
+            let group = crate::dispatch::SimdLevel::Avx512.lanes();
+            (WIRES_PER_BLOCK / (topo.wires() * (1 + n)))
+                .next_multiple_of(group)
+                .clamp(group, WIRES_PER_BLOCK)
+        }
+    }
 }
 
 /// Wires a block aims at (see [`systems_per_block`]).
@@ -160,12 +170,12 @@ impl Bank {
         spec.validate()?;
         let topo = spec.topology;
         let w = topo.wires();
-        let per_block = systems_per_block(&topo);
         let (ns, nd) = (topo.n_state(), topo.n_disc());
         let sheath = match spec.sheath {
             Some(sh) => Some((sh, sheathed::shell_count(&spec, &sh)?)),
             None => None,
         };
+        let per_block = systems_per_block(&topo, sheath.map(|(_, n)| n));
         let mut blocks = Vec::new();
         let mut first = 0;
         while first < spec.n_systems {

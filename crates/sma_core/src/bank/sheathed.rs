@@ -20,16 +20,25 @@
 //! `dQ/h`, below the first shell's conductance and falling with `h`, so the wire's step keeps
 //! its bare stability limit. The coupling is first order in `h` (tests/sheath_bank.rs measures
 //! it); the wire's own step keeps its order.
+//!
+//! Steps 1 and 3 are written once over [`Real`]: for one system (`f64`, any method, either
+//! law) and for a lane group of `N` systems (fixed-step RK4, averaged PWM, no joint or
+//! prescribed load, Liang-Rogers), whose cells sit side by side on the lanes and whose wires
+//! take step 2 in the lane kernel ([`integrate_lane_group`]). The held step and its unit
+//! response share one factorisation of the shells' matrices. Every system gets the same bits
+//! in a lane group, alone, at any instruction set and on any thread.
 
-use super::advance::record;
+use super::advance::{record, Call};
 use super::Block;
 use crate::bank::spec::BankSpec;
 use crate::error::Result;
+use crate::integrate::lanes::{self, Lane, LaneSys, LaneWork};
 use crate::integrate::{integrate_system, Job, Method, Outcome, Run, Status, SysDrive, Work};
+use crate::num::{LaneVec, Real};
 use crate::params::{WireConsts, P};
-use crate::physics::sheath::{Sheath, SheathCell};
+use crate::physics::sheath::{Sheath, SheathCell, SheathCellOf, TrBdf2};
 use crate::system::SystemCtx;
-use crate::topology::wv;
+use crate::topology::{wv, Topology};
 use std::f64::consts::PI;
 use std::sync::atomic::Ordering;
 
@@ -81,15 +90,136 @@ pub(super) fn coupling_step(method: Method) -> f64 {
     }
 }
 
+/// The coupling intervals of a call over `span`: `n` even parts of at most the coupling step.
+#[derive(Clone, Copy)]
+struct Intervals {
+    from: f64,
+    to: f64,
+    n: u64,
+}
+
+impl Intervals {
+    fn new(span: (f64, f64), method: Method) -> Self {
+        let (from, to) = span;
+        let n = (((to - from) / coupling_step(method)) * (1.0 - 1e-12))
+            .ceil()
+            .max(1.0) as u64;
+        Intervals { from, to, n }
+    }
+
+    /// Interval `k`, `(t_a, t_b)`.
+    fn get(&self, k: u64) -> (f64, f64) {
+        let (from, to, n) = (self.from, self.to, self.n);
+        let t_a = from + (to - from) * (k as f64 / n as f64);
+        let t_b = if k + 1 == n {
+            to
+        } else {
+            from + (to - from) * ((k + 1) as f64 / n as f64)
+        };
+        (t_a, t_b)
+    }
+}
+
 /// What the shells' step gives for one wire over one interval, affine in the held temperature.
-struct Response {
+#[derive(Clone, Copy, Default)]
+struct Response<R> {
     /// Heat from the wire into the cell and to the surroundings with the wire held at its
     /// present temperature, J.
-    q0: f64,
-    a0: f64,
+    q0: R,
+    a0: R,
     /// The same per kelvin of held temperature (the unit response), J/K.
-    dq: f64,
-    da: f64,
+    dq: R,
+    da: R,
+}
+
+/// The coupling of the wires of one system (`R = f64`) or of one lane group (a lane type) over
+/// one interval: steps 1 and 3 of the module docs, written once for both.
+struct Coupling<R> {
+    tr: TrBdf2<R>,
+    /// Every wire's cell stepped with the wire held, and its unit response (wire-major, the
+    /// wire's node first).
+    held: Vec<R>,
+    unit: Vec<R>,
+    resp: Vec<Response<R>>,
+    /// Every wire's loss counter at the interval's start.
+    e_loss0: Vec<R>,
+}
+
+impl<R: Real> Coupling<R> {
+    fn new(wires: usize, nodes: usize) -> Self {
+        Coupling {
+            tr: TrBdf2::default(),
+            held: vec![R::default(); wires * nodes],
+            unit: vec![R::default(); wires * nodes],
+            resp: vec![Response::default(); wires],
+            e_loss0: vec![R::default(); wires],
+        }
+    }
+
+    /// Step 1 for wire `j` (temperature `t_w`, loss counter `e_loss`, shells `shells`) over an
+    /// interval of `h` seconds: the shells' response, and the wire's loss law over the interval,
+    /// `(h0, T_eff)` of `h S (T - T_eff)`, to give its integrator.
+    #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
+    fn respond(
+        &mut self,
+        j: usize,
+        cell: &SheathCellOf<R>,
+        t_w: R,
+        e_loss: R,
+        shells: &[R],
+        (ambient, surface): (R, R),
+        outer_h: R,
+        h: f64,
+    ) -> (R, R) {
+        let s = R::splat;
+        let m = cell.nodes();
+        let hb = &mut self.held[j * m..(j + 1) * m];
+        hb[0] = t_w;
+        hb[1..].copy_from_slice(shells);
+        let ub = &mut self.unit[j * m..(j + 1) * m];
+        ub.fill(s(0.0));
+        ub[0] = s(1.0);
+        // One factorisation for both: the same matrices, so each gets the bits of its own step.
+        self.tr.factorise(cell, outer_h, h, true);
+        let r0 = self.tr.step(cell, hb, s(0.0), ambient);
+        let r1 = self.tr.step(cell, ub, s(0.0), s(0.0));
+        let (q0, dq) = if m > 1 {
+            (r0.wire_to_sheath, r1.wire_to_sheath)
+        } else {
+            (r0.to_ambient, r1.to_ambient)
+        };
+        self.resp[j] = Response {
+            q0,
+            a0: r0.to_ambient,
+            dq,
+            da: r1.to_ambient,
+        };
+        self.e_loss0[j] = e_loss;
+        let conducts = dq.gt(s(0.0));
+        (
+            R::select(conducts, dq / (s(h) * surface), s(0.0)),
+            R::select(conducts, t_w - q0 / dq, t_w),
+        )
+    }
+
+    /// Step 3 for wire `j`, whose loss counter stands at `e_loss` after the wire's step: the
+    /// shells take the superposed state that received exactly the heat the wire lost (in the
+    /// lanes where `keep` holds), and the counter becomes the heat given to the surroundings.
+    #[inline(always)]
+    fn superpose(&self, j: usize, e_loss: R, shells: &mut [R], keep: R::Mask) -> R {
+        let s = R::splat;
+        let m = shells.len() + 1;
+        let (r, e_loss0) = (&self.resp[j], self.e_loss0[j]);
+        let lost = e_loss - e_loss0;
+        let x = R::select(r.dq.gt(s(0.0)), (lost - r.q0) / r.dq, s(0.0));
+        let hb = &self.held[j * m + 1..(j + 1) * m];
+        let ub = &self.unit[j * m + 1..(j + 1) * m];
+        for ((v, &b), &u) in shells.iter_mut().zip(hb).zip(ub) {
+            *v = R::select(keep, b + x * u, *v);
+        }
+        R::select(keep, e_loss0 + r.a0 + x * r.da, e_loss)
+    }
 }
 
 /// Integrate sheathed system `i` of `block` over `span` (see the module docs) and record it.
@@ -101,6 +231,33 @@ pub(super) fn integrate_sheathed(
     block: &mut Block,
     i: usize,
     span: (f64, f64),
+    sd: &SysDrive,
+    steps_before: u64,
+    work: &mut Work,
+) {
+    let parts = Intervals::new(span, run.method);
+    integrate_intervals(
+        ctx_base,
+        run,
+        outer_h,
+        block,
+        i,
+        (parts, 0),
+        sd,
+        steps_before,
+        work,
+    );
+}
+
+/// [`integrate_sheathed`] from interval `k0` of `parts` on.
+#[allow(clippy::too_many_arguments)]
+fn integrate_intervals(
+    ctx_base: &SystemCtx,
+    run: &Run,
+    outer_h: f64,
+    block: &mut Block,
+    i: usize,
+    (parts, k0): (Intervals, u64),
     sd: &SysDrive,
     steps_before: u64,
     work: &mut Work,
@@ -117,79 +274,37 @@ pub(super) fn integrate_sheathed(
     let y = y.as_mut_slice();
     let mut d = st.disc.column_mut(i);
     let disc = d.as_mut_slice();
-    let (from, to) = span;
-    let n = (((to - from) / coupling_step(run.method)) * (1.0 - 1e-12))
-        .ceil()
-        .max(1.0) as u64;
-    let mut held = vec![0.0; w * m];
-    let mut unit = vec![0.0; w * m];
-    let mut resp: Vec<Response> = Vec::with_capacity(w);
-    let mut e_loss0 = vec![0.0; w];
+    let mut coupling = Coupling::<f64>::new(w, m);
     let mut out = Outcome {
         status: Status::Ok,
         steps: steps_before,
         rejected: 0,
-        time: from,
+        time: parts.get(k0).0,
     };
-    for k in 0..n {
-        let t_a = from + (to - from) * (k as f64 / n as f64);
-        let t_b = if k + 1 == n {
-            to
-        } else {
-            from + (to - from) * ((k + 1) as f64 / n as f64)
-        };
+    for k in k0..parts.n {
+        let (t_a, t_b) = parts.get(k);
         let h = t_b - t_a;
         if run.cancel.load(Ordering::Relaxed) {
             out.time = t_a;
             break;
         }
-        resp.clear();
-        for j in 0..w {
-            let (cell, c) = (&cells[j], &base_consts[j]);
-            let t_w = y[j * wv::N + wv::T];
-            let hb = &mut held[j * m..(j + 1) * m];
-            hb[0] = t_w;
-            hb[1..].copy_from_slice(&shells[j * ns..(j + 1) * ns]);
-            let ub = &mut unit[j * m..(j + 1) * m];
-            ub.fill(0.0);
-            ub[0] = 1.0;
-            // Both calls are valid by construction (sizes from the cell, h > 0 finite).
-            let r0 = cell
-                .step_with_wire_held(hb, c.ambient, outer_h, h)
-                .unwrap_or_default();
-            let r1 = cell
-                .step_with_wire_held(ub, 0.0, outer_h, h)
-                .unwrap_or_default();
-            let (q0, dq) = if ns > 0 {
-                (r0.wire_to_sheath, r1.wire_to_sheath)
-            } else {
-                (r0.to_ambient, r1.to_ambient)
-            };
-            let cj = &mut consts[j];
-            cj.h2 = 0.0;
-            if dq > 0.0 {
-                cj.h0 = dq / (h * c.surface);
-                cj.ambient = t_w - q0 / dq;
-            } else {
-                cj.h0 = 0.0;
-                cj.ambient = t_w;
-            }
-            resp.push(Response {
-                q0,
-                a0: r0.to_ambient,
-                dq,
-                da: r1.to_ambient,
-            });
-            e_loss0[j] = y[j * wv::N + wv::E_LOSS];
+        for (j, (cell, c)) in cells.iter().zip(base_consts).enumerate() {
+            let b = j * wv::N;
+            let (h0, ambient) = coupling.respond(
+                j,
+                cell,
+                y[b + wv::T],
+                y[b + wv::E_LOSS],
+                &shells[j * ns..(j + 1) * ns],
+                (c.ambient, c.surface),
+                outer_h,
+                h,
+            );
+            (consts[j].h0, consts[j].h2, consts[j].ambient) = (h0, 0.0, ambient);
         }
         let ctx = SystemCtx {
-            topo: ctx_base.topo,
             consts: &consts,
-            load: ctx_base.load,
-            load_scale: ctx_base.load_scale,
-            silicone_stiffness: ctx_base.silicone_stiffness,
-            circuit: ctx_base.circuit,
-            kind: ctx_base.kind,
+            ..*ctx_base
         };
         let job = Job {
             y: &mut *y,
@@ -214,22 +329,258 @@ pub(super) fn integrate_sheathed(
             out.status = o.status;
             break;
         }
-        for (j, r) in resp.iter().enumerate() {
-            let lost = y[j * wv::N + wv::E_LOSS] - e_loss0[j];
-            let x = if r.dq > 0.0 {
-                (lost - r.q0) / r.dq
-            } else {
-                0.0
-            };
-            let hb = &held[j * m + 1..(j + 1) * m];
-            let ub = &unit[j * m + 1..(j + 1) * m];
-            for ((s, &b), &u) in shells[j * ns..(j + 1) * ns].iter_mut().zip(hb).zip(ub) {
-                *s = b + x * u;
-            }
-            y[j * wv::N + wv::E_LOSS] = e_loss0[j] + r.a0 + x * r.da;
+        for j in 0..w {
+            let e = &mut y[j * wv::N + wv::E_LOSS];
+            *e = coupling.superpose(j, *e, &mut shells[j * ns..(j + 1) * ns], true);
         }
     }
     record(block, i, out);
+}
+
+/// Whether a call on a sheathed block runs its lane groups through the lane kernel (fixed-step
+/// RK4, averaged PWM, no joint or prescribed load, the Liang-Rogers law): its step if so.
+pub(super) fn lane_step(call: &Call, block: &Block) -> Option<f64> {
+    match call.run.method {
+        Method::Rk4 { dt }
+            if !block.cells.is_empty()
+                && block.brinson.is_empty()
+                && call.temperature.is_none()
+                && lanes::eligible(call.shared.load, call.drive.resolved_period.is_some()) =>
+        {
+            Some(dt)
+        }
+        _ => None,
+    }
+}
+
+/// Work of the sheathed lane groups of a block, reused across groups.
+pub(super) struct SheathLaneWork<L> {
+    lanes: LaneWork<L>,
+    work: Work,
+    cells: Vec<SheathCellOf<L>>,
+    shells: Vec<L>,
+    consts: Vec<WireConsts>,
+    coupling: Option<Coupling<L>>,
+    level: Vec<f64>,
+    duty: Vec<f64>,
+}
+
+impl<L: Real> SheathLaneWork<L> {
+    pub(super) fn new(topo: &Topology) -> Self {
+        SheathLaneWork {
+            lanes: LaneWork::new(topo),
+            work: Work::new(topo),
+            cells: Vec::new(),
+            shells: Vec::new(),
+            consts: Vec::new(),
+            coupling: None,
+            level: Vec::new(),
+            duty: Vec::new(),
+        }
+    }
+}
+
+/// Integrate the `N` sheathed systems `s..s + N` of `block` (whose first system is system
+/// `first` of the bank), all at the same time and running, over the call with RK4 steps of
+/// `dt`, and record them. Every coupling interval is steps 1 to 3 of the module docs with the
+/// shells' steps on the lanes (the cells of the `N` systems side by side, [`TrBdf2`] over `L`)
+/// and the wires' RK4 step in the lane kernel; each system gets the bits it gets alone. A
+/// system whose step the lane kernel leaves (a frontier, its stability limit, a non-finite
+/// state) finishes that interval's step alone and rejoins; a failed one leaves the group, whose
+/// others finish the call alone.
+#[inline(always)]
+pub(super) fn integrate_lane_group<const N: usize, L: LaneVec<N>>(
+    call: &Call,
+    first: usize,
+    block: &mut Block,
+    s: usize,
+    dt: f64,
+    lw: &mut SheathLaneWork<L>,
+) {
+    let topo = call.shared.topo;
+    let (w, nc, n_y, n_d) = (topo.wires(), topo.channels(), topo.n_state(), topo.n_disc());
+    let cancel = call.run.cancel;
+    let m = block.cells[s * w].nodes();
+    let ns = m - 1;
+    let outer_h = L::splat(call.outer_h);
+    let SheathLaneWork {
+        lanes: kernel,
+        work,
+        cells,
+        shells,
+        consts,
+        coupling,
+        level,
+        duty,
+    } = lw;
+    cells.clear();
+    cells.extend((0..w).map(|j| SheathCell::lanes(std::array::from_fn(|l| &block.cells[(s + l) * w + j]))));
+    shells.clear();
+    let stored = &block.state.shells;
+    shells.extend((0..w * ns).map(|k| L::from_fn(|l| stored[(s + l) * w * ns + k])));
+    consts.clear();
+    consts.extend_from_slice(&block.consts[s * w..(s + N) * w]);
+    let coupling = coupling.get_or_insert_with(|| Coupling::new(w, m));
+    if coupling.held.len() != w * m {
+        *coupling = Coupling::new(w, m);
+    }
+    level.clear();
+    duty.clear();
+    for l in 0..N {
+        for c in 0..nc {
+            level.push(call.drive.level.get(first + s + l, c));
+            duty.push(call.drive.duty.get(first + s + l, c));
+        }
+    }
+    let t0 = block.state.time[s];
+    let parts = Intervals::new((t0, t0 + call.duration), call.run.method);
+    let ambient: Vec<L> = (0..w)
+        .map(|j| L::from_fn(|l| consts[l * w + j].ambient))
+        .collect();
+    let surface: Vec<L> = (0..w)
+        .map(|j| L::from_fn(|l| consts[l * w + j].surface))
+        .collect();
+    let mut steps = [0u64; N];
+    let mut running = [true; N];
+    let mut time = t0;
+    let mut k = 0;
+    while k < parts.n {
+        let (t_a, t_b) = parts.get(k);
+        let h = t_b - t_a;
+        if cancel.load(Ordering::Relaxed) {
+            time = t_a;
+            break;
+        }
+        // Step 1 on the lanes.
+        let y_all = block.state.y.as_slice();
+        for j in 0..w {
+            let at = |v: usize| L::from_fn(|l| y_all[(s + l) * n_y + j * wv::N + v]);
+            let (h0, t_eff) = coupling.respond(
+                j,
+                &cells[j],
+                at(wv::T),
+                at(wv::E_LOSS),
+                &shells[j * ns..(j + 1) * ns],
+                (ambient[j], surface[j]),
+                outer_h,
+                h,
+            );
+            for l in 0..N {
+                let c = &mut consts[l * w + j];
+                (c.h0, c.h2, c.ambient) = (h0.lane(l), 0.0, t_eff.lane(l));
+            }
+        }
+        // Step 2: the wires' RK4 step in the lane kernel.
+        let ys = &mut block.state.y.as_mut_slice()[s * n_y..(s + N) * n_y];
+        let ds = &mut block.state.disc.as_mut_slice()[s * n_d..(s + N) * n_d];
+        let (mut ys, mut ds) = (ys.chunks_exact_mut(n_y), ds.chunks_exact_mut(n_d));
+        let mut sys: [LaneSys; N] = std::array::from_fn(|l| LaneSys {
+            consts: &consts[l * w..(l + 1) * w],
+            load_scale: block.load_scale[s + l],
+            y: ys.next().unwrap(),
+            disc: ds.next().unwrap(),
+            level: &level[l * nc..(l + 1) * nc],
+            duty: &duty[l * nc..(l + 1) * nc],
+        });
+        let res = lanes::integrate_lanes(&call.shared, &mut sys, t_a, t_b, dt, kernel, cancel);
+        for (l, r) in res.into_iter().enumerate() {
+            match r {
+                Lane::Done(o) => steps[l] += o.steps,
+                Lane::Left { time, steps: taken } => {
+                    // Alone from where it left, with the interval's loss law.
+                    let i = s + l;
+                    let ctx = system_ctx(call, &consts[l * w..(l + 1) * w], block.load_scale[i]);
+                    let sd = lane_drive(&level[l * nc..(l + 1) * nc], &duty[l * nc..(l + 1) * nc], t0);
+                    let st = &mut block.state;
+                    let (mut y, mut d) = (st.y.column_mut(i), st.disc.column_mut(i));
+                    let job = Job {
+                        y: y.as_mut_slice(),
+                        disc: d.as_mut_slice(),
+                        last_h: &mut st.last_h[i],
+                        from: time,
+                        to: t_b,
+                    };
+                    let o = integrate_system(&ctx, job, &sd, &call.run, work);
+                    steps[l] += taken + o.steps;
+                    if o.status != Status::Ok {
+                        // Frozen here, its failed step's heat with the wire's counter.
+                        running[l] = false;
+                        let out = Outcome {
+                            steps: steps[l],
+                            ..o
+                        };
+                        record(block, i, out);
+                    }
+                }
+            }
+        }
+        // Step 3 on the lanes, for the systems still running.
+        let keep = L::from_fn(|l| if running[l] { 1.0 } else { 0.0 }).gt(L::splat(0.5));
+        let y_all = block.state.y.as_mut_slice();
+        for j in 0..w {
+            let e = |l: usize| (s + l) * n_y + j * wv::N + wv::E_LOSS;
+            let now = L::from_fn(|l| y_all[e(l)]);
+            let after = coupling.superpose(j, now, &mut shells[j * ns..(j + 1) * ns], keep);
+            for l in 0..N {
+                y_all[e(l)] = after.lane(l);
+            }
+        }
+        time = t_b;
+        k += 1;
+        if running.iter().any(|&r| !r) {
+            break;
+        }
+    }
+    let stored = &mut block.state.shells;
+    for (q, v) in shells.iter().enumerate() {
+        for l in 0..N {
+            stored[(s + l) * w * ns + q] = v.lane(l);
+        }
+    }
+    let all_running = running.iter().all(|&r| r);
+    for l in (0..N).filter(|&l| running[l]) {
+        let i = s + l;
+        if all_running {
+            let out = Outcome {
+                status: Status::Ok,
+                steps: steps[l],
+                rejected: 0,
+                time,
+            };
+            record(block, i, out);
+        } else {
+            // A neighbour failed: the others finish the call alone from the next interval.
+            let own = block.consts[i * w..(i + 1) * w].to_vec();
+            let ctx = system_ctx(call, &own, block.load_scale[i]);
+            let sd = lane_drive(&level[l * nc..(l + 1) * nc], &duty[l * nc..(l + 1) * nc], t0);
+            let at = (parts, k);
+            integrate_intervals(&ctx, &call.run, call.outer_h, block, i, at, &sd, steps[l], work);
+        }
+    }
+}
+
+/// The context of one system of the call with the wires' constants `consts`.
+fn system_ctx<'a>(call: &'a Call, consts: &'a [WireConsts], load_scale: f64) -> SystemCtx<'a> {
+    let sh = &call.shared;
+    SystemCtx {
+        topo: sh.topo,
+        consts,
+        load: sh.load,
+        load_scale,
+        silicone_stiffness: sh.silicone_stiffness,
+        circuit: sh.circuit,
+        kind: sh.kind,
+    }
+}
+
+/// The cycle-averaged drive of one system of a lane group.
+fn lane_drive(level: &[f64], duty: &[f64], t0: f64) -> SysDrive {
+    SysDrive {
+        level: level.to_vec(),
+        duty: duty.to_vec(),
+        resolved_period: None,
+        t0,
+    }
 }
 
 impl super::Bank {

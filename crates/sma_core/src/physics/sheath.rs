@@ -21,7 +21,7 @@
 //! energy balance closes to rounding.
 
 use crate::error::{Result, SmaError};
-use crate::num::Real;
+use crate::num::{LaneVec, Real};
 use std::f64::consts::PI;
 
 /// Most shells a cell may have.
@@ -36,6 +36,10 @@ pub const SHELL_CANDIDATES: [usize; 12] = [2, 4, 6, 8, 10, 12, 16, 20, 24, 32, 4
 pub const SHELL_CHECK_TIMES: [f64; 6] = [0.01, 0.03, 0.1, 0.3, 1.0, 3.0];
 
 const GAMMA: f64 = 2.0 - std::f64::consts::SQRT_2;
+/// TR-BDF2's BDF2 weights: `T_1 = alpha T_g - beta T_n + delta dt T_1'`.
+const ALPHA: f64 = 1.0 / (GAMMA * (2.0 - GAMMA));
+const BETA: f64 = (1.0 - GAMMA) * (1.0 - GAMMA) / (GAMMA * (2.0 - GAMMA));
+const DELTA: f64 = (1.0 - GAMMA) / (2.0 - GAMMA);
 
 /// Ecoflex 00-30 (Smooth-On): specific gravity 1.07 (Smooth-On technical bulletin).
 pub const ECOFLEX_DENSITY: f64 = 1070.0;
@@ -338,27 +342,23 @@ pub struct SheathStepHeatOf<R> {
 /// [`SheathStepHeatOf`] of one wire.
 pub type SheathStepHeat = SheathStepHeatOf<f64>;
 
-/// The discretised cell of one wire: node 0 the wire, nodes 1..=N the shells.
+/// The discretised cell of one wire (`R = f64`, [`SheathCell`]): node 0 the wire, nodes 1..=N
+/// the shells; or of one wire of each system of a lane group, one per lane (every lane with
+/// the same shell count), so that the step runs on vector registers with the bits of each
+/// cell alone.
 #[derive(Debug, Clone, PartialEq)]
-pub struct SheathCell {
-    capacity: Vec<f64>,
-    conductance: Vec<f64>,
-    outer_area: f64,
-    face_resistance: f64,
-    series_resistance: f64,
+pub struct SheathCellOf<R> {
+    capacity: Vec<R>,
+    conductance: Vec<R>,
+    outer_area: R,
+    face_resistance: R,
+    series_resistance: R,
 }
 
+/// The discretised cell of one wire.
+pub type SheathCell = SheathCellOf<f64>;
+
 impl SheathCell {
-    /// Number of shells.
-    pub fn shells(&self) -> usize {
-        self.conductance.len()
-    }
-
-    /// Number of temperatures of the cell (wire and shells).
-    pub fn nodes(&self) -> usize {
-        self.capacity.len()
-    }
-
     /// Heat capacities, J/K: the wire first, then the shells.
     pub fn capacities(&self) -> &[f64] {
         &self.capacity
@@ -374,46 +374,55 @@ impl SheathCell {
         self.outer_area
     }
 
-    /// Conductance from the outermost node to the surroundings for a surface coefficient
-    /// `h` (W/(m^2 K)), W/K.
-    #[inline]
-    pub fn outer_conductance<R: Real>(&self, h: R) -> R {
-        let a = h * R::splat(self.outer_area);
-        a / (R::splat(1.0) + a * R::splat(self.face_resistance))
-    }
-
     /// Steady wire temperature rise for a power `power` (W) and surface coefficient `h`: the
     /// series thermal resistances `1/(G_c S) + ln(r_c/r_w)/(2 pi k L) + 1/(h S_out)`, K.
     pub fn steady_rise(&self, power: f64, h: f64) -> f64 {
         power * (self.series_resistance + 1.0 / (h * self.outer_area))
     }
 
-    /// Heat stored in the shells relative to `reference` (C), J (the wire's own heat is the
-    /// wire's counter).
-    pub fn stored_heat<R: Real>(&self, temps: &[R], reference: R) -> R {
-        let mut q = R::splat(0.0);
-        for (c, &t) in self.capacity.iter().zip(temps).skip(1) {
-            q += R::splat(*c) * (t - reference);
+    /// Heat stored in the shells relative to `reference` (C), J, for the cell's temperatures
+    /// `temps` (the wire first; the wire's own heat is the wire's counter).
+    pub fn stored_heat(&self, temps: &[f64], reference: f64) -> f64 {
+        self.capacity
+            .iter()
+            .zip(temps)
+            .skip(1)
+            .map(|(c, &t)| c * (t - reference))
+            .sum()
+    }
+
+    /// The cells of one wire of each of `N` systems, one per lane (the same shell count).
+    pub(crate) fn lanes<const N: usize, L: LaneVec<N>>(cells: [&SheathCell; N]) -> SheathCellOf<L> {
+        let m = cells[0].nodes();
+        debug_assert!(cells.iter().all(|c| c.nodes() == m));
+        SheathCellOf {
+            capacity: (0..m)
+                .map(|i| L::from_fn(|l| cells[l].capacity[i]))
+                .collect(),
+            conductance: (0..m - 1)
+                .map(|i| L::from_fn(|l| cells[l].conductance[i]))
+                .collect(),
+            outer_area: L::from_fn(|l| cells[l].outer_area),
+            face_resistance: L::from_fn(|l| cells[l].face_resistance),
+            series_resistance: L::from_fn(|l| cells[l].series_resistance),
         }
-        q
     }
 
     /// One TR-BDF2 step of `dt` seconds of the wire and its shells: `temps[0]` is the wire,
     /// `temps[1..]` the shells (C, updated in place), `wire_power` a constant heat source in the
     /// wire over the step (W; 0 for the conduction part of an operator split), `ambient` the
     /// surroundings' temperature and `outer_h` the surface coefficient over the step. Returns
-    /// the heat given to the surroundings and passed into the silicone. Lane by lane for
-    /// four lanes of systems. Errors if `temps` has not [`SheathCell::nodes`] values or `dt` is not
-    /// a finite value >= 0.
-    pub fn step<R: Real>(
+    /// the heat given to the surroundings and passed into the silicone. Errors if `temps` has
+    /// not [`SheathCellOf::nodes`] values or `dt` is not a finite value >= 0.
+    pub fn step(
         &self,
-        temps: &mut [R],
-        wire_power: R,
-        ambient: R,
-        outer_h: R,
+        temps: &mut [f64],
+        wire_power: f64,
+        ambient: f64,
+        outer_h: f64,
         dt: f64,
-    ) -> Result<SheathStepHeatOf<R>> {
-        self.step_impl(temps, wire_power, ambient, outer_h, dt, false)
+    ) -> Result<SheathStepHeat> {
+        self.checked_step(temps, wire_power, ambient, outer_h, dt, false)
     }
 
     /// One TR-BDF2 step of the shells alone, with the wire held at `temps[0]` over the step (a
@@ -421,25 +430,25 @@ impl SheathCell {
     /// result is affine in `temps[0]` (the bank superposes a unit response). `wire_to_sheath`
     /// is the heat the held wire gives the silicone; without shells it is 0 and `to_ambient`
     /// is the wire's own loss. Same errors as [`SheathCell::step`].
-    pub fn step_with_wire_held<R: Real>(
+    pub fn step_with_wire_held(
         &self,
-        temps: &mut [R],
-        ambient: R,
-        outer_h: R,
+        temps: &mut [f64],
+        ambient: f64,
+        outer_h: f64,
         dt: f64,
-    ) -> Result<SheathStepHeatOf<R>> {
-        self.step_impl(temps, R::splat(0.0), ambient, outer_h, dt, true)
+    ) -> Result<SheathStepHeat> {
+        self.checked_step(temps, 0.0, ambient, outer_h, dt, true)
     }
 
-    fn step_impl<R: Real>(
+    fn checked_step(
         &self,
-        temps: &mut [R],
-        wire_power: R,
-        ambient: R,
-        outer_h: R,
+        temps: &mut [f64],
+        wire_power: f64,
+        ambient: f64,
+        outer_h: f64,
         dt: f64,
         wire_held: bool,
-    ) -> Result<SheathStepHeatOf<R>> {
+    ) -> Result<SheathStepHeat> {
         let m = self.nodes();
         if temps.len() != m {
             return Err(SmaError::arg(
@@ -451,109 +460,9 @@ impl SheathCell {
         if !(dt.is_finite() && dt >= 0.0) {
             return Err(SmaError::arg("dt", dt, "a finite value >= 0"));
         }
-        let s = R::splat;
-        let g_out = self.outer_conductance(outer_h);
-        let alpha = 1.0 / (GAMMA * (2.0 - GAMMA));
-        let beta = (1.0 - GAMMA) * (1.0 - GAMMA) / (GAMMA * (2.0 - GAMMA));
-        let delta = (1.0 - GAMMA) / (2.0 - GAMMA);
-        let flux_out = |t: &[R]| g_out * (t[m - 1] - ambient);
-        let flux_contact = |t: &[R]| {
-            if m > 1 {
-                s(self.conductance[0]) * (t[0] - t[1])
-            } else {
-                s(0.0)
-            }
-        };
-        let mut t_n = [R::default(); MAX_SHELLS + 1];
-        t_n[..m].copy_from_slice(temps);
-        let (out_n, contact_n) = (flux_out(&t_n[..m]), flux_contact(&t_n[..m]));
-
-        // Stage 1 (trapezoid to gamma dt): (C + c A) T_g = (C - c A) T_n + gamma dt b.
-        let c1 = 0.5 * GAMMA * dt;
-        let mut rhs = [R::default(); MAX_SHELLS + 1];
-        for (i, r) in rhs[..m].iter_mut().enumerate() {
-            let mut a_t = s(0.0); // (A T_n)_i
-            if i > 0 {
-                a_t += s(self.conductance[i - 1]) * (t_n[i] - t_n[i - 1]);
-            }
-            if i + 1 < m {
-                a_t += s(self.conductance[i]) * (t_n[i] - t_n[i + 1]);
-            }
-            if i + 1 == m {
-                a_t += g_out * t_n[i];
-            }
-            let mut b = s(0.0);
-            if i == 0 {
-                b += wire_power;
-            }
-            if i + 1 == m {
-                b += g_out * ambient;
-            }
-            *r = s(self.capacity[i]) * t_n[i] - s(c1) * a_t + s(GAMMA * dt) * b;
-        }
-        if wire_held {
-            rhs[0] = t_n[0];
-        }
-        let mut t_g = [R::default(); MAX_SHELLS + 1];
-        self.solve(c1, g_out, &rhs[..m], &mut t_g[..m], wire_held);
-        let (out_g, contact_g) = (flux_out(&t_g[..m]), flux_contact(&t_g[..m]));
-
-        // Stage 2 (BDF2): (C + d A) T_1 = C (alpha T_g - beta T_n) + d b.
-        let c2 = delta * dt;
-        for (i, r) in rhs[..m].iter_mut().enumerate() {
-            let mut b = s(0.0);
-            if i == 0 {
-                b += wire_power;
-            }
-            if i + 1 == m {
-                b += g_out * ambient;
-            }
-            *r = s(self.capacity[i]) * (s(alpha) * t_g[i] - s(beta) * t_n[i]) + s(c2) * b;
-        }
-        if wire_held {
-            rhs[0] = t_n[0];
-        }
-        self.solve(c2, g_out, &rhs[..m], temps, wire_held);
-        let (out_1, contact_1) = (flux_out(temps), flux_contact(temps));
-        let w_tr = s(alpha * GAMMA * 0.5 * dt);
-        let w_bdf = s(delta * dt);
-        Ok(SheathStepHeatOf {
-            to_ambient: w_tr * (out_n + out_g) + w_bdf * out_1,
-            wire_to_sheath: w_tr * (contact_n + contact_g) + w_bdf * contact_1,
-        })
-    }
-
-    /// Solve `(C + c A) x = rhs` (Thomas algorithm; the matrix is symmetric, positive definite
-    /// and diagonally dominant, so no pivoting is needed). `wire_held`: row 0 is `x_0 = rhs_0`.
-    fn solve<R: Real>(&self, c: f64, g_out: R, rhs: &[R], x: &mut [R], wire_held: bool) {
-        let m = rhs.len();
-        let s = R::splat;
-        let mut upper = [R::default(); MAX_SHELLS + 1];
-        let mut prev_upper = s(0.0);
-        let mut prev_x = s(0.0);
-        for i in 0..m {
-            let g_left = if i > 0 { self.conductance[i - 1] } else { 0.0 };
-            let g_right = if i + 1 < m { self.conductance[i] } else { 0.0 };
-            let mut diag = s(self.capacity[i] + c * (g_left + g_right));
-            if i + 1 == m {
-                diag += s(c) * g_out;
-            }
-            let lower = s(-c * g_left);
-            let (u, xi) = if wire_held && i == 0 {
-                (s(0.0), rhs[0])
-            } else {
-                let denom = diag - lower * prev_upper;
-                (s(-c * g_right) / denom, (rhs[i] - lower * prev_x) / denom)
-            };
-            upper[i] = u;
-            x[i] = xi;
-            prev_upper = u;
-            prev_x = xi;
-        }
-        for i in (0..m.saturating_sub(1)).rev() {
-            let next = x[i + 1];
-            x[i] = x[i] - upper[i] * next;
-        }
+        let mut tr = TrBdf2::default();
+        tr.factorise(self, outer_h, dt, wire_held);
+        Ok(tr.step(self, temps, wire_power, ambient))
     }
 
     /// The wire's temperature rise at each of `times` (s, increasing) after a step of `power`
@@ -576,6 +485,187 @@ impl SheathCell {
     }
 }
 
+impl<R> SheathCellOf<R> {
+    /// Number of shells.
+    pub fn shells(&self) -> usize {
+        self.conductance.len()
+    }
+
+    /// Number of temperatures of the cell (wire and shells).
+    pub fn nodes(&self) -> usize {
+        self.capacity.len()
+    }
+}
+
+impl<R: Real> SheathCellOf<R> {
+    /// Conductance from the outermost node to the surroundings for a surface coefficient
+    /// `h` (W/(m^2 K)), W/K.
+    #[inline(always)]
+    fn outer_conductance(&self, h: R) -> R {
+        let a = h * self.outer_area;
+        a / (R::splat(1.0) + a * self.face_resistance)
+    }
+}
+
+/// TR-BDF2 on one cell: the two stage matrices `(C + c A)` (`c = gamma dt / 2` for the
+/// trapezoid to `gamma dt`, `delta dt` for the BDF2 stage) factorised for one step size and
+/// surface coefficient, and the stage temperatures. The factors are a function of the cell,
+/// `dt` and `outer_h` alone, so several states step with one factorisation (the bank's held
+/// wire and its unit response) and give the bits of a step of each alone. Allocation-free
+/// once sized.
+#[derive(Debug, Clone, Default)]
+pub(crate) struct TrBdf2<R> {
+    dt: f64,
+    g_out: R,
+    wire_held: bool,
+    /// Per stage and node: the sub-diagonal, the pivot and the super-diagonal over the pivot
+    /// (the Thomas algorithm's factors; the matrix is symmetric, positive definite and
+    /// diagonally dominant, so no pivoting is needed).
+    lower: [Vec<R>; 2],
+    pivot: [Vec<R>; 2],
+    upper: [Vec<R>; 2],
+    t_n: Vec<R>,
+    t_g: Vec<R>,
+    rhs: Vec<R>,
+}
+
+impl<R: Real> TrBdf2<R> {
+    /// Factorise both stages of a step of `dt` seconds of `cell` with surface coefficient
+    /// `outer_h`. `wire_held`: row 0 is the wire held at its temperature (`x_0 = T_0`).
+    #[inline(always)]
+    pub(crate) fn factorise(&mut self, cell: &SheathCellOf<R>, outer_h: R, dt: f64, wire_held: bool) {
+        let s = R::splat;
+        let m = cell.nodes();
+        let g_out = cell.outer_conductance(outer_h);
+        (self.dt, self.g_out, self.wire_held) = (dt, g_out, wire_held);
+        for v in [&mut self.t_n, &mut self.t_g, &mut self.rhs] {
+            v.resize(m, R::default());
+        }
+        for (k, c) in [(0, 0.5 * GAMMA * dt), (1, DELTA * dt)] {
+            let (lower, pivot, upper) = (&mut self.lower[k], &mut self.pivot[k], &mut self.upper[k]);
+            for v in [&mut *lower, &mut *pivot, &mut *upper] {
+                v.resize(m, R::default());
+            }
+            let mut prev_upper = s(0.0);
+            for i in 0..m {
+                let g_left = if i > 0 { cell.conductance[i - 1] } else { s(0.0) };
+                let g_right = if i + 1 < m { cell.conductance[i] } else { s(0.0) };
+                let mut diag = cell.capacity[i] + s(c) * (g_left + g_right);
+                if i + 1 == m {
+                    diag += s(c) * g_out;
+                }
+                lower[i] = s(-c) * g_left;
+                if wire_held && i == 0 {
+                    upper[i] = s(0.0);
+                } else {
+                    pivot[i] = diag - lower[i] * prev_upper;
+                    upper[i] = s(-c) * g_right / pivot[i];
+                }
+                prev_upper = upper[i];
+            }
+        }
+    }
+
+    /// Solve stage `k`'s `(C + c A) x = rhs` with the factors into `x`.
+    #[inline(always)]
+    fn solve(&self, k: usize, rhs: &[R], x: &mut [R]) {
+        let m = rhs.len();
+        let (lower, pivot, upper) = (&self.lower[k], &self.pivot[k], &self.upper[k]);
+        let mut prev_x = R::splat(0.0);
+        for i in 0..m {
+            x[i] = if self.wire_held && i == 0 {
+                rhs[0]
+            } else {
+                (rhs[i] - lower[i] * prev_x) / pivot[i]
+            };
+            prev_x = x[i];
+        }
+        for i in (0..m.saturating_sub(1)).rev() {
+            let next = x[i + 1];
+            x[i] = x[i] - upper[i] * next;
+        }
+    }
+
+    /// One step of the factorised size of `temps` (the cell's nodes, updated in place), a
+    /// constant `wire_power` in the wire and surroundings at `ambient`: the heat given to the
+    /// surroundings and passed into the silicone, accumulated with the scheme's own stage
+    /// weights (so the energy balance closes to rounding).
+    #[inline(always)]
+    pub(crate) fn step(
+        &mut self,
+        cell: &SheathCellOf<R>,
+        temps: &mut [R],
+        wire_power: R,
+        ambient: R,
+    ) -> SheathStepHeatOf<R> {
+        let s = R::splat;
+        let (m, dt, g_out) = (cell.nodes(), self.dt, self.g_out);
+        let flux_out = |t: &[R]| g_out * (t[m - 1] - ambient);
+        let flux_contact = |t: &[R]| {
+            if m > 1 {
+                cell.conductance[0] * (t[0] - t[1])
+            } else {
+                s(0.0)
+            }
+        };
+        // The sources: the wire's power and the surroundings through the outer face.
+        let source = |i: usize| {
+            let mut b = s(0.0);
+            if i == 0 {
+                b += wire_power;
+            }
+            if i + 1 == m {
+                b += g_out * ambient;
+            }
+            b
+        };
+        let mut rhs = std::mem::take(&mut self.rhs);
+        let mut t_n = std::mem::take(&mut self.t_n);
+        let mut t_g = std::mem::take(&mut self.t_g);
+        t_n.copy_from_slice(temps);
+        let (out_n, contact_n) = (flux_out(&t_n), flux_contact(&t_n));
+
+        // Stage 1 (trapezoid to gamma dt): (C + c A) T_g = (C - c A) T_n + gamma dt b.
+        let c1 = 0.5 * GAMMA * dt;
+        for (i, r) in rhs.iter_mut().enumerate() {
+            let mut a_t = s(0.0); // (A T_n)_i
+            if i > 0 {
+                a_t += cell.conductance[i - 1] * (t_n[i] - t_n[i - 1]);
+            }
+            if i + 1 < m {
+                a_t += cell.conductance[i] * (t_n[i] - t_n[i + 1]);
+            }
+            if i + 1 == m {
+                a_t += g_out * t_n[i];
+            }
+            *r = cell.capacity[i] * t_n[i] - s(c1) * a_t + s(GAMMA * dt) * source(i);
+        }
+        if self.wire_held {
+            rhs[0] = t_n[0];
+        }
+        self.solve(0, &rhs, &mut t_g);
+        let (out_g, contact_g) = (flux_out(&t_g), flux_contact(&t_g));
+
+        // Stage 2 (BDF2): (C + d A) T_1 = C (alpha T_g - beta T_n) + d b.
+        let c2 = DELTA * dt;
+        for (i, r) in rhs.iter_mut().enumerate() {
+            *r = cell.capacity[i] * (s(ALPHA) * t_g[i] - s(BETA) * t_n[i]) + s(c2) * source(i);
+        }
+        if self.wire_held {
+            rhs[0] = t_n[0];
+        }
+        self.solve(1, &rhs, temps);
+        let (out_1, contact_1) = (flux_out(temps), flux_contact(temps));
+        (self.rhs, self.t_n, self.t_g) = (rhs, t_n, t_g);
+        let w_tr = s(ALPHA * GAMMA * 0.5 * dt);
+        let w_bdf = s(DELTA * dt);
+        SheathStepHeatOf {
+            to_ambient: w_tr * (out_n + out_g) + w_bdf * out_1,
+            wire_to_sheath: w_tr * (contact_n + contact_g) + w_bdf * contact_1,
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     // In the crate: the lanes (`crate::num`) are crate-private.
@@ -585,33 +675,64 @@ mod tests {
 
     #[test]
     fn lanes_compute_what_each_wire_computes_alone() {
+        // Four different cells (wire radii and contact), free and with the wire held, several
+        // step sizes: every lane has the bits of its cell stepped alone.
         let s = Sheath::ecoflex_00_30(2.4e-3, 25e-3, 8, 0.15e-3, Some(16)).unwrap();
-        let cell = s.cell(0.075e-3, 6450.0 * 837.0, 0.080).unwrap();
-        let powers = [0.0, 1.0, 3.0, 6.0];
-        let hs = [5.0, 10.0, 20.0, 0.0];
-        let mut lanes = vec![L4::splat(25.0); cell.nodes()];
-        let mut alone: Vec<Vec<f64>> = (0..4).map(|_| vec![25.0; cell.nodes()]).collect();
-        for _ in 0..200 {
-            let heat = cell
-                .step(
-                    &mut lanes,
-                    L4::from_fn(|l| powers[l]),
-                    L4::splat(25.0),
-                    L4::from_fn(|l| hs[l]),
-                    1e-3,
+        let radii = [0.075e-3, 0.05e-3, 0.1e-3, 0.0635e-3];
+        let cells: Vec<SheathCell> = radii
+            .iter()
+            .enumerate()
+            .map(|(l, &r)| {
+                let contact = if l == 2 { 3e4 } else { f64::INFINITY };
+                let s = Sheath::new(
+                    s.cell_radius,
+                    s.conductivity,
+                    s.density,
+                    s.specific_heat,
+                    s.outer_h,
+                    s.outer_area_ratio,
+                    s.shells,
+                    contact,
                 )
                 .unwrap();
-            for l in 0..4 {
-                let h1 = cell
-                    .step(&mut alone[l], powers[l], 25.0, hs[l], 1e-3)
+                s.cell(r, 6450.0 * 837.0, 0.080).unwrap()
+            })
+            .collect();
+        let lane_cell = SheathCell::lanes::<4, L4>(std::array::from_fn(|l| &cells[l]));
+        let powers = [0.0, 1.0, 3.0, 6.0];
+        let hs = [5.0, 10.0, 20.0, 0.0];
+        for held in [false, true] {
+            let mut lanes = vec![L4::splat(25.0); lane_cell.nodes()];
+            let mut alone: Vec<Vec<f64>> = (0..4).map(|_| vec![25.0; cells[0].nodes()]).collect();
+            if held {
+                lanes[0] = L4::from_fn(|l| 80.0 + l as f64);
+                for (l, a) in alone.iter_mut().enumerate() {
+                    a[0] = 80.0 + l as f64;
+                }
+            }
+            let mut tr = TrBdf2::default();
+            for k in 0..200 {
+                let dt = [1e-3, 1.3e-4, 2e-2][k % 3];
+                tr.factorise(&lane_cell, L4::from_fn(|l| hs[l]), dt, held);
+                let heat = tr.step(&lane_cell, &mut lanes, L4::from_fn(|l| powers[l]), L4::splat(25.0));
+                for l in 0..4 {
+                    let h1 = if held {
+                        cells[l].step_with_wire_held(&mut alone[l], 25.0, hs[l], dt)
+                    } else {
+                        cells[l].step(&mut alone[l], powers[l], 25.0, hs[l], dt)
+                    }
                     .unwrap();
-                assert_eq!(heat.to_ambient.lane(l), h1.to_ambient);
+                    assert_eq!(heat.to_ambient.lane(l).to_bits(), h1.to_ambient.to_bits());
+                    assert_eq!(heat.wire_to_sheath.lane(l).to_bits(), h1.wire_to_sheath.to_bits());
+                }
             }
-        }
-        for (l, wire) in alone.iter().enumerate() {
-            for (a, b) in lanes.iter().zip(wire) {
-                assert_eq!(a.lane(l), *b);
+            for (l, wire) in alone.iter().enumerate() {
+                for (a, b) in lanes.iter().zip(wire) {
+                    assert_eq!(a.lane(l).to_bits(), b.to_bits());
+                }
             }
+            // The run moved the cells (not a comparison of untouched values).
+            assert!(alone.iter().all(|w| w[1] > 26.0));
         }
     }
 }
