@@ -699,7 +699,7 @@ mod tests {
             })
             .collect();
         let lane_cell = SheathCell::lanes::<4, L4>(std::array::from_fn(|l| &cells[l]));
-        let powers = [0.0, 1.0, 3.0, 6.0];
+        let powers = [0.5, 1.0, 3.0, 6.0];
         let hs = [5.0, 10.0, 20.0, 0.0];
         for held in [false, true] {
             let mut lanes = vec![L4::splat(25.0); lane_cell.nodes()];
