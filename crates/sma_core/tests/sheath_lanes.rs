@@ -42,7 +42,9 @@ fn bank(which: &[usize]) -> Bank {
     let d = sp.params.get(P::Diameter);
     let diameters = which
         .iter()
-        .flat_map(|&s| (0..WIRES).map(move |w| d * (1.0 + 0.01 * ((twin(s) * 7 + w * 3) % 5) as f64)))
+        .flat_map(|&s| {
+            (0..WIRES).map(move |w| d * (1.0 + 0.01 * ((twin(s) * 7 + w * 3) % 5) as f64))
+        })
         .collect();
     sp.overrides = vec![(P::Diameter as usize, diameters)];
     let cast = Sheath::ecoflex_00_30(2.4e-3, 25e-3, 8, 0.15e-3, Some(4)).unwrap();

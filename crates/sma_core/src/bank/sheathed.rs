@@ -414,7 +414,9 @@ pub(super) fn integrate_lane_group<const N: usize, L: LaneVec<N>>(
         duty,
     } = lw;
     cells.clear();
-    cells.extend((0..w).map(|j| SheathCell::lanes(std::array::from_fn(|l| &block.cells[(s + l) * w + j]))));
+    cells.extend(
+        (0..w).map(|j| SheathCell::lanes(std::array::from_fn(|l| &block.cells[(s + l) * w + j]))),
+    );
     shells.clear();
     let stored = &block.state.shells;
     shells.extend((0..w * ns).map(|k| L::from_fn(|l| stored[(s + l) * w * ns + k])));
@@ -490,7 +492,11 @@ pub(super) fn integrate_lane_group<const N: usize, L: LaneVec<N>>(
                     // Alone from where it left, with the interval's loss law.
                     let i = s + l;
                     let ctx = system_ctx(call, &consts[l * w..(l + 1) * w], block.load_scale[i]);
-                    let sd = lane_drive(&level[l * nc..(l + 1) * nc], &duty[l * nc..(l + 1) * nc], t0);
+                    let sd = lane_drive(
+                        &level[l * nc..(l + 1) * nc],
+                        &duty[l * nc..(l + 1) * nc],
+                        t0,
+                    );
                     let st = &mut block.state;
                     let (mut y, mut d) = (st.y.column_mut(i), st.disc.column_mut(i));
                     let job = Job {
@@ -552,9 +558,23 @@ pub(super) fn integrate_lane_group<const N: usize, L: LaneVec<N>>(
             // A neighbour failed: the others finish the call alone from the next interval.
             let own = block.consts[i * w..(i + 1) * w].to_vec();
             let ctx = system_ctx(call, &own, block.load_scale[i]);
-            let sd = lane_drive(&level[l * nc..(l + 1) * nc], &duty[l * nc..(l + 1) * nc], t0);
+            let sd = lane_drive(
+                &level[l * nc..(l + 1) * nc],
+                &duty[l * nc..(l + 1) * nc],
+                t0,
+            );
             let at = (parts, k);
-            integrate_intervals(&ctx, &call.run, call.outer_h, block, i, at, &sd, steps[l], work);
+            integrate_intervals(
+                &ctx,
+                &call.run,
+                call.outer_h,
+                block,
+                i,
+                at,
+                &sd,
+                steps[l],
+                work,
+            );
         }
     }
 }

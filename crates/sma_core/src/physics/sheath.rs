@@ -533,7 +533,13 @@ impl<R: Real> TrBdf2<R> {
     /// Factorise both stages of a step of `dt` seconds of `cell` with surface coefficient
     /// `outer_h`. `wire_held`: row 0 is the wire held at its temperature (`x_0 = T_0`).
     #[inline(always)]
-    pub(crate) fn factorise(&mut self, cell: &SheathCellOf<R>, outer_h: R, dt: f64, wire_held: bool) {
+    pub(crate) fn factorise(
+        &mut self,
+        cell: &SheathCellOf<R>,
+        outer_h: R,
+        dt: f64,
+        wire_held: bool,
+    ) {
         let s = R::splat;
         let m = cell.nodes();
         let g_out = cell.outer_conductance(outer_h);
@@ -542,14 +548,23 @@ impl<R: Real> TrBdf2<R> {
             v.resize(m, R::default());
         }
         for (k, c) in [(0, 0.5 * GAMMA * dt), (1, DELTA * dt)] {
-            let (lower, pivot, upper) = (&mut self.lower[k], &mut self.pivot[k], &mut self.upper[k]);
+            let (lower, pivot, upper) =
+                (&mut self.lower[k], &mut self.pivot[k], &mut self.upper[k]);
             for v in [&mut *lower, &mut *pivot, &mut *upper] {
                 v.resize(m, R::default());
             }
             let mut prev_upper = s(0.0);
             for i in 0..m {
-                let g_left = if i > 0 { cell.conductance[i - 1] } else { s(0.0) };
-                let g_right = if i + 1 < m { cell.conductance[i] } else { s(0.0) };
+                let g_left = if i > 0 {
+                    cell.conductance[i - 1]
+                } else {
+                    s(0.0)
+                };
+                let g_right = if i + 1 < m {
+                    cell.conductance[i]
+                } else {
+                    s(0.0)
+                };
                 let mut diag = cell.capacity[i] + s(c) * (g_left + g_right);
                 if i + 1 == m {
                     diag += s(c) * g_out;
@@ -714,7 +729,12 @@ mod tests {
             for k in 0..200 {
                 let dt = [1e-3, 1.3e-4, 2e-2][k % 3];
                 tr.factorise(&lane_cell, L4::from_fn(|l| hs[l]), dt, held);
-                let heat = tr.step(&lane_cell, &mut lanes, L4::from_fn(|l| powers[l]), L4::splat(25.0));
+                let heat = tr.step(
+                    &lane_cell,
+                    &mut lanes,
+                    L4::from_fn(|l| powers[l]),
+                    L4::splat(25.0),
+                );
                 for l in 0..4 {
                     let h1 = if held {
                         cells[l].step_with_wire_held(&mut alone[l], 25.0, hs[l], dt)
@@ -723,7 +743,10 @@ mod tests {
                     }
                     .unwrap();
                     assert_eq!(heat.to_ambient.lane(l).to_bits(), h1.to_ambient.to_bits());
-                    assert_eq!(heat.wire_to_sheath.lane(l).to_bits(), h1.wire_to_sheath.to_bits());
+                    assert_eq!(
+                        heat.wire_to_sheath.lane(l).to_bits(),
+                        h1.wire_to_sheath.to_bits()
+                    );
                 }
             }
             for (l, wire) in alone.iter().enumerate() {
