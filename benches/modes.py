@@ -130,9 +130,10 @@ def run(n: int, span: float, repeats: int, quick: bool) -> dict:
     sheathed = [s for s in SHELLS if f"liang_rogers, RK4, sheath {s} shells" in rows]
     if len(sheathed) >= 2:
         for t in (1, 2):
-            ns = [1e9 / rows[f"liang_rogers, RK4, sheath {s} shells"][f"{t}T"]["median"] for s in sheathed]
+            cast = [rows[f"liang_rogers, RK4, sheath {s} shells"][f"{t}T"] for s in sheathed]
+            ns = [1e9 / r["median"] for r in cast]
             slope, intercept = np.polyfit(sheathed, ns, 1)
-            cpu = [rows[f"liang_rogers, RK4, sheath {s} shells"][f"{t}T"]["cpu_ns_per_wire_step"] for s in sheathed]
+            cpu = [r["cpu_ns_per_wire_step"] for r in cast]
             cpu_slope, cpu_intercept = np.polyfit(sheathed, cpu, 1)
             bare = rows["liang_rogers, RK4, averaged PWM"][f"{t}T"]
             out[f"sheath_{t}T"] = {"shells": sheathed, "ns_per_wire_step_per_shell": float(slope),
