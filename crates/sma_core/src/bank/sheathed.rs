@@ -356,12 +356,14 @@ fn integrate_intervals(
     record(block, i, out);
 }
 
-/// Whether a call on a sheathed block runs its lane groups through the lane kernel (fixed-step
-/// RK4, averaged PWM, no joint or prescribed load, the Liang-Rogers law): its step if so.
+/// Whether a call on a sheathed block runs its lane groups through the lane kernel (the lanes
+/// not switched off, fixed-step RK4, averaged PWM, no joint or prescribed load, the Liang-Rogers
+/// law): its step if so.
 pub(super) fn lane_step(call: &Call, block: &Block) -> Option<f64> {
     match call.run.method {
         Method::Rk4 { dt }
-            if !block.cells.is_empty()
+            if crate::dispatch::lanes_enabled()
+                && !block.cells.is_empty()
                 && block.brinson.is_empty()
                 && call.temperature.is_none()
                 && lanes::eligible(call.shared.load, call.drive.resolved_period.is_some()) =>
