@@ -148,7 +148,10 @@ fn run(which: &[usize], case: Case, threads: usize) -> (Vec<Vec<u64>>, Vec<u64>)
 fn check(case: Case) -> Vec<u64> {
     let all: Vec<usize> = (0..N).collect();
     // Each system in a bank of its own: never in a lane group.
-    let alone: Vec<Vec<u64>> = all.iter().map(|&s| run(&[s], case, 1).0.remove(0)).collect();
+    let alone: Vec<Vec<u64>> = all
+        .iter()
+        .map(|&s| run(&[s], case, 1).0.remove(0))
+        .collect();
     assert_eq!(alone[8], alone[5]);
     assert_ne!(alone[0], alone[1], "the systems differ from each other");
     let levels: Vec<SimdLevel> = SimdLevel::ALL
@@ -191,7 +194,10 @@ fn sheathed_lanes_give_the_bits_of_each_system_alone() {
     for case in [Case::OwnCoefficient, Case::Natural, Case::Brinson] {
         let mut b = bank(&[0], case);
         current(&mut b, 0.3, AMPS[0], rk4(1e-4));
-        let (q, e_el) = (b.sheath_stored_heat().unwrap()[0], b.wire_var(wv::E_EL).unwrap()[0]);
+        let (q, e_el) = (
+            b.sheath_stored_heat().unwrap()[0],
+            b.wire_var(wv::E_EL).unwrap()[0],
+        );
         assert!(q > 0.1 * e_el, "{case:?}: {q} J of {e_el} J in the cast");
     }
 }
