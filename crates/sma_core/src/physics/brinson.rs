@@ -635,6 +635,20 @@ impl BrinsonLaw {
         t: f64,
         unrecoverable: f64,
     ) -> Result<StrainResponse> {
+        self.solve_strain_from(s, eps, t, unrecoverable, f64::NAN)
+    }
+
+    /// [`BrinsonLaw::solve_strain_with`] with the stress iteration started at `guess`, Pa (a
+    /// nearby solution's stress carried along its tangent saves iterations; NaN: the elastic
+    /// predictor of the state's fractions). The solution is the same to [`STRESS_TOLERANCE`].
+    pub fn solve_strain_from(
+        &self,
+        s: &BrinsonState,
+        eps: f64,
+        t: f64,
+        unrecoverable: f64,
+        guess: f64,
+    ) -> Result<StrainResponse> {
         let g = unrecoverable;
         if !(g.is_finite() && (0.0..=1.0).contains(&g)) {
             return Err(SmaError::arg("unrecoverable", g, "in [0, 1]"));
@@ -666,8 +680,13 @@ impl BrinsonLaw {
             0.0,
             self.p.e_a.max(self.p.e_m) * eps.max(0.0) + th.max(0.0) + 1.0,
         );
-        // Start from the elastic predictor of the present phases.
-        let mut sigma = (self.stress(eps, t, s.xi_s, s.xi_t)).clamp(lo, hi);
+        // Start from the guess, or the elastic predictor of the present phases.
+        let start = if guess.is_finite() {
+            guess
+        } else {
+            self.stress(eps, t, s.xi_s, s.xi_t)
+        };
+        let mut sigma = start.clamp(lo, hi);
         let mut iterations = 0;
         let (mut ph, mut r) = (ph0, r0);
         while iterations < MAX_ITER {

@@ -49,10 +49,19 @@ struct Eval {
     sigma: f64,
     phases: Phases,
     slack: bool,
-    /// `A/L_A d sigma/d eps`: the wire's share of its SDS's stiffness, N/m.
+    /// `A/L_A d sigma/d eps` along the wire's solution (with its temperature's response to
+    /// the strain through the latent heat): the wire's share of its SDS's stiffness, N/m.
     stiffness: f64,
     /// Present length, m (taut: the SDS's; slack: its stress-free length).
     length: f64,
+    /// The SDS's contraction and the wire's strain (from `L_A`) of the evaluation, m and 1.
+    x: f64,
+    eps: f64,
+    /// `dT/dx` along the solution, K/m, and the stress's `d sigma/d eps` and `d sigma/dT` at
+    /// fixed temperature and strain, Pa and Pa/K: the next evaluation's predictors.
+    dt_dx: f64,
+    dsigma_deps: f64,
+    dsigma_dt: f64,
 }
 
 /// One system's step: its constants, laws and work arrays.
@@ -102,6 +111,11 @@ impl<'a> System<'a> {
                     slack: false,
                     stiffness: 0.0,
                     length: 0.0,
+                    x: f64::NAN,
+                    eps: f64::NAN,
+                    dt_dx: 0.0,
+                    dsigma_deps: 0.0,
+                    dsigma_dt: 0.0,
                 };
                 nw
             ],
@@ -194,8 +208,14 @@ impl<'a> System<'a> {
                     self.trial[b + wv::EPS] = c.eps_r + (e.length - c.length) / c.length;
                 }
                 thermal(ctx, &self.trial, &sd, &mut self.sc);
+                let mut same = true;
                 for w in 0..nw {
                     self.p1[w] = self.sc.w[w].power;
+                    same &= self.p1[w] == self.p0[w];
+                }
+                if same {
+                    // The end's power is the start's (no current): the first pass was the step.
+                    break;
                 }
             }
         }
@@ -250,28 +270,46 @@ impl<'a> System<'a> {
     }
 
     /// Wire `w` at contraction `x` of its SDS: its temperature from the enthalpy balance (or
-    /// as prescribed) and its stress and phases from the strain, into `evals[w]`.
+    /// as prescribed) and its stress and phases from the strain, into `evals[w]`. The roots
+    /// start from the wire's last evaluation carried along its tangents (temperature along
+    /// `dT/dx`, stress along `d sigma/d eps` and `d sigma/dT`).
     fn wire_at(&mut self, w: usize, x: f64, phases: &[BrinsonState]) {
         let c = &self.ctx.consts[w];
         let bw = &self.wires[w];
         let st = &phases[w];
         let s0 = self.start[w];
+        let prev = self.evals[w];
         let eps = (c.length - x) / bw.austenite_length - 1.0 - s0.plastic;
         let g = s0.unrecoverable;
+        // The stress's predictor at temperature `t`, from the last solve (NaN: none yet).
+        let mut base = (
+            prev.t,
+            prev.sigma + prev.dsigma_deps * (eps - prev.eps),
+            prev.dsigma_dt,
+        );
         let mut last = None;
         if s0.held.is_finite() {
+            let guess = base.1 + base.2 * (s0.held - base.0);
             last = bw
                 .law
-                .solve_strain_with(st, eps, s0.held, g)
+                .solve_strain_from(st, eps, s0.held, g, guess)
                 .ok()
-                .map(|r| (s0.held, r));
+                .map(|r| (s0.held, r, f64::INFINITY));
         } else {
             let (cap, lat, half) = (c.heat_capacity, c.latent_energy, self.half);
+            let moved = prev.dt_dx * (x - prev.x);
+            let t_guess = if moved.is_finite() {
+                prev.t + moved
+            } else {
+                prev.t
+            };
             increasing_root(
                 |t| {
-                    let Ok(r) = bw.law.solve_strain_with(st, eps, t, g) else {
+                    let guess = base.1 + base.2 * (t - base.0);
+                    let Ok(r) = bw.law.solve_strain_from(st, eps, t, g, guess) else {
                         return (f64::NAN, f64::NAN);
                     };
+                    base = (t, r.sigma, r.dsigma_dt);
                     let ph = &r.phases;
                     let dxi_dt = ph.dxi_s_dt
                         + ph.dxi_t_dt
@@ -279,31 +317,46 @@ impl<'a> System<'a> {
                     let (l, dl) = loss(c, t);
                     let g = cap * (t - s0.t) - lat * (ph.xi() - s0.xi) - s0.q + half * l;
                     let dg = cap - lat * dxi_dt + half * dl;
-                    last = Some((t, r));
+                    last = Some((t, r, dg));
                     (g, dg)
                 },
-                self.evals[w].t,
+                t_guess,
                 1.0,
                 T_TOL,
             );
         }
         let e = &mut self.evals[w];
         match last {
-            Some((t, r)) => {
+            Some((t, r, dg)) => {
+                let ph = &r.phases;
                 let length = if r.slack {
-                    let ph = &r.phases;
                     let free = bw.law.strain(0.0, t, ph.xi_s, ph.xi_t);
                     bw.austenite_length * (1.0 + free + (s0.plastic + new_plastic(c, &s0, st, ph)))
                 } else {
                     c.length - x
+                };
+                // The temperature's response to the strain at constant heat, through the
+                // transformation's latent heat: `dT/d eps = -(dg/d eps)/(dg/dT)` (none when
+                // held).
+                let dxi_dsigma = ph.dxi_s_dsigma + ph.dxi_t_dsigma;
+                let dt_deps = if dg > 0.0 && dg.is_finite() {
+                    c.latent_energy * dxi_dsigma * r.dsigma_deps / dg
+                } else {
+                    0.0
                 };
                 *e = Eval {
                     t,
                     sigma: r.sigma,
                     phases: r.phases,
                     slack: r.slack,
-                    stiffness: c.area / bw.austenite_length * r.dsigma_deps,
+                    stiffness: c.area / bw.austenite_length
+                        * (r.dsigma_deps + r.dsigma_dt * dt_deps),
                     length,
+                    x,
+                    eps,
+                    dt_dx: -dt_deps / bw.austenite_length,
+                    dsigma_deps: r.dsigma_deps,
+                    dsigma_dt: r.dsigma_dt,
                 };
             }
             None => {
@@ -540,8 +593,8 @@ fn loss(c: &WireConsts, t: f64) -> (f64, f64) {
 
 /// The root of an increasing function `f` (value and slope) from `x0`: Newton steps kept inside
 /// the bracket found so far (false position when a step leaves it), an expanding search while
-/// one side is open. A Newton step below `tol` is confirmed by a step of `2 tol` that must close
-/// the bracket; if it does not (the slope was overestimated, as at a wire's slack edge or a
+/// one side is open. A Newton step below `tol/2` is confirmed by going `tol/2` beyond it, which
+/// must close the bracket; if it does not (the slope was overestimated, as at a wire's slack edge or a
 /// branch's frontier, where the slope jumps), Newton is dropped for false position. False
 /// position is the Illinois variant (the end kept twice has its value halved), superlinear on a
 /// kinked function where bisection needs a step per bit, with bisection when a point falls
@@ -596,7 +649,7 @@ fn increasing_root(mut f: impl FnMut(f64) -> (f64, f64), x0: f64, scale: f64, to
         } else {
             f64::NAN
         };
-        if step.abs() <= tol {
+        if step.abs() <= 0.5 * tol {
             if step.abs() <= 0.1 * newton.abs() && step.abs() <= 1e-3 * tol {
                 // Quadratic convergence (a step a tenth of the last or less): the error at `x`
                 // is about this step, far below `tol` (a thousandth: room for a slope that jumps
@@ -605,7 +658,9 @@ fn increasing_root(mut f: impl FnMut(f64) -> (f64, f64), x0: f64, scale: f64, to
                 // below.
                 return x;
             }
-            step = 2.0 * tol * dir;
+            // Half a tolerance beyond the Newton point: if it closes the bracket, the bracket
+            // is at most `tol` wide and the root is found with this one evaluation.
+            step += 0.5 * tol * dir;
             confirming = true;
         }
         newton = f64::NAN;
