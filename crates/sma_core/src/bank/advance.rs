@@ -56,147 +56,266 @@ struct Held {
 }
 
 /// Advance every system of `block` (whose first system is system `first` of the bank).
+///
+/// Each lane kernel goes through [`dispatch::run`] on its own, so that each becomes its own
+/// function per instruction set. Held in one function, the kernels made one function per
+/// instruction set that LLVM's loop passes (whose cost grows faster than the function's size)
+/// took 34 CPU-minutes to optimise.
 pub(super) fn advance_block(call: &Call, first: usize, block: &mut Block) {
-    dispatch::run(BlockTask { call, first, block });
+    let method = call.run.method;
+    let plain = call.temperature.is_none() && block.cells.is_empty() && block.brinson.is_empty();
+    let lanes_on = dispatch::lanes_enabled();
+    // Systems that keep their own time in the lanes: every adaptive call, and the RK4 calls
+    // that cannot share one partition of the call (resolved PWM, breakpoints, a joint).
+    let lock_step = lanes::eligible(call.shared.load, call.drive.resolved_period.is_some());
+    if plain && lanes_on && (matches!(method, Method::Adaptive { .. }) || !lock_step) {
+        advance_block_each(call, first, block);
+        flag_out_of_range(block, call.shared.topo.wires());
+        return;
+    }
+    match method {
+        // Here the call shares one partition: lane groups in lock-step.
+        Method::Rk4 { dt } if plain && lanes_on => {
+            dispatch::run(LockStepTask {
+                call,
+                first,
+                block,
+                dt,
+            });
+        }
+        // A sheathed block's lane groups run the coupling in `sheathed` around the lane kernel.
+        _ => match super::sheathed::lane_step(call, block) {
+            Some(dt) => dispatch::run(SheathTask {
+                call,
+                first,
+                block,
+                dt,
+            }),
+            None => advance_groups(call, first, block, &mut NoLanes),
+        },
+    }
 }
 
-struct BlockTask<'a, 'b> {
+/// Lane groups in lock-step through `integrate::lanes`, at the chosen instruction set.
+struct LockStepTask<'a, 'b> {
     call: &'a Call<'b>,
     first: usize,
     block: &'a mut Block,
+    dt: f64,
 }
 
-impl LaneTask for BlockTask<'_, '_> {
+impl LaneTask for LockStepTask<'_, '_> {
     type Output = ();
     #[inline(always)]
     fn run_lanes<const N: usize, L: LaneVec<N>>(self) {
-        advance_block_lanes::<N, L>(self.call, self.first, self.block);
+        let topo = self.call.shared.topo;
+        let nc = topo.channels();
+        let mut groups = LockStep::<N, L> {
+            dt: self.dt,
+            work: LaneWork::new(&topo),
+            level: vec![0.0; N * nc],
+            duty: vec![0.0; N * nc],
+        };
+        advance_groups(self.call, self.first, self.block, &mut groups);
     }
 }
 
-/// [`advance_block`] with lane groups of `N` systems.
+/// Sheathed lane groups through `sheathed`, at the chosen instruction set.
+struct SheathTask<'a, 'b> {
+    call: &'a Call<'b>,
+    first: usize,
+    block: &'a mut Block,
+    dt: f64,
+}
+
+impl LaneTask for SheathTask<'_, '_> {
+    type Output = ();
+    #[inline(always)]
+    fn run_lanes<const N: usize, L: LaneVec<N>>(self) {
+        let mut groups = Sheathed::<L> {
+            dt: self.dt,
+            work: SheathLaneWork::new(&self.call.shared.topo),
+        };
+        advance_groups::<N, _>(self.call, self.first, self.block, &mut groups);
+    }
+}
+
+/// Work of the systems that go alone, reused across them.
+struct AloneWork {
+    work: Work,
+    held: Held,
+    drive: SysDrive,
+}
+
+/// A lane kernel that advances the `N` systems of a lane group together.
+trait LaneGroups<const N: usize> {
+    /// Whether there is one (without, every system goes alone).
+    const LANES: bool = true;
+    /// Advance the lane group at systems `s..s + N` of `block` (running, at the same time);
+    /// false when the call was cancelled before it.
+    fn run_group(
+        &mut self,
+        call: &Call,
+        first: usize,
+        block: &mut Block,
+        s: usize,
+        alone: &mut AloneWork,
+    ) -> bool;
+}
+
+/// No lane kernel: every system alone.
+struct NoLanes;
+
+impl LaneGroups<1> for NoLanes {
+    const LANES: bool = false;
+    fn run_group(
+        &mut self,
+        _: &Call,
+        _: usize,
+        _: &mut Block,
+        _: usize,
+        _: &mut AloneWork,
+    ) -> bool {
+        true // never called: `LANES` is false
+    }
+}
+
+/// Lane groups in lock-step through `integrate::lanes`.
+struct LockStep<const N: usize, L> {
+    dt: f64,
+    work: LaneWork<L>,
+    /// Levels and duties of the group's systems, (N, channels).
+    level: Vec<f64>,
+    duty: Vec<f64>,
+}
+
+impl<const N: usize, L: LaneVec<N>> LaneGroups<N> for LockStep<N, L> {
+    #[inline(always)]
+    fn run_group(
+        &mut self,
+        call: &Call,
+        first: usize,
+        block: &mut Block,
+        s: usize,
+        alone: &mut AloneWork,
+    ) -> bool {
+        if call.run.cancel.load(Ordering::Relaxed) {
+            return false;
+        }
+        let (drive, duration) = (call.drive, call.duration);
+        let topo = call.shared.topo;
+        let (w, nc, ns, nd) = (topo.wires(), topo.channels(), topo.n_state(), topo.n_disc());
+        let (lv, du) = (&mut self.level, &mut self.duty);
+        let t0 = block.state.time[s];
+        for l in 0..N {
+            for c in 0..nc {
+                lv[l * nc + c] = drive.level.get(first + s + l, c);
+                du[l * nc + c] = drive.duty.get(first + s + l, c);
+            }
+        }
+        let ys = &mut block.state.y.as_mut_slice()[s * ns..(s + N) * ns];
+        let ds = &mut block.state.disc.as_mut_slice()[s * nd..(s + N) * nd];
+        let mut ys = ys.chunks_exact_mut(ns);
+        let mut ds = ds.chunks_exact_mut(nd);
+        let mut sys: [LaneSys; N] = std::array::from_fn(|l| LaneSys {
+            consts: &block.consts[(s + l) * w..(s + l + 1) * w],
+            load_scale: block.load_scale[s + l],
+            y: ys.next().unwrap(),
+            disc: ds.next().unwrap(),
+            level: &lv[l * nc..(l + 1) * nc],
+            duty: &du[l * nc..(l + 1) * nc],
+        });
+        let res = lanes::integrate_lanes(
+            &call.shared,
+            &mut sys,
+            t0,
+            t0 + duration,
+            self.dt,
+            &mut self.work,
+            call.run.cancel,
+        );
+        for (l, r) in res.into_iter().enumerate() {
+            let i = s + l;
+            match r {
+                Lane::Done(out) => record(block, i, out),
+                Lane::Left { time, steps } => {
+                    // Alone from where it left the lock-step.
+                    let sd = &mut alone.drive;
+                    sd.level.copy_from_slice(&lv[l * nc..(l + 1) * nc]);
+                    sd.duty.copy_from_slice(&du[l * nc..(l + 1) * nc]);
+                    sd.t0 = t0;
+                    let span = (time, t0 + duration);
+                    let at = Alone {
+                        first,
+                        steps_before: steps,
+                    };
+                    let AloneWork { work, held, drive } = alone;
+                    integrate_alone(call, block, i, span, drive, at, work, held);
+                }
+            }
+        }
+        true
+    }
+}
+
+/// Sheathed lane groups through `sheathed`.
+struct Sheathed<L> {
+    dt: f64,
+    work: SheathLaneWork<L>,
+}
+
+impl<const N: usize, L: LaneVec<N>> LaneGroups<N> for Sheathed<L> {
+    #[inline(always)]
+    fn run_group(
+        &mut self,
+        call: &Call,
+        first: usize,
+        block: &mut Block,
+        s: usize,
+        _: &mut AloneWork,
+    ) -> bool {
+        super::sheathed::integrate_lane_group::<N, L>(
+            call,
+            first,
+            block,
+            s,
+            self.dt,
+            &mut self.work,
+        );
+        true
+    }
+}
+
+/// [`advance_block`] a lane group at a time where `groups` has a kernel and the systems form
+/// one, every other system alone.
 #[inline(always)]
-fn advance_block_lanes<const LANES: usize, L: LaneVec<LANES>>(
+fn advance_groups<const N: usize, G: LaneGroups<N>>(
     call: &Call,
     first: usize,
     block: &mut Block,
+    groups: &mut G,
 ) {
     let topo = call.shared.topo;
-    let (drive, duration, method, cancel) =
-        (call.drive, call.duration, call.run.method, call.run.cancel);
-    let w = topo.wires();
+    let (drive, duration, cancel) = (call.drive, call.duration, call.run.cancel);
     let nc = topo.channels();
-    let mut work = Work::new(&topo);
-    let mut sd = SysDrive {
-        level: vec![0.0; nc],
-        duty: vec![0.0; nc],
-        resolved_period: drive.resolved_period,
-        t0: 0.0,
+    let mut alone = AloneWork {
+        work: Work::new(&topo),
+        held: Held::default(),
+        drive: SysDrive {
+            level: vec![0.0; nc],
+            duty: vec![0.0; nc],
+            resolved_period: drive.resolved_period,
+            t0: 0.0,
+        },
     };
-    let plain = call.temperature.is_none() && block.cells.is_empty() && block.brinson.is_empty();
-    // Systems that keep their own time in the lanes: every adaptive call, and the RK4 calls
-    // that cannot share one partition of the call (resolved PWM, breakpoints, a joint).
-    let lock_step = lanes::eligible(call.shared.load, drive.resolved_period.is_some());
-    if plain
-        && dispatch::lanes_enabled()
-        && (matches!(method, Method::Adaptive { .. }) || !lock_step)
-    {
-        advance_block_each::<LANES, L>(call, first, block);
-        flag_out_of_range(block, topo.wires());
-        return;
-    }
-    // A sheathed block's lane groups run the coupling in `sheathed` around the lane kernel.
-    let lane_dt = match method {
-        Method::Rk4 { dt }
-            if dispatch::lanes_enabled()
-                && call.temperature.is_none()
-                && block.cells.is_empty()
-                && block.brinson.is_empty()
-                && lanes::eligible(call.shared.load, drive.resolved_period.is_some()) =>
-        {
-            Some(dt)
-        }
-        _ => None,
-    };
-    // Not `Option::map`: a closure would be compiled outside the dispatched kernel.
-    let mut lane_work = if lane_dt.is_some() {
-        Some(LaneWork::<L>::new(&topo))
-    } else {
-        None
-    };
-    let sheath_dt = super::sheathed::lane_step(call, block);
-    let mut sheath_work = if sheath_dt.is_some() {
-        Some(SheathLaneWork::<L>::new(&topo))
-    } else {
-        None
-    };
-    let mut held = Held::default();
-    let (ns, nd) = (topo.n_state(), topo.n_disc());
-    let (mut lv, mut du) = (vec![0.0; LANES * nc], vec![0.0; LANES * nc]);
     let mut s = 0;
     while s < block.n {
-        // A lane group of systems at the same time goes through the lane kernel together.
-        if let (Some(dt), Some(lw)) = (lane_dt, lane_work.as_mut()) {
-            if same_time_group(block, s, LANES) {
-                if cancel.load(Ordering::Relaxed) {
-                    return;
-                }
-                let t0 = block.state.time[s];
-                for l in 0..LANES {
-                    for c in 0..nc {
-                        lv[l * nc + c] = drive.level.get(first + s + l, c);
-                        du[l * nc + c] = drive.duty.get(first + s + l, c);
-                    }
-                }
-                let ys = &mut block.state.y.as_mut_slice()[s * ns..(s + LANES) * ns];
-                let ds = &mut block.state.disc.as_mut_slice()[s * nd..(s + LANES) * nd];
-                let mut ys = ys.chunks_exact_mut(ns);
-                let mut ds = ds.chunks_exact_mut(nd);
-                let mut sys: [LaneSys; LANES] = std::array::from_fn(|l| LaneSys {
-                    consts: &block.consts[(s + l) * w..(s + l + 1) * w],
-                    load_scale: block.load_scale[s + l],
-                    y: ys.next().unwrap(),
-                    disc: ds.next().unwrap(),
-                    level: &lv[l * nc..(l + 1) * nc],
-                    duty: &du[l * nc..(l + 1) * nc],
-                });
-                let res = lanes::integrate_lanes(
-                    &call.shared,
-                    &mut sys,
-                    t0,
-                    t0 + duration,
-                    dt,
-                    lw,
-                    cancel,
-                );
-                for (l, r) in res.into_iter().enumerate() {
-                    let i = s + l;
-                    match r {
-                        Lane::Done(out) => record(block, i, out),
-                        Lane::Left { time, steps } => {
-                            // Alone from where it left the lock-step.
-                            sd.level.copy_from_slice(&lv[l * nc..(l + 1) * nc]);
-                            sd.duty.copy_from_slice(&du[l * nc..(l + 1) * nc]);
-                            sd.t0 = t0;
-                            let span = (time, t0 + duration);
-                            let at = Alone {
-                                first,
-                                steps_before: steps,
-                            };
-                            integrate_alone(call, block, i, span, &sd, at, &mut work, &mut held);
-                        }
-                    }
-                }
-                s += LANES;
-                continue;
+        if G::LANES && same_time_group(block, s, N) {
+            if !groups.run_group(call, first, block, s, &mut alone) {
+                return;
             }
-        }
-        if let (Some(dt), Some(lw)) = (sheath_dt, sheath_work.as_mut()) {
-            if same_time_group(block, s, LANES) {
-                super::sheathed::integrate_lane_group::<LANES, L>(call, first, block, s, dt, lw);
-                s += LANES;
-                continue;
-            }
+            s += N;
+            continue;
         }
         if block.state.status[s] != Status::Ok as u8 {
             block.state.steps[s] = 0;
@@ -208,6 +327,7 @@ fn advance_block_lanes<const LANES: usize, L: LaneVec<LANES>>(
             return;
         }
         let g = first + s;
+        let sd = &mut alone.drive;
         for c in 0..nc {
             sd.level[c] = drive.level.get(g, c);
             sd.duty[c] = drive.duty.get(g, c);
@@ -218,30 +338,17 @@ fn advance_block_lanes<const LANES: usize, L: LaneVec<LANES>>(
             first,
             steps_before: 0,
         };
-        integrate_alone(
-            call,
-            block,
-            s,
-            (t0, t0 + duration),
-            &sd,
-            at,
-            &mut work,
-            &mut held,
-        );
+        let AloneWork { work, held, drive } = &mut alone;
+        integrate_alone(call, block, s, (t0, t0 + duration), drive, at, work, held);
         s += 1;
     }
-    flag_out_of_range(block, w);
+    flag_out_of_range(block, topo.wires());
 }
 
-/// [`advance_block_lanes`] through lanes whose systems each keep their own time and step
+/// [`advance_block`] through lanes whose systems each keep their own time and step
 /// (`integrate::lanes_dp5` adaptive, `integrate::lanes_rk4` fixed-step); lanes whose systems
 /// finish take the next of the block.
-#[inline(always)]
-fn advance_block_each<const LANES: usize, L: LaneVec<LANES>>(
-    call: &Call,
-    first: usize,
-    block: &mut Block,
-) {
+fn advance_block_each(call: &Call, first: usize, block: &mut Block) {
     let topo = call.shared.topo;
     let (w, nc, ns, nd) = (topo.wires(), topo.channels(), topo.n_state(), topo.n_disc());
     let drive = call.drive;
@@ -280,40 +387,61 @@ fn advance_block_each<const LANES: usize, L: LaneVec<LANES>>(
         });
     }
     let mut out = vec![None; jobs.len()];
-    let (method, cancel) = (call.run.method, call.run.cancel);
-    match method {
-        Method::Rk4 { dt } => {
-            let mut work = Rk4LaneWork::<L>::new(&topo);
-            let period = drive.resolved_period;
-            lanes_rk4::integrate_lanes_rk4(
-                &call.shared,
-                &mut jobs,
-                dt,
-                period,
-                &mut work,
-                cancel,
-                &mut out,
-            );
-        }
-        Method::Adaptive { .. } => {
-            let mut work = DpLaneWork::<L>::new(&topo);
-            let period = drive.resolved_period;
-            lanes_dp5::integrate_lanes_dp5(
-                &call.shared,
-                &mut jobs,
-                method,
-                period,
-                &mut work,
-                cancel,
-                &mut out,
-            );
-        }
+    let own = OwnTimeTask {
+        call,
+        jobs: &mut jobs,
+        out: &mut out,
+    };
+    match call.run.method {
+        Method::Rk4 { dt } => dispatch::run(Rk4OwnTime { own, dt }),
+        Method::Adaptive { .. } => dispatch::run(Dp5OwnTime { own }),
     }
     drop(jobs);
     for (&s, o) in index.iter().zip(out) {
         if let Some(o) = o {
             record(block, s, o);
         }
+    }
+}
+
+/// The systems of a block in lanes on their own time, and where their outcomes go.
+struct OwnTimeTask<'a, 'b, 'j> {
+    call: &'a Call<'b>,
+    jobs: &'a mut [LaneJob<'j>],
+    out: &'a mut [Option<Outcome>],
+}
+
+/// [`OwnTimeTask`] with fixed-step RK4 (`integrate::lanes_rk4`).
+struct Rk4OwnTime<'a, 'b, 'j> {
+    own: OwnTimeTask<'a, 'b, 'j>,
+    dt: f64,
+}
+
+impl LaneTask for Rk4OwnTime<'_, '_, '_> {
+    type Output = ();
+    #[inline(always)]
+    fn run_lanes<const N: usize, L: LaneVec<N>>(self) {
+        let OwnTimeTask { call, jobs, out } = self.own;
+        let mut work = Rk4LaneWork::<L>::new(&call.shared.topo);
+        let (period, cancel) = (call.drive.resolved_period, call.run.cancel);
+        lanes_rk4::integrate_lanes_rk4(&call.shared, jobs, self.dt, period, &mut work, cancel, out);
+    }
+}
+
+/// [`OwnTimeTask`] with adaptive DP5 (`integrate::lanes_dp5`).
+struct Dp5OwnTime<'a, 'b, 'j> {
+    own: OwnTimeTask<'a, 'b, 'j>,
+}
+
+impl LaneTask for Dp5OwnTime<'_, '_, '_> {
+    type Output = ();
+    #[inline(always)]
+    fn run_lanes<const N: usize, L: LaneVec<N>>(self) {
+        let OwnTimeTask { call, jobs, out } = self.own;
+        let mut work = DpLaneWork::<L>::new(&call.shared.topo);
+        let (method, period, cancel) =
+            (call.run.method, call.drive.resolved_period, call.run.cancel);
+        lanes_dp5::integrate_lanes_dp5(&call.shared, jobs, method, period, &mut work, cancel, out);
     }
 }
 
