@@ -120,6 +120,15 @@ def equal_accuracy(quick: bool) -> dict:
                      f"numba rk4 dt = {ACC_REF_DT:.3e}": sample_errors(
                          ref, numba_samples(g_chk, ACC_REF_DT))},
                  "numba_search": [], "adaptive_search": []}
+    # The two solvers' converged answers must agree far inside the criterion, or the searches
+    # measure the gap between them rather than each one's error (the adaptive solver once
+    # passed a band entry and ended 0.99 um from RK4 at every tolerance).
+    gap = out["reference_checks"]["amm adaptive rtol=atol=1e-10"]
+    out["references_agree"] = gap[0] <= 0.01 * ACC_DT and gap[1] <= 0.01 * ACC_X
+    if not out["references_agree"]:
+        print(f"equal accuracy: amm adaptive at 1e-10 is {gap[0]:.2e} K, {gap[1]:.2e} m from the "
+              f"reference, beyond 1 % of the criterion: no comparison")
+        return out
 
     def ok(e):
         return e[0] <= ACC_DT and e[1] <= ACC_X

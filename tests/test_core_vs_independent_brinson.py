@@ -32,14 +32,9 @@ A_S, A_F, M_S, M_F = 71.5, 79.7, 54.5, 41.4
 #: frontier (its roots' noise must not count as a move), up to about 5e-10 in a fraction; the
 #: core solves the stress to 1e-3 Pa (3e-11 in xi_S on the detwinning plateau). Measured worst:
 #: 1.8e-10 in the fractions, 0.04 Pa, 8e-13 m. The tolerances: 1e-8, 1 Pa and eps_L L0 1e-8.
+#: The same inside the detwinning band below M_s, where the core's detwinning once ratcheted on
+#: its stress noise (1.8e-8 high after the 10^4 steps of a cooling, more with more steps).
 XI_TOL, STRESS_TOL, LENGTH_TOL = 1e-8, 1.0, 4e-11
-#: Cooling below M_s inside the detwinning band, where both forward branches move: the core ends
-#: 1.73e-8, 1.84e-8, 1.86e-8 above the closed form's xi_S (85, 170, 340 samples; the reference
-#: is exact to 1e-15). The offset appears at the M_s crossing and does not shrink with the step;
-#: its cause is not found yet. This bound states it (about 2.7x the measured gap).
-IN_BAND_XI_TOL = 5e-8
-#: The same offset in the length: eps_L L0 times it (measured 7.0e-11 m at 170 samples).
-IN_BAND_LENGTH_TOL = 2e-10
 
 
 def _run_both(
@@ -147,11 +142,7 @@ def test_constant_stress_thermal_cycle_shifts_the_bands_by_sigma_over_c(sigma: f
     bank = _bank(load, "detwinned", sigma)
     ref = SDS([{}], "detwinned", [25.0], sigma)
     ours, theirs = _run_both(bank, ref, [(1.0, 110.0), (1.0, 25.0)], 170, force=lambda _x: sigma * AREA)
-    in_band = S_S < sigma < S_F
-    if in_band:
-        _assert_agree(ours, theirs, IN_BAND_XI_TOL, IN_BAND_LENGTH_TOL)
-    else:
-        _assert_agree(ours, theirs)
+    _assert_agree(ours, theirs)
     temps = np.concatenate([np.linspace(25.0, 110.0, 171)[1:], np.linspace(110.0, 25.0, 171)[1:]])
     a_a = math.pi / (A_F - A_S)
     for T, a in zip(temps[:170], ours[:170], strict=True):
@@ -174,7 +165,7 @@ def test_constant_stress_thermal_cycle_shifts_the_bands_by_sigma_over_c(sigma: f
         u = (sigma - S_S) / (S_F - S_S)
         above = 0.5 * (1.0 + math.cos(math.pi * (1.0 - u)))
         w = 0.5 * (1.0 - math.cos(math.pi * u))
-        assert end["xi_s"][0] == pytest.approx(above + w * (1.0 - above), abs=IN_BAND_XI_TOL)
+        assert end["xi_s"][0] == pytest.approx(above + w * (1.0 - above), abs=XI_TOL)
         assert end["xi_s"][0] + end["xi_t"][0] == pytest.approx(1.0, abs=1e-12)
 
 

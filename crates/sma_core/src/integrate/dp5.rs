@@ -1,6 +1,7 @@
 //! Adaptive Dormand-Prince 5(4) with its own step size per system: the tableau and one step,
 //! the [`StepController`] (propose, accept, reject) and a segment between two breakpoints.
 
+use super::events::{band_entry_in_step, missed_entry};
 use super::{all_finite, hold_behind_frontier, past_front, tiny, Flow, Progress, Status, Work};
 use crate::num::Real;
 use crate::system::{
@@ -89,6 +90,8 @@ pub(super) fn segment(
     work: &mut Work,
 ) -> Flow {
     let mut k0 = K0::Stale;
+    // The landing step of an attempt that passed a band entry (`events`), for the next attempt.
+    let mut entry = f64::INFINITY;
     while tb - p.t > tiny(tb) {
         if p.out.steps + p.out.rejected >= ctl.max_steps {
             p.fail(Status::StepBudget);
@@ -118,7 +121,9 @@ pub(super) fn segment(
         let to_band = past_front(
             time_to_band_entry(ctx, p.y, p.disc, &work.k[0], true, FRONT_TOLERANCE),
             t,
-        );
+        )
+        .min(entry);
+        entry = f64::INFINITY;
         let landing = to_band < h;
         let (h, clipped) = if landing {
             (to_band, false)
@@ -134,7 +139,19 @@ pub(super) fn segment(
             p.disc[w * wd::N + wd::FRONT] = front;
         }
         let finite = err.is_finite() && all_finite(&work.ynew);
-        if finite && err <= 1.0 {
+        let missed = if finite && err <= 1.0 {
+            let theta = band_entry_in_step(ctx, p.y, &work.ynew, p.disc, FRONT_TOLERANCE);
+            missed_entry(theta, t, h)
+        } else {
+            None
+        };
+        if let Some(land) = missed {
+            // Passed a band entry it did not land on: redone landing there (y, the branch
+            // memory and so the first stage are unchanged).
+            entry = land;
+            k0 = K0::Fresh;
+            p.out.rejected += 1;
+        } else if finite && err <= 1.0 {
             p.t = if clipped { tb } else { t + h };
             p.y.copy_from_slice(&work.ynew);
             let projected = project(ctx, p.t, p.y, p.disc);

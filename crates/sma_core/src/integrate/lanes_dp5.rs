@@ -4,7 +4,8 @@
 //! per lane. The lanes' systems, their segments and their retiring and refilling are the
 //! lane-slot driver's ([`super::lane_slots`]). Every decision of the scalar solver (segments
 //! between breakpoints, the controller's proposals, landing at frontiers and band entries with
-//! the wires behind held, first-same-as-last reuse, projections after a step) is taken per lane
+//! the wires behind held, redoing a step that passed one ([`super::events`]), first-same-as-last
+//! reuse, projections after a step) is taken per lane
 //! with the scalar solver's own code, so a system follows the step sequence of
 //! [`super::integrate_system`] and ends with its bits.
 //!
@@ -13,6 +14,7 @@
 #![allow(clippy::needless_range_loop)] // lane loops index several per-lane arrays at once
 
 use super::dp5::{dp5_stages, StepController, K0};
+use super::events::{band_entry_in_step, missed_entry};
 use super::lane_slots::{
     drive_slots, finite_lanes, mask_of, LaneJob, LaneMethod, Pass, Slot, SlotLanes,
 };
@@ -57,6 +59,8 @@ struct DpLane {
     /// This pass's attempt: its step and whether it was cut to land on the segment's end.
     h: f64,
     clipped: bool,
+    /// The landing step of an attempt that passed a band entry, for the next attempt.
+    entry: f64,
 }
 
 /// The adaptive method of the lanes: its settings and stage arrays.
@@ -98,6 +102,7 @@ impl<const N: usize, L: LaneVec<N>> LaneMethod<N, L> for DpLanes<'_, L> {
             k0: K0::Stale,
             h: 0.0,
             clipped: false,
+            entry: f64::INFINITY,
         }
     }
 
@@ -113,12 +118,14 @@ impl<const N: usize, L: LaneVec<N>> LaneMethod<N, L> for DpLanes<'_, L> {
             k0: K0::Stale,
             h: 0.0,
             clipped: false,
+            entry: f64::INFINITY,
         };
     }
 
     #[inline(always)]
     fn open_segment(own: &mut DpLane) {
         own.k0 = K0::Stale;
+        own.entry = f64::INFINITY;
     }
 
     #[inline(always)]
@@ -168,7 +175,8 @@ impl<const N: usize, L: LaneVec<N>> LaneMethod<N, L> for DpLanes<'_, L> {
         let to_band = time_to_band_entry(p.ctx, p.y, p.disc, &k[0], true, FRONT_TOLERANCE);
         for l in (0..N).filter(|&l| active[l]) {
             let slot = &mut p.slots[l];
-            let to_band = past_front(to_band.lane(l), slot.t);
+            let to_band = past_front(to_band.lane(l), slot.t).min(slot.own.entry);
+            slot.own.entry = f64::INFINITY;
             slot.held.clear();
             if to_band < slot.own.h {
                 (slot.own.h, slot.own.clipped) = (to_band, false);
@@ -195,10 +203,19 @@ impl<const N: usize, L: LaneVec<N>> LaneMethod<N, L> for DpLanes<'_, L> {
         );
         p.release(active);
         let finite = finite_lanes(ynew);
+        let entry = band_entry_in_step(p.ctx, p.y, ynew, p.disc, FRONT_TOLERANCE);
         let mut accepted = [false; N];
+        let mut missed = [false; N];
         for l in 0..N {
             let e = err.lane(l);
             accepted[l] = active[l] && e.is_finite() && L::mask_lane(finite, l) && e <= 1.0;
+            if accepted[l] {
+                let slot = &mut p.slots[l];
+                if let Some(land) = missed_entry(entry.lane(l), slot.t, slot.own.h) {
+                    // Passed a band entry it did not land on: redone landing there.
+                    (accepted[l], missed[l], slot.own.entry) = (false, true, land);
+                }
+            }
         }
         for l in (0..N).filter(|&l| accepted[l]) {
             let slot = &mut p.slots[l];
@@ -223,6 +240,9 @@ impl<const N: usize, L: LaneVec<N>> LaneMethod<N, L> for DpLanes<'_, L> {
                 };
                 slot.steps += 1;
                 slot.own.ctl.accept(e, slot.own.h, slot.own.clipped);
+            } else if missed[l] {
+                slot.own.k0 = K0::Fresh;
+                slot.rejected += 1;
             } else {
                 // y and the branch memory are unchanged: so is the first stage.
                 slot.own.k0 = K0::Fresh;

@@ -9,6 +9,7 @@
 //! controller keeps the step size from one segment and call to the next).
 
 mod dp5;
+mod events;
 pub(crate) mod lane_slots;
 pub(crate) mod lanes;
 pub(crate) mod lanes_dp5;

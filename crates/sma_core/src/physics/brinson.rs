@@ -228,6 +228,11 @@ pub struct StrainResponse {
 pub const STRESS_TOLERANCE: f64 = 1e-3;
 const MAX_ITER: u32 = 200;
 
+/// Stress changes up to this, Pa, are the noise of the roots that give a wire its stress (the
+/// bank's SDS roots leave up to about 0.1 Pa), not a reversal of the detwinning: re-anchored
+/// within it behind its frontier, the detwinning branch keeps its frontier ([`BrinsonLaw::commit`]).
+const FRONT_NOISE_STRESS: f64 = 0.1;
+
 /// A validated law with its derived constants.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct BrinsonLaw {
@@ -441,6 +446,17 @@ impl BrinsonLaw {
         let (xs, xt) = (s.xi_s, s.xi_t);
         let phi = self.phi(t, sigma).clamp(0.0, PI);
         let th = self.theta_angle(t, sigma).clamp(0.0, PI);
+        // Below M_s theta does not depend on the temperature: under a steady load the
+        // detwinning sits on its frontier while the thermal branch moves and re-anchors it at
+        // every step, and anchored at the present angle its frontier followed the stress noise
+        // (every rise of it detwinned a little more: xi_S ended 1.8e-8 high after 10^4 steps
+        // cooled through the band under 95 MPa, 3e-7 after 4 10^4). A hair behind it, it stays.
+        let hair = PI / self.band * FRONT_NOISE_STRESS;
+        let th = if th > s.detwin.front && th - s.detwin.front <= hair {
+            s.detwin.front
+        } else {
+            th
+        };
         let psi = self.psi(t).clamp(0.0, PI);
         let mk = |angle| Branch {
             angle,
