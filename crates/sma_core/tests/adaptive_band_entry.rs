@@ -67,8 +67,7 @@ fn adaptive_and_rk4_agree_mid_transformation() {
             for lanes in [true, false] {
                 dispatch::use_lanes(lanes);
                 let a = run(calls, adaptive(tol));
-                // Measured after the fix: 1.4e-10 m, 1.4e-6 K, 4e-8 at 1e-6, below at tighter
-                // tolerances. Before: 9.9e-7 m, 8.7e-3 K, 2.5e-4 at every tolerance.
+                // Before: 9.9e-7 m, 8.7e-3 K and 2.5e-4 at every tolerance.
                 let (dx, dt, dxi) = (
                     (a.0 - reference.0).abs(),
                     (a.1 - reference.1).abs(),

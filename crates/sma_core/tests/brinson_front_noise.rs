@@ -30,8 +30,10 @@ fn cooling_inside_the_band_under_a_noisy_stress_ends_on_the_closed_form() {
             law.update_stress(&mut s, t, sigma + sign * noise);
         }
         assert!((s.xi_s + s.xi_t - 1.0).abs() < 1e-12);
-        // Before: 2.2e-6 high with the noise (the ratchet), 2e-16 without. The bound: what
-        // the noise can move at most once, (1 - xi_S) pi/(s_f - s_s) 2e-3 Pa = 6e-11.
+        // The bound: what the noise can move once, (1 - xi_S) pi/(s_f - s_s) 2e-3 Pa < 6e-11.
+        // Re-anchored at the present angle (the rule before), the same drive on the
+        // independent reference's law (tests/independent_brinson.py without its 1e-9 rad
+        // margin) ends 1.3e-7 high with the noise, 2e-15 without.
         assert!(
             (s.xi_s - closed).abs() < 1e-10,
             "noise {noise} Pa: xi_S {} against {closed} ({:e})",
