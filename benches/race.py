@@ -5,11 +5,14 @@ RK4 at dt = 1e-4 s. Every kernel runs in turn (interleaved, so that all see the 
 shared machine), repeated; medians with the spread (min-max) of the repeats, at 1 and 2
 threads. The block peer is checked against amm first (heating pulse and cooling: at most
 1e-11 K apart). ``--scaling`` adds 1e3 to 1e6 wires, ``--modes`` amm's rate per mode (bare
-RK4, adaptive DP5, resolved PWM, the silicone sheath and its cost per shell). Prints
-wire-steps/s, the ratios and the CPU; ``--json`` writes them.
+RK4, adaptive DP5, resolved PWM, the silicone sheath and its cost per shell). ``--against
+PYTHON`` adds the same amm workload on the build of another interpreter (another worktree's
+venv), run in a worker process of that interpreter and interleaved with the rest, so that two
+builds of amm are compared in one run. Prints wire-steps/s, the ratios and the CPU; ``--json``
+writes them.
 
     python -m benches.race [--systems 12000] [--steps 200] [--repeats 7] [--scalar]
-                           [--scaling] [--modes] [--json out.json]
+                           [--against PYTHON ...] [--scaling] [--modes] [--json out.json]
 """
 
 from __future__ import annotations
@@ -18,6 +21,7 @@ import argparse
 import datetime
 import json
 import os
+import subprocess
 import time
 from collections.abc import Callable
 from pathlib import Path
@@ -52,6 +56,52 @@ def check_agreement(n: int = 64) -> float:
     return d_t
 
 
+#: a worker in another interpreter: builds the race's bank on that interpreter's amm, then
+#: answers each line "span threads" with the wall time of `advance` (a line "where" with the
+#: path of its amm)
+WORKER = """
+import sys, time
+import amm
+bank = amm.WireBank(amm.WireParams.table_a1(), int(sys.argv[1]), channels_per_sds=int(sys.argv[2]),
+                    load=amm.Load.bias_spring(500.0))
+for line in sys.stdin:
+    if line.strip() == "where":
+        print(amm.__file__, flush=True)
+        continue
+    span, threads = line.split()
+    t0 = time.perf_counter()
+    bank.advance(float(span), current=1.2, duty=0.3, dt=float(sys.argv[3]), threads=int(threads))
+    print(time.perf_counter() - t0, flush=True)
+"""
+
+
+class OtherBuild:
+    """The race's amm bank in a worker process of another interpreter."""
+
+    def __init__(self, python: str, n: int) -> None:
+        self.proc = subprocess.Popen([python, "-c", WORKER, str(n), str(N_WIRES), str(DT)], text=True,
+                                     stdin=subprocess.PIPE, stdout=subprocess.PIPE, cwd="/")
+        self.where = self._ask("where")
+
+    def _ask(self, line: str) -> str:
+        assert self.proc.stdin is not None and self.proc.stdout is not None
+        self.proc.stdin.write(line + "\n")
+        self.proc.stdin.flush()
+        answer = self.proc.stdout.readline().strip()
+        if not answer:
+            raise SystemExit(f"the worker of {self.proc.args[0]} stopped")
+        return answer
+
+    def advance(self, span: float, threads: int) -> float:
+        """Wall time (s) of one call, measured in the worker."""
+        return float(self._ask(f"{span!r} {threads}"))
+
+    def close(self) -> None:
+        if self.proc.stdin is not None:
+            self.proc.stdin.close()
+        self.proc.wait(timeout=60)
+
+
 def interleaved(jobs: dict[str, Callable[[], object]], repeats: int) -> dict[str, list[float]]:
     """Wall times of every job, run in turn `repeats` times (after one untimed warm run each)."""
     for fn in jobs.values():
@@ -60,8 +110,9 @@ def interleaved(jobs: dict[str, Callable[[], object]], repeats: int) -> dict[str
     for _ in range(repeats):
         for k, fn in jobs.items():
             t0 = time.perf_counter()
-            fn()
-            walls[k].append(time.perf_counter() - t0)
+            inner = fn()
+            # a job in a worker process reports its own wall time (no pipe round trip in it)
+            walls[k].append(inner if isinstance(inner, float) else time.perf_counter() - t0)
     return walls
 
 
@@ -75,31 +126,45 @@ def rates(walls: dict[str, list[float]], work: dict[str, float] | float) -> dict
     return out
 
 
+def paired_ratio(walls: dict[str, list[float]], slow: str, fast: str) -> dict[str, float]:
+    """Rate of `fast` / rate of `slow`, per repeat (the two ran back to back, under about the same
+    load): median and spread."""
+    r = np.asarray(walls[slow]) / np.asarray(walls[fast])
+    return {"median": float(np.median(r)), "min": float(r.min()), "max": float(r.max())}
+
+
 def paired(walls: dict[str, list[float]]) -> dict[int, dict[str, float]]:
-    """amm / peer per repeat (the two ran back to back, under about the same load)."""
-    out = {}
-    for t in (1, 2):
-        r = np.asarray(walls[f"numba blocks ({t}T)"]) / np.asarray(walls[f"amm ({t}T)"])
-        out[t] = {"median": float(np.median(r)), "min": float(r.min()), "max": float(r.max())}
-    return out
+    """amm / peer per repeat."""
+    return {t: paired_ratio(walls, f"numba blocks ({t}T)", f"amm ({t}T)") for t in (1, 2)}
 
 
-def head_to_head(n: int, steps: int, repeats: int, scalar: bool) -> dict:
+def head_to_head(n: int, steps: int, repeats: int, scalar: bool, against: list[str]) -> dict:
     span = steps * DT
     params = amm.WireParams.table_a1()
     bank = amm_bank(n)
     peer = numba_blocks.Bank(n, params.to_dict())
+    others = [OtherBuild(python, n) for python in against]
     jobs: dict[str, Callable[[], object]] = {}
     for t in (1, 2):
         jobs[f"amm ({t}T)"] = lambda t=t: bank.advance(span, current=1.2, duty=0.3, dt=DT, threads=t)
         jobs[f"numba blocks ({t}T)"] = lambda t=t: peer.advance(span, 1.2, 0.3, DT, threads=t)
+        for i, other in enumerate(others):
+            jobs[f"amm build {i + 1} ({t}T)"] = lambda t=t, o=other: o.advance(span, t)
         if scalar:
             jobs[f"numba scalar ({t}T)"] = lambda t=t: numba_rk4.run(n, span, DT, duty=0.3, threads=t)
     walls = interleaved(jobs, repeats)
+    for other in others:
+        other.close()
     r = rates(walls, n * N_WIRES * steps)
     ratio = {t: r[f"amm ({t}T)"]["median"] / r[f"numba blocks ({t}T)"]["median"] for t in (1, 2)}
-    return {"systems": n, "steps": steps, "repeats": repeats, "wire_steps_per_s": r, "ratio": ratio,
-            "paired_ratio": paired(walls)}
+    out = {"systems": n, "steps": steps, "repeats": repeats, "wire_steps_per_s": r, "ratio": ratio,
+           "paired_ratio": paired(walls)}
+    if others:
+        out["builds"] = {"amm": amm.__file__, **{f"amm build {i + 1}": o.where for i, o in enumerate(others)}}
+        out["ratio_to_builds"] = {
+            f"amm build {i + 1}": {t: paired_ratio(walls, f"amm build {i + 1} ({t}T)", f"amm ({t}T)")
+                                   for t in (1, 2)} for i in range(len(others))}
+    return out
 
 
 def scaling(repeats: int) -> dict:
@@ -184,6 +249,8 @@ def main() -> int:
     ap.add_argument("--steps", type=int, default=200)
     ap.add_argument("--repeats", type=int, default=7)
     ap.add_argument("--scalar", action="store_true", help="also time the scalar numba peer")
+    ap.add_argument("--against", nargs="+", default=[], metavar="PYTHON",
+                    help="also time the amm build of these interpreters (in the head-to-head)")
     ap.add_argument("--scaling", action="store_true", help="1e3 to 1e6 wires")
     ap.add_argument("--modes", action="store_true", help="amm per mode and the sheath's cost per shell")
     ap.add_argument("--skip-race", action="store_true", help="only --scaling / --modes")
@@ -200,7 +267,7 @@ def main() -> int:
     print(f"{out['cpu']}, {out['cpus']} CPUs, load {load0[0]:.1f}; peer agrees with amm to "
           f"{out['agreement_K']:.1e} K", flush=True)
     if not args.skip_race:
-        h = out["race"] = head_to_head(args.systems, args.steps, args.repeats, args.scalar)
+        h = out["race"] = head_to_head(args.systems, args.steps, args.repeats, args.scalar, args.against)
         print(f"{h['systems']} systems x {N_WIRES} wires, {h['steps']} RK4 steps, {h['repeats']} interleaved "
               "repeats: median (min-max) wire-steps/s")
         for k, v in h["wire_steps_per_s"].items():
@@ -209,6 +276,12 @@ def main() -> int:
             p = h["paired_ratio"][t]
             print(f"  amm / numba blocks at {t} thread(s): {h['ratio'][t]:.2f} (per repeat: median "
                   f"{p['median']:.2f}, {p['min']:.2f}-{p['max']:.2f})", flush=True)
+        for name, where in h.get("builds", {}).items():
+            print(f"  {name}: {where}")
+        for name, by_t in h.get("ratio_to_builds", {}).items():
+            for t, p in by_t.items():
+                print(f"  amm / {name} at {t} thread(s), per repeat: median {p['median']:.2f} "
+                      f"({p['min']:.2f}-{p['max']:.2f})")
     if args.scaling:
         print("scaling (median of 3 interleaved repeats):", flush=True)
         out["scaling"] = scaling(3)

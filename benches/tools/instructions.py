@@ -9,7 +9,12 @@ instructions (vector arithmetic, divisions, compare/select, loads/stores, scalar
 lane operations (instructions x lanes) per wire-step, the operation count of the ceiling
 estimate in docs/DEVELOPING.md, Performance.
 
+With ``--extension``, the same workload (`amm.WireBank`, the race's SDS) runs in a Python process
+on the installed extension module `amm._core` of the interpreter given (default: this one), and
+its instructions are counted there: the shipped build, with no probe to compile.
+
     python benches/tools/instructions.py [--probe target/release/examples/probe] [--steps 4 8]
+    python benches/tools/instructions.py --extension [--python /path/to/venv/bin/python]
 """
 
 from __future__ import annotations
@@ -19,12 +24,27 @@ import collections
 import os
 import re
 import subprocess
+import sys
 import tempfile
 from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parent.parent
 KINDS = ("arith", "div", "cmp/select", "load/store/shuffle", "scalar/control")
+
+#: the workload of the probe through the Python API; raises SIGUSR2 (which `kcount` swallows)
+#: when the extension is loaded and warm, so that `kcount` sets its breakpoint there
+EXTENSION_RUN = """
+import signal, sys
+import amm
+n, steps = int(sys.argv[1]), int(sys.argv[2])
+bank = amm.WireBank(amm.WireParams.table_a1(), n, channels_per_sds=int(sys.argv[3]),
+                    load=amm.Load.bias_spring(500.0))
+if float(sys.argv[4]) > 0:
+    bank.advance(float(sys.argv[4]), current=1.2, duty=0.3, dt=1e-4, threads=1)
+signal.raise_signal(signal.SIGUSR2)
+bank.advance(steps * 1e-4, current=1.2, duty=0.3, dt=1e-4, threads=1)
+"""
 
 
 def kind(text: str) -> str:
@@ -54,10 +74,12 @@ def width(text: str) -> int:
     return 1
 
 
-def histogram(kcount: Path, probe: Path, entry: str, level: str, args: list[str]) -> dict[int, int]:
+def histogram(kcount: Path, entry: str, level: str, command: list[str], lib: str | None) -> dict[int, int]:
     with tempfile.NamedTemporaryFile() as out:
         env = dict(os.environ, AMM_SIMD=level, KCOUNT_HIST=out.name)
-        subprocess.run([str(kcount), entry, str(probe), *args], env=env, check=True, capture_output=True)
+        if lib:
+            env["KCOUNT_LIB"] = lib
+        subprocess.run([str(kcount), entry, *command], env=env, check=True, capture_output=True)
         rows = (line.split() for line in Path(out.name).read_text().splitlines())
         return {int(a, 16): int(c) for a, c in rows}
 
@@ -69,7 +91,15 @@ def main() -> int:
     ap.add_argument("--systems", type=int, default=8)
     ap.add_argument("--wires", type=int, default=8)
     ap.add_argument("--steps", type=int, nargs=2, default=[4, 8])
+    ap.add_argument("--extension", action="store_true", help="count in amm._core of --python")
+    ap.add_argument("--python", default=sys.executable, help="the interpreter for --extension")
+    ap.add_argument("--warm", type=float, default=0.0,
+                    help="with --extension: seconds of the drive before counting (0.05: transforming)")
     args = ap.parse_args()
+    if args.extension:
+        where = subprocess.run([args.python, "-c", "import amm._core as c; print(c.__file__)"],
+                               capture_output=True, text=True, check=True).stdout.strip()
+        args.probe = Path(where)
     kcount = HERE / "kcount"
     if not kcount.exists():
         subprocess.run(["cc", "-O2", "-o", str(kcount), str(HERE / "kcount.c")], check=True)
@@ -80,12 +110,19 @@ def main() -> int:
     ins = {int(m.group(1), 16): m.group(2) for m in re.finditer(r"^\s+([0-9a-f]+):\s+(.*)$", text, re.M)}
     lo, hi = args.steps
     wire_steps = args.wires * args.systems * (hi - lo)
-    print(f"instructions per wire-step ({args.systems} systems x {args.wires} wires, steps {lo} -> {hi})")
+    print(f"instructions per wire-step in {args.probe} ({args.systems} systems x {args.wires} wires, "
+          f"steps {lo} -> {hi})")
     print("| level | total | " + " | ".join(KINDS) + " | lane-ops: arith+div | cmp/select |")
     print("|---|---:|" + "---:|" * (len(KINDS) + 2))
     for level in args.levels:
-        run = [str(args.wires), str(args.systems)]
-        h = [histogram(kcount, args.probe, entry, level, [*run, str(s), "pwm"]) for s in (lo, hi)]
+        if args.extension:
+            run = [args.python, "-c", EXTENSION_RUN, str(args.systems)]
+            lib = args.probe.name
+            h = [histogram(kcount, entry, level, [*run, str(s), str(args.wires), str(args.warm)], lib)
+                 for s in (lo, hi)]
+        else:
+            run = [str(args.probe), str(args.wires), str(args.systems)]
+            h = [histogram(kcount, entry, level, [*run, str(s), "pwm"], None) for s in (lo, hi)]
         count: collections.Counter[str] = collections.Counter()
         lanes: collections.Counter[str] = collections.Counter()
         for a in set(h[0]) | set(h[1]):

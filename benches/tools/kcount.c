@@ -2,6 +2,10 @@
 // ptrace single-stepping from the function's entry to its return (valgrind cannot run AVX-512,
 // and this machine's hypervisor exposes no hardware counters). Deterministic for a fixed
 // workload. With KCOUNT_HIST=file, writes "offset count" per instruction of the executable.
+// With KCOUNT_LIB=name, the function is in the shared library whose path contains `name` (the
+// extension module of a Python process): the breakpoint goes in when the program first raises
+// SIGUSR2 (after it has loaded the library; kcount swallows the signal), and offsets are the
+// library's.
 // Build: cc -O2 -o kcount kcount.c. Usage: kcount <hex offset of the function> <program> [args]
 // (benches/tools/instructions.py drives it).
 #define _GNU_SOURCE
@@ -43,10 +47,17 @@ int main(int argc, char **argv) {
     int st;
     waitpid(child, &st, 0); // stopped at exec
     ptrace(PTRACE_SETOPTIONS, child, 0, PTRACE_O_TRACECLONE | PTRACE_O_EXITKILL);
-    const char *name = strrchr(argv[2], '/') ? strrchr(argv[2], '/') + 1 : argv[2];
-    unsigned long addr = exe_base(child, name) + sym;
-    long orig = ptrace(PTRACE_PEEKTEXT, child, addr, 0);
-    ptrace(PTRACE_POKETEXT, child, addr, (orig & ~0xffL) | 0xcc);
+    const char *lib = getenv("KCOUNT_LIB");
+    const char *name = lib ? lib : strrchr(argv[2], '/') ? strrchr(argv[2], '/') + 1 : argv[2];
+    unsigned long addr = 0;
+    long orig = 0;
+    int armed = 0;
+    if (!lib) {
+        addr = exe_base(child, name) + sym;
+        orig = ptrace(PTRACE_PEEKTEXT, child, addr, 0);
+        ptrace(PTRACE_POKETEXT, child, addr, (orig & ~0xffL) | 0xcc);
+        armed = 1;
+    }
     ptrace(PTRACE_CONT, child, 0, 0);
     unsigned long long n = 0, calls = 0;
     unsigned long base = addr - sym, span = 1UL << 24;
@@ -61,6 +72,16 @@ int main(int argc, char **argv) {
         int sig = WSTOPSIG(st), ev = st >> 16;
         if (ev == PTRACE_EVENT_CLONE) { live++; ptrace(PTRACE_CONT, p, 0, 0); continue; }
         if (sig == SIGSTOP) { ptrace(PTRACE_CONT, p, 0, 0); continue; }
+        if (sig == SIGUSR2 && !armed) {
+            // the program's signal that the library is loaded (suppressed: it never sees it)
+            addr = exe_base(p, name) + sym;
+            orig = ptrace(PTRACE_PEEKTEXT, p, addr, 0);
+            ptrace(PTRACE_POKETEXT, p, addr, (orig & ~0xffL) | 0xcc);
+            base = addr - sym;
+            armed = 1;
+            ptrace(PTRACE_CONT, p, 0, 0);
+            continue;
+        }
         if (sig != SIGTRAP) { ptrace(p == stepping ? PTRACE_SINGLESTEP : PTRACE_CONT, p, 0, sig); continue; }
         struct user_regs_struct r;
         ptrace(PTRACE_GETREGS, p, 0, &r);
