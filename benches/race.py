@@ -79,8 +79,10 @@ class OtherBuild:
     """The race's amm bank in a worker process of another interpreter."""
 
     def __init__(self, python: str, n: int) -> None:
+        # its own amm: not this process's PYTHONPATH (a wrapper script may set its own)
+        env = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
         self.proc = subprocess.Popen([python, "-c", WORKER, str(n), str(N_WIRES), str(DT)], text=True,
-                                     stdin=subprocess.PIPE, stdout=subprocess.PIPE, cwd="/")
+                                     stdin=subprocess.PIPE, stdout=subprocess.PIPE, cwd="/", env=env)
         self.where = self._ask("where")
 
     def _ask(self, line: str) -> str:
