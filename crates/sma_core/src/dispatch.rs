@@ -5,7 +5,8 @@
 //! times, each over its own lane type: AVX-512 with eight systems per lane group (`F64x8`, one
 //! zmm register per value, masks in k-registers) and AVX2+FMA with four (`F64x4`, one ymm),
 //! both inside functions marked `#[target_feature]`, and the SSE2 baseline with four
-//! (`Lanes<4>`, two xmm). The widest level the CPU has is used, as
+//! (`F64x2x2`, two xmm registers per value; `Lanes<4>`, a plain array, on other
+//! architectures). The widest level the CPU has is used, as
 //! `std::arch::is_x86_feature_detected!` reports it: AVX-512 executes about half the
 //! instructions of AVX2 per wire-step and ran 1.4x as fast on the development machine's
 //! Xeon (docs/DEVELOPING.md, Performance). The environment variable `AMM_SIMD` (`sse2`, `avx2`
@@ -24,8 +25,10 @@
 
 use crate::error::{Result, SmaError, Value};
 #[cfg(target_arch = "x86_64")]
-use crate::num::x86::{F64x4, F64x8};
-use crate::num::{LaneVec, Lanes};
+use crate::num::x86::{F64x2x2, F64x4, F64x8};
+use crate::num::LaneVec;
+#[cfg(not(target_arch = "x86_64"))]
+use crate::num::Lanes;
 use std::sync::atomic::{AtomicU8, Ordering};
 
 /// An instruction set of the lane kernel.
@@ -180,6 +183,9 @@ pub(crate) fn run<T: LaneTask>(task: T) -> T::Output {
         #[cfg(target_arch = "x86_64")]
         // SAFETY: likewise for AVX2 and FMA (`SimdLevel::Avx2.supported()`).
         SimdLevel::Avx2 => unsafe { avx2(task) },
+        #[cfg(target_arch = "x86_64")]
+        _ => task.run_lanes::<4, F64x2x2>(),
+        #[cfg(not(target_arch = "x86_64"))]
         _ => task.run_lanes::<4, Lanes<4>>(),
     }
 }

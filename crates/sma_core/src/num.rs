@@ -4,10 +4,11 @@
 //! computes (the same IEEE operations in the same order, selects in place of branches), so a
 //! system gives the same bits in a lane as on its own.
 //!
-//! The lane types: on x86-64 `x86::F64x4` (AVX2) and `x86::F64x8` (AVX-512), vector registers
-//! through `std::arch` intrinsics, for the kernels of [`crate::dispatch`] that run them; [`Lanes`],
-//! a plain array operated on element by element that the compiler vectorises for whatever the
-//! function it is inlined into is compiled for (the SSE2 baseline, and other architectures).
+//! The lane types: on x86-64 `x86::F64x2x2` (SSE2), `x86::F64x4` (AVX2) and `x86::F64x8`
+//! (AVX-512), vector registers through `std::arch` intrinsics, for the kernels of
+//! [`crate::dispatch`] that run them; on other architectures [`Lanes`], a plain array operated on
+//! element by element that the compiler vectorises for whatever the function it is inlined into
+//! is compiled for (on x86-64 the tests compare the vector types with it).
 //! Every operation is `#[inline(always)]`, so it is compiled inside each dispatched kernel.
 //! Nothing contracts `a * b + c` into a fused multiply-add (Rust never does so on its own, and no
 //! lane type asks for it), so every instruction set gives the same bits.
@@ -259,6 +260,7 @@ impl Real for f64 {
 }
 
 /// `N` values, one per system of a lane group.
+#[cfg_attr(target_arch = "x86_64", allow(dead_code))] // x86-64 kernels use num::x86's types
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Lanes<const N: usize>(pub [f64; N]);
 
@@ -333,6 +335,7 @@ impl<const N: usize> MulAssign for Lanes<N> {
 }
 
 /// Truth values of [`Lanes`]: all-ones or all-zeros per lane, as vector compares give.
+#[cfg_attr(target_arch = "x86_64", allow(dead_code))]
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Mask<const N: usize>(pub [u64; N]);
 

@@ -1,6 +1,7 @@
 //! Lane types on the vector registers of x86-64, written with `std::arch` intrinsics so that the
-//! compiler sees vector values from the start: [`F64x4`] (AVX2, one ymm register per value) and
-//! [`F64x8`] (AVX-512, one zmm register, truth values in a k-register). Over the plain arrays of
+//! compiler sees vector values from the start: [`F64x2x2`] (SSE2, the baseline of x86-64: two xmm
+//! registers per value), [`F64x4`] (AVX2, one ymm register) and [`F64x8`] (AVX-512, one zmm
+//! register, truth values in a k-register). Over the plain arrays of
 //! [`super::Lanes`], LLVM's loop vectoriser vectorised the loops over wires and state values
 //! instead of the lanes, with a gather (or scatter) per lane and value at AVX-512, which made
 //! the eight-lane kernel slower than the four-lane one.
@@ -13,7 +14,7 @@
 //! value depends on the sign of such a zero (the levels' digests agree, `tests/test_simd_levels.py`).
 //!
 //! SAFETY (of every `unsafe` block below): the intrinsics need AVX2 ([`F64x4`]) or AVX-512
-//! F/DQ ([`F64x8`]). These types are crate-private and the only kernels built over them are the
+//! F/DQ ([`F64x8`]); those of [`F64x2x2`] need only SSE2, which every x86-64 CPU has. These types are crate-private and the only kernels built over them are the
 //! arms of `crate::dispatch::run`, which take them only after `SimdLevel::supported` confirmed
 //! the features on this CPU (`std::arch::is_x86_feature_detected!`), and this module's tests,
 //! which check the same first. The transmutes reinterpret a vector as the array of its lanes
@@ -24,6 +25,14 @@
 use super::{LaneVec, Real};
 use std::arch::x86_64::*;
 use std::ops::{Add, AddAssign, Div, Mul, MulAssign, Neg, Sub};
+
+/// Four lanes in two xmm registers (SSE2 kernel, the baseline of x86-64): lanes 0-1 and 2-3.
+#[derive(Clone, Copy)]
+pub struct F64x2x2([__m128d; 2]);
+
+/// Truth values of [`F64x2x2`]: all-ones or all-zeros per lane, as `cmppd` gives them.
+#[derive(Clone, Copy)]
+pub struct M64x2x2([__m128d; 2]);
 
 /// Four lanes in one ymm register (AVX2 kernel).
 #[derive(Clone, Copy)]
@@ -40,6 +49,40 @@ pub struct F64x8(__m512d);
 /// Truth values of [`F64x8`]: one bit per lane, as `vcmppd` into a k-register gives them.
 #[derive(Clone, Copy)]
 pub struct M8(__mmask8);
+
+impl F64x2x2 {
+    #[inline(always)]
+    fn to_array(self) -> [f64; 4] {
+        unsafe { std::mem::transmute::<[__m128d; 2], [f64; 4]>(self.0) }
+    }
+    #[inline(always)]
+    fn from_array(a: [f64; 4]) -> Self {
+        F64x2x2(unsafe { std::mem::transmute::<[f64; 4], [__m128d; 2]>(a) })
+    }
+    /// Both halves through `f`.
+    #[inline(always)]
+    fn map2(a: Self, b: Self, f: impl Fn(__m128d, __m128d) -> __m128d) -> Self {
+        F64x2x2([f(a.0[0], b.0[0]), f(a.0[1], b.0[1])])
+    }
+}
+
+impl M64x2x2 {
+    #[inline(always)]
+    fn map2(a: Self, b: Self, f: impl Fn(__m128d, __m128d) -> __m128d) -> Self {
+        M64x2x2([f(a.0[0], b.0[0]), f(a.0[1], b.0[1])])
+    }
+    /// One bit per lane, lane 0 lowest.
+    #[inline(always)]
+    fn bits(self) -> i32 {
+        unsafe { _mm_movemask_pd(self.0[0]) | (_mm_movemask_pd(self.0[1]) << 2) }
+    }
+}
+
+/// `if m { a } else { b }` per lane (SSE2 has no blend: and, and-not, or).
+#[inline(always)]
+fn blend2(m: __m128d, a: __m128d, b: __m128d) -> __m128d {
+    unsafe { _mm_or_pd(_mm_and_pd(m, a), _mm_andnot_pd(m, b)) }
+}
 
 impl F64x4 {
     // Reinterpretations, not intrinsics: `Debug` calls `to_array` outside the kernels too.
@@ -65,6 +108,13 @@ impl F64x8 {
     }
 }
 
+impl Default for F64x2x2 {
+    #[inline(always)]
+    fn default() -> Self {
+        F64x2x2([unsafe { _mm_setzero_pd() }; 2])
+    }
+}
+
 impl Default for F64x4 {
     #[inline(always)]
     fn default() -> Self {
@@ -76,6 +126,12 @@ impl Default for F64x8 {
     #[inline(always)]
     fn default() -> Self {
         F64x8(unsafe { _mm512_setzero_pd() })
+    }
+}
+
+impl std::fmt::Debug for F64x2x2 {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_tuple("F64x2x2").field(&self.to_array()).finish()
     }
 }
 
@@ -135,6 +191,32 @@ macro_rules! vector_ops {
         }
     };
 }
+macro_rules! halves_ops {
+    ($($tr:ident, $f:ident, $op:ident;)*) => {
+        $(
+            impl $tr for F64x2x2 {
+                type Output = F64x2x2;
+                #[inline(always)]
+                fn $f(self, o: F64x2x2) -> F64x2x2 {
+                    F64x2x2::map2(self, o, |a, b| unsafe { $op(a, b) })
+                }
+            }
+        )*
+    };
+}
+halves_ops!(Add, add, _mm_add_pd; Sub, sub, _mm_sub_pd; Mul, mul, _mm_mul_pd; Div, div, _mm_div_pd;);
+impl AddAssign for F64x2x2 {
+    #[inline(always)]
+    fn add_assign(&mut self, o: F64x2x2) {
+        *self = *self + o;
+    }
+}
+impl MulAssign for F64x2x2 {
+    #[inline(always)]
+    fn mul_assign(&mut self, o: F64x2x2) {
+        *self = *self * o;
+    }
+}
 vector_ops!(
     F64x4,
     _mm256_add_pd,
@@ -150,6 +232,15 @@ vector_ops!(
     _mm512_div_pd
 );
 
+impl Neg for F64x2x2 {
+    type Output = F64x2x2;
+    #[inline(always)]
+    fn neg(self) -> F64x2x2 {
+        let sign = unsafe { _mm_set1_pd(-0.0) };
+        F64x2x2::map2(self, self, |a, _| unsafe { _mm_xor_pd(a, sign) })
+    }
+}
+
 impl Neg for F64x4 {
     type Output = F64x4;
     #[inline(always)]
@@ -164,6 +255,126 @@ impl Neg for F64x8 {
     #[inline(always)]
     fn neg(self) -> F64x8 {
         F64x8(unsafe { _mm512_xor_pd(self.0, _mm512_set1_pd(-0.0)) })
+    }
+}
+
+impl Real for F64x2x2 {
+    type Mask = M64x2x2;
+    #[inline(always)]
+    fn splat(v: f64) -> Self {
+        F64x2x2([unsafe { _mm_set1_pd(v) }; 2])
+    }
+    #[inline(always)]
+    fn lane(self, l: usize) -> f64 {
+        self.to_array()[l]
+    }
+    #[inline(always)]
+    fn from_fn(mut f: impl FnMut(usize) -> f64) -> Self {
+        let mut a = [0.0; 4];
+        for (l, v) in a.iter_mut().enumerate() {
+            *v = f(l);
+        }
+        Self::from_array(a)
+    }
+    #[inline(always)]
+    fn gt(self, o: Self) -> M64x2x2 {
+        M64x2x2(F64x2x2::map2(self, o, |a, b| unsafe { _mm_cmpgt_pd(a, b) }).0)
+    }
+    #[inline(always)]
+    fn ge(self, o: Self) -> M64x2x2 {
+        M64x2x2(F64x2x2::map2(self, o, |a, b| unsafe { _mm_cmpge_pd(a, b) }).0)
+    }
+    #[inline(always)]
+    fn lt(self, o: Self) -> M64x2x2 {
+        M64x2x2(F64x2x2::map2(self, o, |a, b| unsafe { _mm_cmplt_pd(a, b) }).0)
+    }
+    #[inline(always)]
+    fn and(a: M64x2x2, b: M64x2x2) -> M64x2x2 {
+        M64x2x2::map2(a, b, |x, y| unsafe { _mm_and_pd(x, y) })
+    }
+    #[inline(always)]
+    fn or(a: M64x2x2, b: M64x2x2) -> M64x2x2 {
+        M64x2x2::map2(a, b, |x, y| unsafe { _mm_or_pd(x, y) })
+    }
+    #[inline(always)]
+    fn not(a: M64x2x2) -> M64x2x2 {
+        let ones = unsafe { _mm_castsi128_pd(_mm_set1_epi64x(-1)) };
+        M64x2x2::map2(a, a, |x, _| unsafe { _mm_xor_pd(x, ones) })
+    }
+    #[inline(always)]
+    fn mask(b: bool) -> M64x2x2 {
+        M64x2x2([unsafe { _mm_castsi128_pd(_mm_set1_epi64x(-(b as i64))) }; 2])
+    }
+    #[inline(always)]
+    fn any(m: M64x2x2) -> bool {
+        unsafe { _mm_movemask_pd(_mm_or_pd(m.0[0], m.0[1])) != 0 }
+    }
+    #[inline(always)]
+    fn all(m: M64x2x2) -> bool {
+        unsafe { _mm_movemask_pd(_mm_and_pd(m.0[0], m.0[1])) == 0b11 }
+    }
+    #[inline(always)]
+    fn select_mask(m: M64x2x2, a: M64x2x2, b: M64x2x2) -> M64x2x2 {
+        M64x2x2([
+            blend2(m.0[0], a.0[0], b.0[0]),
+            blend2(m.0[1], a.0[1], b.0[1]),
+        ])
+    }
+    #[inline(always)]
+    fn max(self, o: Self) -> Self {
+        // As for F64x4: `o` where self is NaN, else maxpd(o, self).
+        F64x2x2::map2(self, o, |a, b| {
+            blend2(unsafe { _mm_cmpunord_pd(a, a) }, b, unsafe {
+                _mm_max_pd(b, a)
+            })
+        })
+    }
+    #[inline(always)]
+    fn min(self, o: Self) -> Self {
+        F64x2x2::map2(self, o, |a, b| {
+            blend2(unsafe { _mm_cmpunord_pd(a, a) }, b, unsafe {
+                _mm_min_pd(b, a)
+            })
+        })
+    }
+    #[inline(always)]
+    fn select(m: M64x2x2, a: Self, b: Self) -> Self {
+        F64x2x2([
+            blend2(m.0[0], a.0[0], b.0[0]),
+            blend2(m.0[1], a.0[1], b.0[1]),
+        ])
+    }
+    #[inline(always)]
+    fn at_least(self, lo: Self) -> Self {
+        // maxpd gives its second operand unless the first is greater.
+        F64x2x2::map2(self, lo, |a, b| unsafe { _mm_max_pd(a, b) })
+    }
+    #[inline(always)]
+    fn at_most(self, hi: Self) -> Self {
+        F64x2x2::map2(self, hi, |a, b| unsafe { _mm_min_pd(a, b) })
+    }
+}
+
+impl LaneVec<4> for F64x2x2 {
+    #[inline(always)]
+    fn set(&mut self, l: usize, v: f64) {
+        let mut a = self.to_array();
+        a[l] = v;
+        *self = Self::from_array(a);
+    }
+    #[inline(always)]
+    fn finite(self) -> M64x2x2 {
+        let (sign, inf) = unsafe { (_mm_set1_pd(-0.0), _mm_set1_pd(f64::INFINITY)) };
+        M64x2x2(
+            F64x2x2::map2(self, self, |a, _| unsafe {
+                _mm_cmplt_pd(_mm_andnot_pd(sign, a), inf)
+            })
+            .0,
+        )
+    }
+    #[inline(always)]
+    fn mask_lane(m: M64x2x2, l: usize) -> bool {
+        (m.bits() >> l) & 1 != 0
     }
 }
 
@@ -458,6 +669,7 @@ mod tests {
 
     #[test]
     fn the_vector_lanes_compute_what_f64_computes() {
+        check::<4, F64x2x2>();
         if SimdLevel::Avx2.supported() {
             check::<4, F64x4>();
         }

@@ -109,6 +109,9 @@ pub(crate) struct WireScratch<R> {
     pub(crate) q: R,
     pub(crate) power: R,
     pub(crate) loss: R,
+    /// Whether any lane of the wire transforms (else `lt`, `ls`, `inv_d`, `e_tr` and `g` are
+    /// left as they were: the rates do not need them).
+    pub(crate) transforming: bool,
 }
 
 /// Work arrays sized for one system, reused across steps.
@@ -143,6 +146,7 @@ impl<R: Real> ScratchOf<R> {
                     q: R::splat(0.0),
                     power: R::splat(0.0),
                     loss: R::splat(0.0),
+                    transforming: false,
                 };
                 w
             ],

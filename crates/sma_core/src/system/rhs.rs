@@ -68,8 +68,8 @@ fn on_branch<R: Real, const B: u8>(cooling: R::Mask, cool: R, heat: R) -> R {
     }
 }
 
-/// A wire's Liang-Rogers sensitivities `(lT, lS)`, its unrecoverable share `g` and whether it
-/// transforms, with every lane on the branch `B` says (`cooling` per lane for [`MIXED`]). On
+/// A wire's Liang-Rogers sensitivities `(lT, lS)` and whether it transforms, with every lane on
+/// the branch `B` says (`cooling` per lane for [`MIXED`]). On
 /// one branch, `sign * x` (sign -1 cooling, +1 heating) is `-x` or `x` exactly, so its compares
 /// are the compares of `x`: the same truth values without the multiplications and selects.
 #[allow(clippy::too_many_arguments)]
@@ -82,7 +82,7 @@ fn branch_terms<R: Real, const B: u8>(
     q: R,
     cooling: R::Mask,
     tolerance: f64,
-) -> (R, R, R, R::Mask) {
+) -> (R, R, R::Mask) {
     let s = R::splat;
     let a = on_branch::<R, B>(cooling, c.a_m, c.a_a);
     let bb = on_branch::<R, B>(cooling, c.b_m, c.b_a);
@@ -111,23 +111,25 @@ fn branch_terms<R: Real, const B: u8>(
         || coef * sin_band(ang),
         || s(0.0),
     );
+    (a * dxi, bb * dxi, active)
+}
+
+/// The unrecoverable share `g` of a wire's recovery (docs/model.md, Bearing capacity): on the
+/// heating branch only.
+#[inline(always)]
+fn unrecoverable_share<R: Real>(c: &WireConstsOf<R>, sig: R, cooling: R::Mask) -> R {
     // (x - 1 is never -0, so at_least and at_most are max and min here)
     #[inline(always)]
     fn bearing<R: Real>(c: &WireConstsOf<R>, sig: R) -> R {
         let s = R::splat;
         (c.fatigue + c.trip * (sig * c.inv_bearing - s(1.0)).at_least(s(0.0))).at_most(s(1.0))
     }
-    let g = match B {
-        HEATING => bearing(c, sig),
-        COOLING => s(0.0),
-        _ => R::choose(
-            cooling,
-            || s(0.0),
-            #[inline(always)]
-            || bearing(c, sig),
-        ),
-    };
-    (a * dxi, bb * dxi, g, active)
+    R::choose(
+        cooling,
+        || R::splat(0.0),
+        #[inline(always)]
+        || bearing(c, sig),
+    )
 }
 
 /// Derivatives of one system's state at time `t` (the system is autonomous between
@@ -211,7 +213,7 @@ fn rhs_body<R: Real, const HEAT: bool>(
             let cooling = dw[wd::BRANCH].gt(half);
             let (q, tol) = (sw.q, drive.front_tolerance);
             // Every lane on the same branch (the usual case) needs none of the selects.
-            let (lt, ls, g, active) = if !R::any(cooling) {
+            let (lt, ls, active) = if !R::any(cooling) {
                 branch_terms::<R, HEATING>(c, t_w, sig, dw, q, cooling, tol)
             } else if R::all(cooling) {
                 branch_terms::<R, COOLING>(c, t_w, sig, dw, q, cooling, tol)
@@ -219,23 +221,21 @@ fn rhs_body<R: Real, const HEAT: bool>(
                 branch_terms::<R, MIXED>(c, t_w, sig, dw, q, cooling, tol)
             };
             let e_mod = c.e_a + xi * c.de;
-            let e_tr = c.eps_r * (s(1.0) - g);
             let taut = dw[wd::TAUT];
-            sw.lt = lt;
-            sw.ls = ls;
-            sw.g = g;
             sw.e_mod = e_mod;
-            sw.e_tr = e_tr;
-            if R::any(active) {
+            sw.transforming = R::any(active);
+            if sw.transforming {
+                let g = unrecoverable_share(c, sig, cooling);
+                let e_tr = c.eps_r * (s(1.0) - g);
                 let inv_d = s(1.0) / (s(1.0) - lt * c.latent_over_c + ls * e_mod * e_tr);
-                sw.inv_d = inv_d;
+                (sw.lt, sw.ls, sw.g, sw.e_tr, sw.inv_d) = (lt, ls, g, e_tr, inv_d);
                 k_s += taut * c.area_over_length * e_mod * (s(1.0) - e_tr * e_mod * ls * inv_d);
                 b_s += taut * c.area * e_tr * e_mod * lt * q * inv_d;
             } else {
                 // Not transforming: lt and ls are zeros, so the lines above give inv_d = 1,
                 // the stiffness term times 1 and a zero drive term (b_s, a sum from +0, is
-                // never -0), bit for bit wherever the rates are finite.
-                sw.inv_d = s(1.0);
+                // never -0), bit for bit wherever the rates are finite; the second pass
+                // leaves out the transformation terms.
                 k_s += taut * c.area_over_length * e_mod;
             }
         }
@@ -309,7 +309,31 @@ fn rhs_body<R: Real, const HEAT: bool>(
             .zip(ws);
         for (((c, dyw), dw), sw) in wires {
             let taut = dw[wd::TAUT].gt(half);
-            let (lt, ls, inv_d, e, et, q) = (sw.lt, sw.ls, sw.inv_d, sw.e_mod, sw.e_tr, sw.q);
+            let (e, q) = (sw.e_mod, sw.q);
+            dyw[wv::E_EL] = sw.power;
+            dyw[wv::E_LOSS] = sw.loss;
+            if !sw.transforming {
+                // No lane transforms: xi' is a zero, and so are the latent and the plastic
+                // rates, so T' = q + 0 and sigma' = E (eps' - 0) exactly. The zeros' signs
+                // (from those of q and the contraction rate in the full lines below) are left
+                // out: RK4 adds them to state values, and x + 0 is x for every x but -0,
+                // which xi, the counters and the plastic strain never are (they start at +0
+                // or above, and a sum is -0 only of two -0).
+                let epsdot = R::choose(
+                    taut,
+                    #[inline(always)]
+                    || -xd * c.inv_length,
+                    || s(0.0),
+                );
+                dyw[wv::T] = q;
+                dyw[wv::XI] = s(0.0);
+                dyw[wv::EPS] = epsdot;
+                dyw[wv::SIG] = e * epsdot;
+                dyw[wv::E_LAT] = s(0.0);
+                dyw[wv::EPS_P] = s(0.0);
+                continue;
+            }
+            let (lt, ls, inv_d, et) = (sw.lt, sw.ls, sw.inv_d, sw.e_tr);
             // Taut: the wire follows its SDS's contraction. Slack: it transforms freely.
             let (xidot, epsdot, sigdot) = R::choose3(
                 taut,
@@ -329,8 +353,6 @@ fn rhs_body<R: Real, const HEAT: bool>(
             dyw[wv::XI] = xidot;
             dyw[wv::EPS] = epsdot;
             dyw[wv::SIG] = sigdot;
-            dyw[wv::E_EL] = sw.power;
-            dyw[wv::E_LOSS] = sw.loss;
             dyw[wv::E_LAT] = -c.latent_energy * xidot;
             dyw[wv::EPS_P] = c.eps_r * sw.g * (-xidot).max(s(0.0));
         }
