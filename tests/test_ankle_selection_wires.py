@@ -115,7 +115,11 @@ def test_the_simulated_antagonist_pulls_what_the_selection_solves(envelope):
     theta, force = res.angle[0], res.force[0]
     peak = int(np.argmax(theta))
     assert np.degrees(theta[peak]) == pytest.approx(envelope.angle(0.0, n, m), rel=1e-6)
-    rising = [i for i in range(1, peak + 1) if theta[i] > theta[i - 1] and theta[i] > 0]
+    # the samples where the joint is still turning: the peak sample is left out, because the
+    # turn may fall between two samples and then the idle chain is already unloading along its
+    # steep elastic line (measured: the peak sample 5e-4 N below the loading curve, the rising
+    # ones within 2e-8 N of it)
+    rising = [i for i in range(1, peak) if theta[i] > theta[i - 1] and theta[i] > 0]
     assert len(rising) >= 20
     for i in rising[::5]:
         assert force[i, 1] == pytest.approx(antagonist_tension(g, float(theta[i])), abs=1e-6)

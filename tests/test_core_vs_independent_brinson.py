@@ -184,9 +184,13 @@ def test_minor_loops_resume_without_jumps() -> None:
     mid = xi[39]
     assert 0.2 < mid < 0.8
     assert np.all(xi[40:80] == mid)  # the gap between the bands: nothing moves
-    # re-heated from 65 C: nothing moves until 79 C (its frontier), then it recovers on
+    # re-heated from 65 C: nothing moves below 79 C (its frontier), then it recovers on. At
+    # 79 C itself the branch sits on its frontier, where the stress's root noise (0.1 Pa, so
+    # a_A 0.1 Pa / C_A = 3e-9 rad of phi) may move it by at most that: 1e-9 allowed (measured
+    # 1.2e-11 and 0).
     reheat = 65.0 + 16.0 * np.arange(1, 41) / 40
-    assert np.all(xi[80:120][reheat <= 79.0] == mid)
+    assert np.all(xi[80:120][reheat < 79.0] == mid)
+    assert np.abs(xi[80:120][reheat == 79.0] - mid).max() <= 1e-9
     assert np.all(np.diff(xi[80:120]) <= 0.0) and xi[119] < mid
     cooled = ours[159]
     assert cooled["xi_t"][0] > 0.0 and cooled["xi_s"][0] == ours[119]["xi_s"][0]  # twinned below s_s
