@@ -54,9 +54,8 @@ plugins:
 
 validation:
   nav:
-    # info, not warn: a page added without its nav entry (docs/identify.md, design.md, physics.md
-    # from other branches) is reported but does not fail the strict build
-    omitted_files: info
+    # a page left out of the nav fails the strict build: every page is reachable
+    omitted_files: warn
     not_found: warn
   links:
     not_found: warn
@@ -74,6 +73,7 @@ nav:
   - Actuator physics, second edition: physics.md
   - Outputs and units: outputs.md
   - Performance: performance.md
+  - Reliability: reliability.md
   - Examples: examples.md
   - API reference:
       - Wires and banks: reference/core.md

@@ -3,8 +3,10 @@
 import amm
 import numpy as np
 import pytest
+from _watchdog_helpers import with_only
 from amm import control, paper
 from amm.control import ClosedLoop, OpenLoop, SamplingVoltageSensor, Watchdog
+from amm.control._watchdog import RESISTANCE_BAND
 from amm.matrix import AMM
 
 A = AMM(n=2, m=1)
@@ -92,38 +94,60 @@ def _reading(ratio: float) -> float:
     return A.drive.supply_voltage * rs / (ratio * r0 + rs)
 
 
-def _sensor_only(**kw: float | None) -> Watchdog:
-    off = {
-        "max_on_time": None,
-        "resistance_rise": None,
-        "current_limit": None,
-        "missing_limit": None,
-        "range_margin": None,
-        "noise_limit": None,
-        "implausible_margin": None,
-    }
-    return Watchdog(**{**off, **kw})  # type: ignore[arg-type]
-
-
 def test_missing_readings_trip_when_they_are_not_isolated() -> None:
     v = np.full((400, 2), _reading(1.0))
     every_10th, every_5th = v.copy(), v.copy()
     every_10th[::10, 0] = np.nan  # leaky count peaks at 1 ms / (1 - e^-0.5) = 2.5 ms < 3 ms
     every_5th[::5, 0] = np.nan  # 1 ms / (1 - e^-0.25) = 4.5 ms > 3 ms
-    assert not _checked(_sensor_only(missing_limit=3e-3), every_10th).faulted().any()
-    wd = _checked(_sensor_only(missing_limit=3e-3), every_5th)
+    assert not _checked(with_only(missing_limit=3e-3), every_10th).faulted().any()
+    wd = _checked(with_only(missing_limit=3e-3), every_5th)
     assert wd.tripped[0].tolist() == [True, False] and [f.kind for f in wd.faults()] == ["missing"]
     nan = v.copy()
     nan[100:, 1] = np.nan
-    wd = _checked(_sensor_only(missing_limit=3e-3), nan)
+    wd = _checked(with_only(missing_limit=3e-3), nan)
     assert wd.faults()[0].first_time == pytest.approx(0.104)  # the 4th missing ms passes 3 ms
+
+
+def test_a_healthy_wire_reads_inside_the_range_band_from_minus_40_to_400_c() -> None:
+    """The range check's band (+-25 % of the cold value) must hold every healthy reading. A bare
+    Table A1 wire, unloaded, taken from its cold martensite at 25 C down to -40 C, through its
+    transformation up to 400 C and back: at the held points its resistance is the closed form of
+    docs/model.md (Resistance) against the cold value, `rho/rho_M (1 + alpha (T - T_ref)) (L/L0)^2`
+    with `L = L0 (1 - eps_r)` in austenite; the whole sweep reads -15.6 % (austenite at M_s) to
+    +4.7 % (martensite at A_s)."""
+    p = amm.WireParams.table_a1()
+    bank = amm.WireBank(p, n_systems=1, load=amm.Load.constant(0.0))
+    cold = float(bank.resistance[0, 0])
+    t_ref = p.resistivity_reference_temperature
+
+    def martensite(t: float) -> float:
+        return (1 + p.alpha_m * (t - t_ref)) / (1 + p.alpha_m * (p.ambient_temperature - t_ref))
+
+    def austenite(t: float) -> float:
+        return p.austenite_resistivity_ratio * (1 - p.eps_r) ** 2 * (1 + p.alpha_a * (t - t_ref)) / (
+            1 + p.alpha_m * (p.ambient_temperature - t_ref)
+        )
+
+    ratios = []
+    for target, closed_form in (
+        (-40.0, martensite), (p.a_s, martensite), (400.0, austenite), (p.m_s, austenite), (-40.0, martensite)
+    ):
+        start = float(bank.temperature[0, 0])
+        for t in np.linspace(start, target, 1 + int(abs(target - start)))[1:]:
+            bank.advance(0.01, temperature=float(t))
+            ratios.append(float(bank.resistance[0, 0]) / cold)
+        # 1e-6: the core leaves up to 2e-7 of strain off the closed form's (re-equilibration)
+        assert ratios[-1] == pytest.approx(closed_form(target), rel=1e-6), target
+    assert min(ratios) == pytest.approx(austenite(p.m_s), rel=1e-6)
+    assert max(ratios) == pytest.approx(martensite(p.a_s), rel=1e-6)
+    assert 1 - RESISTANCE_BAND < min(ratios) and max(ratios) < 1 + RESISTANCE_BAND
 
 
 def test_readings_outside_the_circuits_range_trip_at_once() -> None:
     for ratio, trips in ((0.7, True), (0.8, False), (1.2, False), (1.3, True)):
         v = np.full((20, 2), _reading(1.0))
         v[10:, 1] = _reading(ratio)
-        wd = _checked(_sensor_only(range_margin=0.25), v)
+        wd = _checked(with_only(range_margin=0.25), v)
         assert wd.tripped[0].tolist() == [False, trips], ratio
         if trips:
             (f,) = wd.faults()
@@ -135,11 +159,11 @@ def test_noise_trips_above_its_limit_but_a_smooth_ramp_does_not() -> None:
     rng = np.random.default_rng(0)
     base = np.full((300, 2), _reading(1.0))
     ramp = base + np.arange(300)[:, None] * 2e-3 * np.array([1.0, -1.0])  # 2 mV per ms each way
-    assert not _checked(_sensor_only(noise_limit=0.02), ramp).faulted().any()
+    assert not _checked(with_only(noise_limit=0.02), ramp).faulted().any()
     quiet = base + 0.01 * rng.standard_normal(base.shape)
-    assert not _checked(_sensor_only(noise_limit=0.02), quiet).faulted().any()
+    assert not _checked(with_only(noise_limit=0.02), quiet).faulted().any()
     loud = base + 0.03 * rng.standard_normal(base.shape)
-    wd = _checked(_sensor_only(noise_limit=0.02), loud)
+    wd = _checked(with_only(noise_limit=0.02), loud)
     assert wd.tripped.all() and {f.kind for f in wd.faults()} == {"noise"}
 
 
@@ -147,7 +171,7 @@ def test_a_reading_that_does_not_drop_while_the_energy_says_transformed_is_impla
     """Full duty, a constant cold reading: the lower bound of the temperature
     `T(t) = T_inf + (T0 - T_inf) exp(-t / tau)` passes `A_f + margin + L/c` at a closed-form time,
     and the check trips there; a reading that has dropped 2 % is not flagged."""
-    wd = _checked(_sensor_only(implausible_margin=10.0), np.full((600, 2), _reading(1.0)), duty=1.0)
+    wd = _checked(with_only(implausible_margin=10.0), np.full((600, 2), _reading(1.0)), duty=1.0)
     plant = wd.plant
     assert plant is not None
     rw = np.asarray(plant.wire_resistance)[0, 0]
@@ -162,7 +186,7 @@ def test_a_reading_that_does_not_drop_while_the_energy_says_transformed_is_impla
     assert f[0] == "implausible" and f[1] == pytest.approx(expected, abs=1e-3)
     dropped = np.full((600, 2), _reading(0.98))
     dropped[:5] = _reading(1.0)
-    assert not _checked(_sensor_only(implausible_margin=10.0), dropped, duty=1.0).faulted().any()
+    assert not _checked(with_only(implausible_margin=10.0), dropped, duty=1.0).faulted().any()
 
 
 @pytest.mark.parametrize("noise", [0.0, 2e-3])

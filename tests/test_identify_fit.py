@@ -66,17 +66,15 @@ def test_global_search_recovers_three_parameters_from_several_currents() -> None
     assert np.allclose(np.diag(res.correlation.to_numpy()), 1.0)
 
 
-def test_true_values_fall_inside_the_95_percent_intervals_in_most_replicates() -> None:
-    """8 noisy replicates, noise estimated from the residuals: with honest 95 % intervals each
-    parameter is covered 8 times in expectation 7.6, and P(at most 5 of 8) = 0.6 %; intervals
-    half as wide as they should be (68 % coverage) would fail this half the time."""
-    covered = {"a_s": 0, "h0": 0}
-    for rep in range(8):
-        frames = traces(TRUE, [0.4], seed=10 + rep)
+def _coverage(start: dict[str, float], pulses: list[float], seeds: range) -> dict[str, int]:
+    """How often each parameter of `start` has its TRUE value inside the 95 % interval, over fits
+    of those parameters from `start` to replicates of `pulses` with their noise seeded by `seeds`."""
+    covered = dict.fromkeys(start, 0)
+    for seed in seeds:
         res = ident.fit(
-            frames,
-            params=TRUE.replace(a_s=69.0, h0=95.0),
-            fit=["a_s", "h0"],
+            traces(TRUE, pulses, seed=seed),
+            params=TRUE.replace(**start),
+            fit=list(start),
             rig=RIG,
             global_search=False,
             progress=False,
@@ -84,26 +82,21 @@ def test_true_values_fall_inside_the_95_percent_intervals_in_most_replicates() -
         for n in covered:
             lo, hi = res.interval[n]
             covered[n] += lo <= getattr(TRUE, n) <= hi
+    return covered
+
+
+def test_true_values_fall_inside_the_95_percent_intervals_in_most_replicates() -> None:
+    """8 noisy replicates, noise estimated from the residuals: with honest 95 % intervals each
+    parameter is covered 8 times in expectation 7.6, and P(at most 5 of 8) = 0.6 %; intervals
+    half as wide as they should be (68 % coverage) would fail this half the time."""
+    covered = _coverage({"a_s": 69.0, "h0": 95.0}, [0.4], seeds=range(10, 18))
     assert all(c >= 6 for c in covered.values()), covered
 
 
 @pytest.mark.slow
 def test_coverage_over_forty_replicates() -> None:
     """40 replicates: P(at most 33 of 40 | 95 %) = 1.4 %."""
-    covered = {"a_s": 0, "a_f": 0, "h0": 0}
-    for rep in range(40):
-        frames = traces(TRUE, [0.34, 0.42], seed=1000 + rep)
-        res = ident.fit(
-            frames,
-            params=TRUE.replace(a_s=69.0, a_f=82.0, h0=95.0),
-            fit=list(covered),
-            rig=RIG,
-            global_search=False,
-            progress=False,
-        )
-        for n in covered:
-            lo, hi = res.interval[n]
-            covered[n] += lo <= getattr(TRUE, n) <= hi
+    covered = _coverage({"a_s": 69.0, "a_f": 82.0, "h0": 95.0}, [0.34, 0.42], seeds=range(1000, 1040))
     assert all(c >= 34 for c in covered.values()), covered
 
 

@@ -47,12 +47,21 @@ def test_drive_quantises_duty_and_inverts_divider() -> None:
         DriveElectronics(pwm="square")  # type: ignore[arg-type]
 
 
-def test_unheated_sets_go_slack_and_heated_set_carries_the_load() -> None:
+@pytest.fixture(scope="module")
+def one_set_heated() -> tuple[AMM, amm.WireBank]:
+    """4 sets of one SDS under 4 N after 0.3 s of set 0 alone at 14 V (copy the bank to change it)."""
     a = AMM(n=4, m=1)
     bank = a.build(1, load=amm.Load.constant(4.0))
     duty = a.selection_mask(1, 1).astype(float)
     for _ in range(300):
         bank.advance(1e-3, voltage=14.0, duty=duty)
+    return a, bank
+
+
+def test_unheated_sets_go_slack_and_heated_set_carries_the_load(
+    one_set_heated: tuple[AMM, amm.WireBank],
+) -> None:
+    a, bank = one_set_heated
     taut = a.channel_view(bank.taut.astype(float))[0]
     assert taut[0].all() and not taut[1:].any()
     stress = a.channel_view(bank.stress)[0]
@@ -74,12 +83,9 @@ def test_invalid_topology_is_rejected() -> None:
         AMM(strands_per_channel=1.5)  # type: ignore[arg-type]
 
 
-def test_slack_sets_pick_up_the_load_again_on_cooling() -> None:
-    a = AMM(n=4, m=1)
-    bank = a.build(1, load=amm.Load.constant(4.0))
-    duty = a.selection_mask(1, 1).astype(float)
-    for _ in range(300):
-        bank.advance(1e-3, voltage=14.0, duty=duty)
+def test_slack_sets_pick_up_the_load_again_on_cooling(one_set_heated: tuple[AMM, amm.WireBank]) -> None:
+    a, heated = one_set_heated
+    bank = heated.copy()
     assert not bank.taut.all()
     bank.advance(8.0, method="adaptive")  # switched off: the heated set cools and re-extends
     assert bank.taut.all()

@@ -15,6 +15,7 @@ from pathlib import Path
 from typing import Any
 
 import pytest
+from _toml_helpers import Raw, toml_value
 from amm import ConfigError
 from amm.config import (
     KIND_TABLES,
@@ -367,47 +368,12 @@ def test_files_that_cannot_be_read_are_config_errors(tmp_path: Path) -> None:
 # (the bank, every segment's channel mask, the experiment's keyword arguments) without an error.
 
 
-class _Raw:
-    """A TOML literal written as is (dates, hex, `+nan`, `1e999`, underscores)."""
-
-    def __init__(self, text: str) -> None:
-        self.text = text
-
-    def __repr__(self) -> str:
-        return self.text
-
-
-def _toml_str(s: str) -> str:
-    """A TOML basic string: control characters, quotes and backslashes escaped, the rest as is."""
-    return '"' + "".join(c if c >= " " and c not in '"\\\x7f' else f"\\u{ord(c):04x}" for c in s) + '"'
-
-
-def _toml_value(v: Any) -> str:
-    if isinstance(v, _Raw):
-        return v.text
-    if isinstance(v, bool):
-        return "true" if v else "false"
-    if isinstance(v, int):
-        return str(v)
-    if isinstance(v, float):
-        if math.isnan(v):
-            return "nan"
-        if math.isinf(v):
-            return "inf" if v > 0 else "-inf"
-        return repr(v)
-    if isinstance(v, str):
-        return _toml_str(v)
-    if isinstance(v, list):
-        return "[" + ", ".join(_toml_value(x) for x in v) + "]"
-    return "{" + ", ".join(f"{json.dumps(k)} = {_toml_value(x)}" for k, x in v.items()) + "}"
-
-
 RAW = st.sampled_from([
     "nan", "+nan", "-nan", "inf", "+inf", "-inf", "1e999", "-1e999", "1e-999", "5e-324", "0x10", "0o17",
     "0b101", "1_000", "-0.0", "+0", "1979-05-27", "07:32:00", "1979-05-27T07:32:00Z", "1979-05-27 07:32:00",
     "1" + "0" * 400, "-" + "9" * 310, '"nan"', '"inf"', '"-inf"', '"1e999"', '"2 s"', '"14 V"', '"80 mm"',
     '""', "'''multi\nline'''", "[]", "{}", "[[]]", "[{}]", '[1, "a", true]',
-]).map(_Raw)
+]).map(Raw)
 huge_ints = st.one_of(st.integers(-(10**400), 10**400), st.integers(2**53, 2**70),
                       st.integers(-(2**70), -(2**53)))
 scalars = st.one_of(
@@ -438,7 +404,7 @@ def documents(draw: st.DrawFn) -> str:
     lines: list[str] = []
     if draw(st.booleans()):  # keys before any table header
         top = draw(st.sampled_from(["kind", "scenario", "drive", "x"]))
-        lines.append(f"{top} = {_toml_value(draw(values))}")
+        lines.append(f"{top} = {toml_value(draw(values))}")
     names = [*TABLES, "experiment", "extra", "amm.sub", "scenario.kind", "drive.extra", "wire.h0"]
     tables = draw(st.lists(st.sampled_from(names), max_size=7, unique=True))
     for table in tables:
@@ -448,7 +414,7 @@ def documents(draw: st.DrawFn) -> str:
             array = table == "drive" or draw(st.integers(0, 9)) == 0
             lines.append(f"[[{table}]]" if array else f"[{table}]")
             keys = draw(st.lists(st.one_of(st.sampled_from(known), odd_keys), max_size=6, unique=True))
-            lines += [f"{_key(key)} = {_toml_value(draw(values))}" for key in keys]
+            lines += [f"{_key(key)} = {toml_value(draw(values))}" for key in keys]
     return "\n".join(lines) + "\n"
 
 
@@ -546,10 +512,10 @@ def spec_documents(draw: st.DrawFn) -> str:
     lines: list[str] = []
     for table, row in data.items():
         lines.append(f"[{table}]")
-        lines += [f"{json.dumps(k)} = {_toml_value(v)}" for k, v in row.items()]
+        lines += [f"{json.dumps(k)} = {toml_value(v)}" for k, v in row.items()]
     for row in drive:
         lines.append("[[drive]]")
-        lines += [f"{json.dumps(k)} = {_toml_value(v)}" for k, v in row.items()]
+        lines += [f"{json.dumps(k)} = {toml_value(v)}" for k, v in row.items()]
     return "\n".join(lines) + "\n"
 
 
@@ -636,7 +602,7 @@ def test_mutated_examples_only_ever_raise_config_error(data: st.DataObject) -> N
             cut = data.draw(st.integers(0, len(lines[i])), label="cut")
             lines[i] = lines[i][:cut] + junk + lines[i][cut:]
         elif how == "revalue" and "=" in lines[i]:
-            lines[i] = lines[i].split("=")[0] + "= " + _toml_value(data.draw(values, label="value"))
+            lines[i] = lines[i].split("=")[0] + "= " + toml_value(data.draw(values, label="value"))
         else:
             lines[i] = lines[i][: len(lines[i]) // 2]
     _load_and_build("\n".join(lines) + "\n")

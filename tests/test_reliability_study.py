@@ -14,6 +14,7 @@ from typing import Any
 
 import pytest
 from _mc_helpers import names_key
+from _toml_helpers import set_at, toml_value
 from amm import ConfigError
 from amm.montecarlo.study import Study
 from hypothesis import HealthCheck, given, settings
@@ -25,16 +26,7 @@ BASE = tomllib.loads((STUDIES / "quick_pulse_vs_self_sensing.toml").read_text(en
 
 def _set(path: str, value: Any) -> dict[str, Any]:
     """BASE with `value` at the dotted `path` (`strategies.0.voltage` indexes the list)."""
-    data = copy.deepcopy(BASE)
-    *parents, last = path.split(".")
-    node: Any = data
-    for part in parents:
-        node = node[int(part)] if isinstance(node, list) else node.setdefault(part, {})
-    if isinstance(node, list):
-        node[int(last)] = value
-    else:
-        node[last] = value
-    return data
+    return set_at(copy.deepcopy(BASE), path, value)
 
 
 BAD = [
@@ -95,25 +87,6 @@ def test_unreadable_study_files_are_config_errors(tmp_path: Path) -> None:
 
 # ----- fuzzing: only ConfigError may escape ---------------------------------------------------------
 
-def _toml_str(s: str) -> str:
-    """A TOML basic string: control characters, quotes and backslashes escaped, the rest as is."""
-    return '"' + "".join(c if c >= " " and c not in '"\\\x7f' else f"\\u{ord(c):04x}" for c in s) + '"'
-
-
-def _toml(v: Any) -> str:
-    if isinstance(v, bool):
-        return "true" if v else "false"
-    if isinstance(v, float):
-        return "nan" if math.isnan(v) else ("inf" if v > 0 else "-inf") if math.isinf(v) else repr(v)
-    if isinstance(v, int):
-        return str(v)
-    if isinstance(v, str):
-        return _toml_str(v)
-    if isinstance(v, list):
-        return "[" + ", ".join(_toml(x) for x in v) + "]"
-    return "{" + ", ".join(f"{json.dumps(k)} = {_toml(x)}" for k, x in v.items()) + "}"
-
-
 leaves = st.one_of(
     st.integers(-(2**63), 2**63 - 1), st.integers(-(10**400), 10**400), st.floats(),
     st.sampled_from([0, 1, -1, 4096, 4097, 0.0, 1e-3, 0.5, 14.0, 1e300, -273.15]),
@@ -148,26 +121,14 @@ def test_fuzzed_studies_only_ever_raise_config_error(changes: list[tuple[str, An
     data = copy.deepcopy(BASE)
     for path, value in changes:
         try:
-            data = _set_in(data, path, value)
+            data = set_at(data, path, value)
         except (AttributeError, IndexError, KeyError, TypeError, ValueError):
             continue  # a path through a value a previous change replaced
-    text = "\n".join(f"{json.dumps(k)} = {_toml(v)}" for k, v in data.items()) + "\n"
+    text = "\n".join(f"{json.dumps(k)} = {toml_value(v)}" for k, v in data.items()) + "\n"
     try:
         Study.from_dict(tomllib.loads(text))
     except ConfigError:
         pass
-
-
-def _set_in(data: dict[str, Any], path: str, value: Any) -> dict[str, Any]:
-    *parents, last = path.split(".")
-    node: Any = data
-    for part in parents:
-        node = node[int(part)] if isinstance(node, list) else node.setdefault(part, {})
-    if isinstance(node, list):
-        node[int(last)] = value
-    else:
-        node[last] = value
-    return data
 
 
 def test_a_callable_named_in_a_study_file_is_not_imported_while_parsing() -> None:

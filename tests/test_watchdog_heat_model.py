@@ -9,6 +9,7 @@ from __future__ import annotations
 import amm
 import numpy as np
 import pytest
+from _watchdog_helpers import ALL_BUT_ON_TIME_OFF
 from amm.control import (
     SAFE_TEMPERATURE,
     ClosedLoop,
@@ -27,15 +28,6 @@ pytest.importorskip("scipy")  # the cast's heat model
 
 P = amm.WireParams.table_a1()
 CAST = amm.Sheath.ecoflex_00_30()
-#: The watchdog's on-time check alone (every other check off): what is tested is that check.
-ON_TIME_ONLY = {
-    "resistance_rise": None,
-    "current_limit": None,
-    "missing_limit": None,
-    "range_margin": None,
-    "noise_limit": None,
-    "implausible_margin": None,
-}
 SUPPLY_V = 12.0
 PERIOD_S = 0.01
 
@@ -107,7 +99,7 @@ def test_stuck_on_heater_on_a_cast_wire_is_cut_before_it_overheats() -> None:
     model has no latent heat and the band's most power). The bare-wire limit (0.4 s of full
     power) cuts this heater within 0.6 s (and a healthy cast hold too); without a watchdog the
     same drive takes the wire past the limit."""
-    wd = Watchdog.with_heat_model(**ON_TIME_ONLY)
+    wd = Watchdog.with_heat_model(**ALL_BUT_ON_TIME_OFF)
     loop = _cast_loop(wd)
     # the band's most power is at its low end here (the wires are most of the set's resistance)
     earliest = JouleHeatModel(P, CAST, ()).time_to(SAFE_TEMPERATURE, _on_power(loop, 0.75))
@@ -122,12 +114,12 @@ def test_stuck_on_heater_on_a_cast_wire_is_cut_before_it_overheats() -> None:
     assert 1.0 < earliest  # seconds, not the bare wire's fraction of one
     peak = float(np.asarray(loop.bank.peak_temperature).max())
     assert P.a_f < peak < SAFE_TEMPERATURE
-    bare_leaky = Watchdog(**ON_TIME_ONLY)
+    bare_leaky = Watchdog(**ALL_BUT_ON_TIME_OFF)
     loop = _cast_loop(bare_leaky)
     while loop.time < 0.6:
         loop.step(1.0, period=PERIOD_S)
     assert bare_leaky.breached("on_time").all()  # the bare heuristic cuts the cast within 0.6 s
-    free = _cast_loop(Watchdog.with_heat_model(enforce=False, **ON_TIME_ONLY))
+    free = _cast_loop(Watchdog.with_heat_model(enforce=False, **ALL_BUT_ON_TIME_OFF))
     while free.time < 1.5 * latest:
         free.step(1.0, period=PERIOD_S)
     assert float(np.asarray(free.bank.peak_temperature).max()) > SAFE_TEMPERATURE
@@ -139,7 +131,7 @@ def test_heat_model_stays_above_the_cast_wire_it_guards() -> None:
     core's wire, and not far above it (the band's extra power and the latent heat); switched off,
     the martensite re-forming releases its latent heat into the wire, which is then warmer than
     the model, by less than that heat."""
-    wd = Watchdog.with_heat_model(enforce=False, **ON_TIME_ONLY)
+    wd = Watchdog.with_heat_model(enforce=False, **ALL_BUT_ON_TIME_OFF)
     loop = _cast_loop(wd)
     latent_kelvin = P.latent_heat / P.specific_heat
     gaps: dict[bool, list[float]] = {True: [], False: []}
@@ -158,7 +150,7 @@ def test_self_sensing_heater_with_a_failed_sensor_is_cut_on_a_cast_wire() -> Non
     """The self-sensing heater runs at full power until it sees point B; with the sensor stuck
     it never does (a runaway), and with every sensor check off only the on-time check is left to
     cut it: it does, before the wire overheats."""
-    wd = Watchdog.with_heat_model(**ON_TIME_ONLY)
+    wd = Watchdog.with_heat_model(**ALL_BUT_ON_TIME_OFF)
     loop = _cast_loop(wd, SensorFault.stuck_at(0.3, 0.0))
     det, res = self_sensing_heating(loop, np.ones((1, 1), dtype=bool), duration=10.0)
     assert not det.b_found.any()

@@ -31,6 +31,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from .._checks import entries, positive, whole_number
 from .._core import WireBank
 from ..errors import ParameterError
 from ..matrix import AMM
@@ -277,14 +278,7 @@ class ClosedLoop:
         `dt` overrides the loop's RK4 step for this period. `readouts` names `WireBank`
         readouts (of `READOUTS`, e.g. ``"temperature"``) to keep at the end of every piece, in
         `Period.readouts`."""
-        for name in readouts:
-            if name not in READOUTS:
-                raise ParameterError(
-                    f"invalid `readouts` entry: {name!r} (allowed: {', '.join(READOUTS)})",
-                    field="readouts",
-                    value=name,
-                    allowed=", ".join(READOUTS),
-                )
+        entries("readouts", readouts, READOUTS)
         drive = self.amm.drive
         period = drive.pwm_period if period is None else float(period)
         pieces = self._check_pieces(pieces, period)
@@ -360,20 +354,8 @@ class ClosedLoop:
         return samples
 
     def _check_pieces(self, pieces: int, period: float) -> int:
-        if isinstance(pieces, bool) or not isinstance(pieces, int | np.integer) or pieces < 1:
-            raise ParameterError(
-                f"invalid `pieces`: {pieces!r} (allowed: an integer >= 1)",
-                field="pieces",
-                value=pieces,
-                allowed="an integer >= 1",
-            )
-        if not (np.isfinite(period) and period > 0):
-            raise ParameterError(
-                f"invalid `period`: {period} (allowed: finite and > 0 s)",
-                field="period",
-                value=period,
-                allowed="finite and > 0 s",
-            )
+        pieces = whole_number("pieces", pieces)
+        positive("period", period)
         # a resolved PWM cycle starts at every advance call: pieces would restart it
         if pieces > 1 and self.amm.drive.pwm == "resolved":
             raise ParameterError(
@@ -382,7 +364,7 @@ class ClosedLoop:
                 value=pieces,
                 allowed="1 with pwm='resolved'",
             )
-        return int(pieces)
+        return pieces
 
     def _command(self, controller: Controller | ArrayLike) -> NDArray[np.float64]:
         raw = (
@@ -454,14 +436,7 @@ class ClosedLoop:
         self, duration: float, record: Sequence[str], record_every: int, supervisor_every: int
     ) -> int:
         """The number of periods of a run, after checking its arguments."""
-        for name in record:
-            if name not in RECORDABLE:
-                raise ParameterError(
-                    f"invalid `record` entry: {name!r} (allowed: {', '.join(RECORDABLE)})",
-                    field="record",
-                    value=name,
-                    allowed=", ".join(RECORDABLE),
-                )
+        entries("record", record, RECORDABLE)
         if not (np.isfinite(duration) and duration >= 0):
             raise ParameterError(
                 f"invalid `duration`: {duration} (allowed: finite and >= 0 s)",
@@ -469,14 +444,8 @@ class ClosedLoop:
                 value=duration,
                 allowed="finite and >= 0 s",
             )
-        for name, every in (("record_every", record_every), ("supervisor_every", supervisor_every)):
-            if isinstance(every, bool) or not isinstance(every, int | np.integer) or every < 1:
-                raise ParameterError(
-                    f"invalid `{name}`: {every!r} (allowed: an integer >= 1 periods)",
-                    field=name,
-                    value=every,
-                    allowed="an integer >= 1 periods",
-                )
+        record_every = whole_number("record_every", record_every, unit="periods")
+        whole_number("supervisor_every", supervisor_every, unit="periods")
         n_periods = round(duration / self.amm.drive.pwm_period)
         # Recorded values are kept in memory: refuse a run whose record would not fit, before it starts.
         recorded = (n_periods // record_every + 1) * max(len(record), 1) * int(np.prod(self.shape))

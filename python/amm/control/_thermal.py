@@ -39,6 +39,7 @@ import copy
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from .._checks import positive, whole_number
 from .._core import Sheath, WireParams
 from .._extras import require
 from ..errors import ParameterError
@@ -103,16 +104,9 @@ def _cast_network(
     for the rises `x` over the ambient: the system matrix `A`, the node heat capacities (J/K)
     and the conductance from the wire to the first shell's centre (W/K). `shells` is checked
     here, for every model built on the network."""
-    if isinstance(shells, bool) or not isinstance(shells, int | np.integer) or shells < 1:
-        raise ParameterError(
-            f"invalid `shells`: {shells!r} (allowed: an integer >= 1)",
-            field="shells",
-            value=shells,
-            allowed="an integer >= 1",
-        )
+    n = whole_number("shells", shells)
     r_w, r_c, length = params.diameter / 2, sheath.cell_radius, params.length
     thermal_resistance(params, sheath)  # validates the cell against the wire
-    n = int(shells)
     two_pi_kl = 2 * np.pi * sheath.conductivity * length
     half = 0.5 * np.log(r_c / r_w) / n / two_pi_kl
     contact = 1.0 / (sheath.contact_conductance * 2 * np.pi * r_w * length)
@@ -154,13 +148,7 @@ class CastThermalModel:
         shape: tuple[int, ...],
         shells: int = OBSERVER_SHELLS,
     ) -> None:
-        if not (np.isfinite(period) and period > 0):
-            raise ParameterError(
-                f"invalid `period`: {period} (allowed: finite and > 0 s)",
-                field="period",
-                value=period,
-                allowed="finite and > 0 s",
-            )
+        positive("period", period)
         a, cap, first_link = _cast_network(params, sheath, shells)
         require("the cast thermal model", "identify", "scipy")
         from scipy.linalg import expm  # an optional dependency: only a cast AMM needs it

@@ -19,6 +19,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from .._checks import keys
 from .._core import Load, Sheath, WireParams
 from ..errors import ParameterError
 from ._deps import require
@@ -103,28 +104,15 @@ def check_rig(rig: Mapping[str, Any] | None, where: str = "rig") -> dict[str, An
     if isinstance(out.get("load"), Mapping):
         table = dict(out["load"])
         out["load"] = load_from_table(table, f"{where}.load")
-    for key in out:
-        if key not in RIG_KEYS:
+    keys(where, out, RIG_KEYS)
+    for key, kind in (("load", Load), ("sheath", Sheath)):
+        if key in out and not isinstance(out[key], kind):
             raise ParameterError(
-                f"invalid `{where}` key `{key}` (allowed: {', '.join(RIG_KEYS)})",
+                f"invalid `{where}.{key}`: {out[key]!r} (allowed: an amm.{kind.__name__})",
                 field=f"{where}.{key}",
                 value=out[key],
-                allowed=", ".join(RIG_KEYS),
+                allowed=f"an amm.{kind.__name__}",
             )
-    if "load" in out and not isinstance(out["load"], Load):
-        raise ParameterError(
-            f"invalid `{where}.load`: {out['load']!r} (allowed: an amm.Load)",
-            field=f"{where}.load",
-            value=out["load"],
-            allowed="an amm.Load",
-        )
-    if "sheath" in out and not isinstance(out["sheath"], Sheath):
-        raise ParameterError(
-            f"invalid `{where}.sheath`: {out['sheath']!r} (allowed: an amm.Sheath)",
-            field=f"{where}.sheath",
-            value=out["sheath"],
-            allowed="an amm.Sheath",
-        )
     if table is not None:
         out["load_table"] = table
     return out

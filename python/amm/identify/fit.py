@@ -20,6 +20,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from .._checks import entries, keys
 from .._core import Sheath, WireParams
 from ..errors import ParameterError
 from ..progress import Progress
@@ -164,14 +165,7 @@ def _check_names(params: WireParams, fit: Sequence[str]) -> list[str]:
             value=names,
             allowed=", ".join(fields),
         )
-    for n in names:
-        if n not in fields:
-            raise ParameterError(
-                f"invalid `fit` name `{n}` (allowed: {', '.join(fields)})",
-                field="fit",
-                value=n,
-                allowed=", ".join(fields),
-            )
+    entries("fit", names, fields)
     if len(set(names)) != len(names):
         raise ParameterError(
             f"invalid `fit`: {names} names a parameter twice",
@@ -189,14 +183,7 @@ def _bounds(
     sheath: Sheath | None,
 ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     given = dict(bounds or {})
-    for k in given:
-        if k not in names:
-            raise ParameterError(
-                f"invalid `bounds` key `{k}` (allowed: the fitted names {', '.join(names)})",
-                field=f"bounds.{k}",
-                value=given[k],
-                allowed=", ".join(names),
-            )
+    keys("bounds", given, names, what="the fitted names")
     b = {**default_bounds(params, [n for n in names if n not in given], sheath), **given}
     lo = np.array([float(b[n][0]) for n in names])
     hi = np.array([float(b[n][1]) for n in names])
