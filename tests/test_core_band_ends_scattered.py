@@ -61,11 +61,15 @@ def _run(bank: amm.WireBank, rng: np.random.Generator, amps: float, solver: str 
 
 
 solvers = st.sampled_from(["adaptive", 2e-4, 5e-5])
+#: Mean current per channel, A, scattered by 0.6..1.4 per channel: up to 2.24 A, about 900 C at the
+#: end of `_run`'s pulses; 2.8 A takes a wire past the core's 1310 C guard (status 4), where no
+#: invariant of the band is asked.
+amps = st.floats(0.8, 1.6)
 
 
 @settings(max_examples=4, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(seed=st.integers(0, 2**32 - 1), spring=st.booleans(), newtons=st.floats(0.5, 12.0),
-       amps=st.floats(0.8, 2.0), solver=solvers, cast=st.booleans())
+       amps=amps, solver=solvers, cast=st.booleans())
 def test_liang_rogers_ensembles_never_contract_beyond_eps_r_l0(seed: int, spring: bool, newtons: float,
                                                                 amps: float, solver: str | float,
                                                                 cast: bool) -> None:
@@ -108,7 +112,7 @@ def _brinson_ensemble(seed: int, n: int, spring: bool, newtons: float, amps: flo
 
 brinson_cases = {
     "seed": st.integers(0, 2**32 - 1), "spring": st.booleans(), "newtons": st.floats(0.5, 12.0),
-    "amps": st.floats(0.8, 2.0), "solver": solvers, "cast": st.booleans(),
+    "amps": amps, "solver": solvers, "cast": st.booleans(),
 }
 
 

@@ -22,10 +22,10 @@ def whole_number(name: str, value: object, *, least: int = 1, unit: str = "") ->
     return int(value)
 
 
-def positive(name: str, value: float, *, unit: str = "s") -> float:
-    """`value` as a float that is finite and > 0 (in `unit`)."""
-    if not (np.isfinite(value) and value > 0):
-        allowed = f"finite and > 0 {unit}"
+def positive(name: str, value: float, *, unit: str = "s", allow_zero: bool = False) -> float:
+    """`value` as a float that is finite and > 0 (>= 0 with `allow_zero`), in `unit`."""
+    if not (np.isfinite(value) and (value >= 0 if allow_zero else value > 0)):
+        allowed = f"finite and {'>=' if allow_zero else '>'} 0 {unit}"
         raise ParameterError(f"invalid `{name}`: {value} (allowed: {allowed})", field=name, value=value,
                              allowed=allowed)
     return float(value)

@@ -437,13 +437,7 @@ class ClosedLoop:
     ) -> int:
         """The number of periods of a run, after checking its arguments."""
         entries("record", record, RECORDABLE)
-        if not (np.isfinite(duration) and duration >= 0):
-            raise ParameterError(
-                f"invalid `duration`: {duration} (allowed: finite and >= 0 s)",
-                field="duration",
-                value=duration,
-                allowed="finite and >= 0 s",
-            )
+        positive("duration", duration, allow_zero=True)
         record_every = whole_number("record_every", record_every, unit="periods")
         whole_number("supervisor_every", supervisor_every, unit="periods")
         n_periods = round(duration / self.amm.drive.pwm_period)

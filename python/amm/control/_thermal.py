@@ -235,14 +235,7 @@ class JouleHeatModel:
 
     def step(self, power: ArrayLike, seconds: float) -> None:
         """`seconds` with `power` (W per strand, broadcast to the shape; 0: cooling) at the wire."""
-        if not (np.isfinite(seconds) and seconds >= 0):
-            raise ParameterError(
-                f"invalid `seconds`: {seconds} (allowed: finite and >= 0)",
-                field="seconds",
-                value=seconds,
-                allowed="finite and >= 0 s",
-            )
-        if seconds == 0:
+        if positive("seconds", seconds, allow_zero=True) == 0:
             return
         phi, gamma = self._matrices(float(seconds))
         u = np.asarray(power, dtype=float)
