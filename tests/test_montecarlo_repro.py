@@ -78,11 +78,12 @@ def test_dask_local_cluster_matches_single_process(study, reference, tmp_path, w
     assert sorted(c["start"] for c in m["chunks"].values()) == sorted(2 * [0, 3, 6, 9])
 
 
-def test_kill_and_resume_is_byte_identical(tmp_path):
+def test_kill_and_resume_is_byte_identical(reference, tmp_path):
+    """The module's study written as TOML, in chunks of one sample, killed after 3 chunks and
+    resumed: the bytes of the uninterrupted run (`reference`, chunks of 5; chunk sizes give the
+    same bytes: test_chunk_sizes_give_identical_results)."""
     toml = tmp_path / "study.toml"
-    toml.write_text(small_study_toml(samples=12, cycles=2, chunk_size=1))
-    ref = tmp_path / "ref"
-    run_study(Study.from_toml(toml), ref, progress=False, report=False)
+    toml.write_text(small_study_toml(samples=10, cycles=2, chunk_size=1))
     run = tmp_path / "run"
     env = {**os.environ, "PYTHONUNBUFFERED": "1"}
     killed_with = None
@@ -111,10 +112,10 @@ def test_kill_and_resume_is_byte_identical(tmp_path):
     assert killed_with is not None, "the study finished before it could be killed"
     assert not (run / "results" / "open_loop.parquet").exists()
     res = run_study(Study.from_toml(toml), run, progress=False, report=False)
-    assert 0 < res.computed_chunks < 24
-    assert _bytes(run) == _bytes(ref)
+    assert 0 < res.computed_chunks < 20
+    assert _bytes(run) == _bytes(reference)
     m = json.loads((run / "manifest.json").read_text())
-    assert sum(c["rows"] for c in m["chunks"].values()) == 24  # every sample exactly once
+    assert sum(c["rows"] for c in m["chunks"].values()) == 20  # every sample exactly once
     assert not list(run.glob("**/.*.tmp*"))
 
 
