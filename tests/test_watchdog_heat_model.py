@@ -149,10 +149,12 @@ def test_heat_model_stays_above_the_cast_wire_it_guards() -> None:
 def test_self_sensing_heater_with_a_failed_sensor_is_cut_on_a_cast_wire() -> None:
     """The self-sensing heater runs at full power until it sees point B; with the sensor stuck
     it never does (a runaway), and with every sensor check off only the on-time check is left to
-    cut it: it does, before the wire overheats."""
+    cut it: it does, before the wire overheats. The run ends two periods after the heat model fed
+    the cold power reaches the limit: the cut must have come by then (as for the stuck heater)."""
     wd = Watchdog.with_heat_model(**ALL_BUT_ON_TIME_OFF)
     loop = _cast_loop(wd, SensorFault.stuck_at(0.3, 0.0))
-    det, res = self_sensing_heating(loop, np.ones((1, 1), dtype=bool), duration=10.0)
+    latest = JouleHeatModel(P, CAST, ()).time_to(SAFE_TEMPERATURE, _on_power(loop, 1.0))
+    det, res = self_sensing_heating(loop, np.ones((1, 1), dtype=bool), duration=latest + 2 * PERIOD_S)
     assert not det.b_found.any()
     assert wd.breached("on_time").all() and wd.tripped.all()
     assert P.a_f < float(res.peak_temperature.max()) < SAFE_TEMPERATURE
