@@ -40,8 +40,8 @@ attached by the `ClosedLoop`), and cut the channel when it cannot:
   (NaN or dropped samples); a leaky count of the missing time over `missing_window`, breach
   above `missing_limit` s (isolated dropouts are tolerated: the controller keeps its last duty).
 * ``out_of_range``: the reading implies a set resistance outside `1 -/+ range_margin` of its
-  cold value (the healthy wire reads -16 % .. +5 % of it from -40 to 400 C, its austenite shorter
-  by `eps_r`: docs/model.md, Resistance), clipped to the ADC's range, for `range_samples` readings
+  cold value (a healthy unloaded wire reads -16 % .. +5 % of it from -40 to 400 C, its austenite
+  shorter by `eps_r`: docs/model.md, Resistance), clipped to the ADC's range, for `range_samples` readings
   in a row: 0 V, a stuck or open input, a short to the rail, a large offset or drift.
 * ``noise``: the scatter of the readings `sqrt(mean(d2^2) / 6)` from their second differences
   `d2` (mean over `noise_window`; a smooth trend adds only its curvature) above `noise_limit`
