@@ -217,6 +217,35 @@ def test_cast_thermocouple_reads_between_the_wire_and_ambient(report_dir):
     assert f"{cs['pulse']['bare']['peak_wire_C']:.1f}" in section
 
 
+def test_cast_thermocouple_bead_lags_the_silicone_it_sits_in(report_dir):
+    """The reading proper is the bead's lagged temperature: below the silicone at it while that
+    rises, above it while it falls, peaking later and lower; it is the first-order lag of the
+    recorded trace with the bead's time constant (about 23 ms), and the report states its peak."""
+    from amm.reproduce.cast import first_order_lag
+
+    data = json.loads((report_dir / "results.json").read_text())
+    cs = data["experiments"]["cast"]
+    cast = cs["pulse"]["cast"]
+    t = np.asarray(cast["time_s"])
+    local, bead = np.asarray(cast["reading_C"]), np.asarray(cast["bead_C"])
+    tau = cs["thermocouple"]["bead_tau_s"]
+    assert tau == cast["bead_tau_s"] == pytest.approx(0.0231, abs=2e-4)
+    assert np.array_equal(bead, first_order_lag(t, local, tau))
+    # a weighted mean of the past signal: within its range; below it until the bead's own peak
+    # (the bead rises only while the silicone is warmer), above it just after
+    assert local.min() - 1e-12 <= bead.min() and bead.max() <= local.max() + 1e-12
+    j = int(np.argmax(bead))
+    assert np.all(bead[:j] <= local[:j] + 1e-12)
+    after = np.flatnonzero((t > t[j]) & (t <= t[j] + 5 * tau))
+    assert after.size and np.all(bead[after] >= local[after] - 1e-12)
+    assert cast["peak_reading_s"] < cast["peak_bead_s"] < cast["peak_reading_s"] + 5 * tau
+    assert 0.0 < cast["reading_minus_bead_at_peak_K"] < cast["wire_minus_bead_at_peak_K"]
+    assert "bead_C" not in cs["pulse"]["bare"]
+    text = (report_dir / "report.md").read_text()
+    section = text.split("## The SDS cast in", 1)[1].split("\n## ", 1)[0]
+    assert f"{cast['peak_bead_C']:.1f} C" in section and f"{tau * 1e3:.1f} ms" in section
+
+
 def test_thermocouple_reading_is_exact_on_a_steady_radial_profile():
     """Steady radial conduction is `T = a + b ln r`: sampled at the shells' log-centres, the reading
     and its band must give it back at their radii (the interpolation is linear in ln r)."""

@@ -22,7 +22,7 @@ from .geometry import (
     rigid_lever_moment_arm,
 )
 from .joint import Pulse, PulseResult, calibrate_moment_arm, peak_angles, pulse_response
-from .selection import AnkleEnvelope, HoldSettings, select_nm
+from .selection import AnkleEnvelope, HoldSettings, held_envelope, reaching_design, select_nm
 
 __all__ = [
     "ASSUMPTIONS",
@@ -43,10 +43,12 @@ __all__ = [
     "assumptions",
     "calibrate_holds",
     "calibrate_moment_arm",
+    "held_envelope",
     "hold_angles",
     "hold_calibrated",
     "peak_angles",
     "pulse_response",
+    "reaching_design",
     "rigid_lever_moment_arm",
     "select_holds",
     "select_nm",

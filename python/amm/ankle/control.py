@@ -273,18 +273,18 @@ def ankle_loop(
     duty_filter: ThermalCeiling | None = None,
 ) -> ClosedLoop:
     """The closed-loop stepper of `amm.control` over a bank of ankles: one PWM period per
-    `step` at the hold voltage, adaptive integration, the settings' sensor and watchdog, the
-    duty clipped (not rounded to the timer) and filtered by `duty_filter`. Step it with
-    `supply_voltage` = the hold voltage on the driven channels only."""
+    `step` at the hold voltage, the solver of the ankle's law (`WireLaw.solver`: adaptive at the
+    settings' `rtol`, `atol` for `liang_rogers`; for `brinson`, whose adaptive form is step
+    doubling on the scalar path, its implicit step of `BRINSON_DT`, five per 1 ms period), the
+    settings' sensor and watchdog, the duty clipped (not rounded to the timer) and filtered by
+    `duty_filter`. Step it with `supply_voltage` = the hold voltage on the driven channels only."""
     s = settings
     return ClosedLoop(
         geometry.amm(s.heat_voltage, s.pwm_period),
         bank,
         s.sensor,
         s.watchdog,
-        method="adaptive",
-        rtol=s.rtol,
-        atol=s.atol,
+        **geometry.law.solver(rtol=s.rtol, atol=s.atol),
         quantise=False,
         duty_filter=duty_filter or ThermalCeiling(),
     )

@@ -14,6 +14,7 @@ stretched through the line until they detwin, solved on the core's own law and i
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -22,7 +23,7 @@ from numpy.typing import ArrayLike, NDArray
 from .. import paper
 from .._core import Load, WireBank
 from ..control import SamplingVoltageSensor, Watchdog, steady_power
-from ..errors import SelectionError
+from ..errors import ParameterError, SelectionError
 from .encoder import Encoder
 from .geometry import DORSIFLEXION, PLANTARFLEXION, AnkleGeometry
 from .joint import Pulse, pulse_response
@@ -246,6 +247,213 @@ class AnkleEnvelope:
         if self.loads.size == 1:
             return float(col[0])
         return float(np.interp(load, self.loads, col))
+
+
+#: Candidate angles per pass of `held_envelope`'s bracketing and its passes (each pass shrinks
+#: the bracket (HELD_GRID - 1)-fold: 47^3, about 1e-5 of the first bracket, under 1e-3 deg).
+HELD_GRID = 48
+HELD_PASSES = 3
+#: The prescribed heating of `held_envelope`'s wires from ambient: its duration and the law's
+#: implicit step, s (a rate-independent law: the ramp's pace does not matter; the step is checked
+#: against one ten times finer in tests/test_ankle_held_envelope.py).
+HELD_RAMP_S = 1.0
+HELD_RAMP_DT = 1e-2
+
+
+def _wire_contraction(
+    geometry: AnkleGeometry, stress: NDArray[np.float64], installed_stress: float, temperature: float | None
+) -> NDArray[np.float64]:
+    """Contraction (m) of one wire of `geometry` installed at `installed_stress` (Pa) and cold,
+    loaded to each `stress` (Pa) and, with a `temperature`, heated to it (C) by a prescribed ramp
+    under that stress; negative: lengthened (a cold wire detwinning)."""
+    g = geometry
+    flat = np.asarray(stress, dtype=float).ravel()
+    bank = WireBank(
+        g.wire,
+        flat.size,
+        load=Load.constant(1.0),
+        load_scale=flat * g.wire.area,
+        install_stress=float(installed_stress),
+        **g.law.bank_kwargs(),
+    )
+    if temperature is not None:
+        bank.advance(HELD_RAMP_S, temperature=float(temperature), method="rk4", dt=HELD_RAMP_DT)
+    return np.asarray(bank.displacement)[:, 0].reshape(np.shape(stress))
+
+
+def held_envelope(
+    geometry: AnkleGeometry,
+    loads: ArrayLike,
+    direction: int = DORSIFLEXION,
+    settings: HoldSettings | None = None,
+    temperature: float | None = None,
+    cases: Sequence[tuple[int, int]] | None = None,
+) -> AnkleEnvelope:
+    """The angle every `(n, m)` holds when its driven wires are held at `temperature` (C;
+    default the hold's thermal ceiling `A_f + settings.ceiling_above_af`, the hottest the hold
+    lets a wire be), from the joint's static balance instead of a simulated pulse: for an ankle
+    whose antagonist is its real wires (`brinson`), whose pulse does not finish the
+    transformation in the cast and whose simulated envelope would cost a `brinson` ankle pulse
+    per `(n, m)`. Parametrised by the idle side's tension `T` (installed at `T0`): its chain
+    lengthens by `sds e(T)` and its line by `(T - T0) / k_line`, which is `r theta`; the driving
+    chain then pulls `F = T +- (G cos theta + tau_L) / r` (as `tendon_force`); its `n` hot sets
+    of each of the `m` driven SDSs carry `F` alone (the cold sets beside them slack), its
+    `sds - m` idle SDSs carry it on all their sets, cold, and its line stretches by
+    `(F - F0) / k_line` from the installed `F0`. The balance is
+    `m c_hot(F / (n k A)) + (sds - m) c_cold(F / (channels k A)) - (F - F0) / k_line = r theta`,
+    each `c` the core's contraction of one wire of the law and installation
+    (`_wire_contraction`; `e = -c_cold` of the idle side), bracketed in `T` on `HELD_GRID`
+    candidates per pass. The angles are magnitudes, as `AnkleEnvelope.compute`'s, so
+    `select_nm` takes either. `cases`: only these `(n, m)` (the others NaN, which `select_nm`
+    never picks). A `ParameterError` for a lumped antagonist (the paper's model: its simulated
+    envelope is `AnkleEnvelope.compute`)."""
+    g = geometry
+    s = settings or HoldSettings()
+    hot = g.wire.a_f + s.ceiling_above_af if temperature is None else float(temperature)
+    if g.lumped:
+        raise ParameterError(
+            "held_envelope needs an ankle whose antagonist is its real wires (got a lumped tendon; "
+            "allowed: AnkleGeometry.paper_actuator() or tendon_lump=False on a brinson ankle)",
+            field="tendon_lump",
+            value=g.tendon_lump,
+            allowed="False (brinson)",
+        )
+    if direction not in (DORSIFLEXION, PLANTARFLEXION):
+        raise ParameterError(
+            f"invalid `direction`: {direction!r} (allowed: 0 dorsiflexion, 1 plantarflexion)",
+            field="direction",
+            value=direction,
+            allowed="0, 1",
+        )
+    if cases is None:
+        cases = [(a, b) for a in range(1, g.channels + 1) for b in range(1, g.sds + 1)]
+    nm = np.array([(int(a), int(b)) for a, b in cases], dtype=np.int64).reshape(-1, 2)
+    if nm.size == 0 or np.any(nm < 1) or np.any(nm[:, 0] > g.channels) or np.any(nm[:, 1] > g.sds):
+        raise ParameterError(
+            f"invalid `cases`: {nm.tolist()} (allowed: (n, m) with 1 <= n <= {g.channels}, "
+            f"1 <= m <= {g.sds})",
+            field="cases",
+            value=nm.tolist(),
+            allowed=f"1 <= n <= {g.channels}, 1 <= m <= {g.sds}",
+        )
+    loads_a = np.atleast_1d(np.asarray(loads, dtype=float))
+    idle = PLANTARFLEXION if direction == DORSIFLEXION else DORSIFLEXION
+    side = g.channels * g.strands * g.wire.area  # the wire section an SDS's tension spreads over
+    n, m = nm[:, 0].astype(float)[:, None], nm[:, 1].astype(float)[:, None]
+    r, k = g.moment_arm, g.line_stiffness
+    out = np.full((loads_a.size, g.channels, g.sds), np.nan)
+    u = np.linspace(0.0, 1.0, HELD_GRID)
+    rows = np.arange(nm.shape[0])
+    for i, load in enumerate(loads_a):
+        installed = installed_tensions(g, float(load))
+        f0, t0 = float(installed[direction]), float(installed[idle])
+        s0, s_idle = f0 / side, t0 / side
+        # past the top the line alone has stretched further than m SDSs can recover
+        lo = np.full(nm.shape[0], t0)
+        hi = t0 + k * nm[:, 1] * g.wire.eps_r * g.wire.length
+        for _ in range(HELD_PASSES):
+            tension = lo[:, None] + (hi - lo)[:, None] * u[None, :]
+            theta = (-g.sds * _wire_contraction(g, tension / side, s_idle, None) + (tension - t0) / k) / r
+            other = (g.gravity_torque * np.cos(theta) + float(load)) / r
+            force = tension + other if direction == DORSIFLEXION else np.maximum(0.0, tension - other)
+            c_hot = _wire_contraction(g, force / (n * g.strands * g.wire.area), s0, hot)
+            c_cold = _wire_contraction(g, force / side, s0, None)
+            chain = m * c_hot + (g.sds - m) * c_cold
+            residual = chain - (force - f0) / k - r * theta
+            # the first candidate at or beyond the balance (the residual falls with the tension)
+            j = np.clip(np.argmax(residual <= 0.0, axis=1), 1, HELD_GRID - 1)
+            lo, hi = tension[rows, j - 1], tension[rows, j]
+            stuck = residual[:, 0] <= 0.0  # not even the rest angle: the sets cannot lift it
+            lo, hi = np.where(stuck, t0, lo), np.where(stuck, t0, hi)
+        mid = 0.5 * (lo + hi)
+        theta = (-g.sds * _wire_contraction(g, mid / side, s_idle, None) + (mid - t0) / k) / r
+        out[i, nm[:, 0] - 1, nm[:, 1] - 1] = np.degrees(theta)
+    return AnkleEnvelope(g, loads_a, direction, out)
+
+
+@dataclass
+class ReachingDesign:
+    """The result of `reaching_design`: the ankle `geometry` with its AMMs resized, the `(n, m)`
+    of each set-point (`nm`) chosen on its `envelopes` (per direction, `held_envelope`), and
+    every smaller AMM tried with why it fails (`rejected`: `(channels, sds, reason)`)."""
+
+    geometry: AnkleGeometry
+    nm: list[tuple[int, int]]
+    envelopes: dict[int, AnkleEnvelope]
+    rejected: list[tuple[int, int, str]]
+
+
+def reaching_design(
+    base: AnkleGeometry,
+    setpoints_deg: Sequence[float],
+    loads_Nm: Sequence[float],
+    settings: HoldSettings | None = None,
+    *,
+    max_channels: int = 8,
+    max_sds: int = 16,
+) -> ReachingDesign:
+    """The smallest AMM pair for `base`'s ankle (its joint, moment arm, wires, law and cast
+    kept; `channels` sets per SDS and `sds` SDSs per side resized) on which the matrix selection
+    finds an `(n, m)` for every set-point (deg, signed) under its load (N m): `select_nm` with the
+    settings' force per strand and stroke margin, on `held_envelope`. Candidates in order of
+    wires (`channels x sds`), then SDSs; each is checked first on the force (`tendon_force`), then
+    on the angle of its full drive, then selected. Raises `SelectionError` if none within
+    `max_channels` x `max_sds`."""
+    s = settings or HoldSettings()
+    sp = [float(a) for a in setpoints_deg]
+    ld = [float(x) for x in loads_Nm]
+    if len(sp) != len(ld) or not sp or any(a == 0 for a in sp):
+        raise ParameterError(
+            f"invalid set-points/loads: {sp} / {ld} (allowed: two equally long non-empty sequences, "
+            "no zero angle)",
+            field="setpoints_deg",
+            value=sp,
+            allowed="non-zero angles, one load each",
+        )
+    candidates = sorted(
+        ((c, k) for c in range(1, max_channels + 1) for k in range(1, max_sds + 1)),
+        key=lambda ck: (ck[0] * ck[1], ck[1], ck[0]),
+    )
+    rejected: list[tuple[int, int, str]] = []
+    directions = sorted({DORSIFLEXION if a > 0 else PLANTARFLEXION for a in sp})
+    for channels, sds in candidates:
+        g = base.replace(channels=channels, sds=sds)
+        per_set = s.force_per_strand * g.strands
+        need = [tendon_force(g, float(np.radians(a)), lo) for a, lo in zip(sp, ld, strict=True)]
+        if max(need) > channels * per_set:
+            rejected.append((channels, sds, f"force: {max(need):.1f} N > {channels * per_set:.1f} N"))
+            continue
+        full = {
+            d: held_envelope(g, sorted(set(ld)), d, s, cases=[(channels, sds)]) for d in directions
+        }
+        short = [
+            (a, lo)
+            for a, lo in zip(sp, ld, strict=True)
+            if full[DORSIFLEXION if a > 0 else PLANTARFLEXION].angle(lo, channels, sds)
+            < abs(a) * (1.0 + s.stroke_margin)
+        ]
+        if short:
+            a, lo = short[0]
+            got = full[DORSIFLEXION if a > 0 else PLANTARFLEXION].angle(lo, channels, sds)
+            rejected.append((channels, sds, f"angle: {got:.1f} deg at {a:+g} deg, {lo:g} N m"))
+            continue
+        envs = {d: held_envelope(g, sorted(set(ld)), d, s) for d in directions}
+        nm = [
+            select_nm(
+                g,
+                a,
+                lo,
+                envs[DORSIFLEXION if a > 0 else PLANTARFLEXION],
+                force_per_strand=s.force_per_strand,
+                stroke_margin=s.stroke_margin,
+            )
+            for a, lo in zip(sp, ld, strict=True)
+        ]
+        return ReachingDesign(g, nm, envs, rejected)
+    raise SelectionError(
+        f"no AMM of up to {max_channels} sets x {max_sds} SDSs reaches {sp} deg under {ld} N m "
+        f"(the largest failed on {rejected[-1][2] if rejected else 'nothing'})"
+    )
 
 
 def select_nm(

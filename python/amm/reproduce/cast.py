@@ -12,8 +12,14 @@ wire's surface: `d_36 / 2` = 63.5 um, with `d_36` = 0.127 mm from the AWG defini
 (`awg_diameter`). The model's reading is the silicone's temperature at that radius, the shell
 temperatures (at their log-centres) interpolated linearly in `ln r`, which is exact for steady
 radial conduction; the bead's extent, from the wire's surface to one conductor beyond it, gives
-the band the reading could lie in. Neglected: the bead's own heat capacity and the heat its leads
-draw along the cast (both would lower the reading a little more).
+the band the local temperature could lie in. That is the silicone's temperature where the bead
+sits; what the thermocouple reads is the bead's own temperature, which follows it with the
+first-order lag of a lumped sphere in a conducting medium (`Thermocouple.time_constant`:
+`tau = rho c d^2 / (12 k)`, about 23 ms for the 0.127 mm bead in Ecoflex 00-30; `first_order_lag`
+applies it to the simulated trace). Neglected: the heat the leads draw along the cast and through
+the weld from the wire (the first lowers the reading, the second raises it), and the silicone's
+own heat capacity next to the bead (the quasi-steady conductance `2 pi k d` holds once the
+signal is slower than the diffusion time over the bead's radius, about 30 ms).
 """
 
 from __future__ import annotations
@@ -24,7 +30,7 @@ from typing import Any
 
 import numpy as np
 from matplotlib import rc_context
-from numpy.typing import NDArray
+from numpy.typing import ArrayLike, NDArray
 
 from .. import paper
 from .._core import Load, Sheath, WireBank
@@ -48,6 +54,46 @@ HEAT_RECORD_S = 2e-3
 COOL_RECORD_S = 2e-2
 
 
+#: Volumetric heat capacity of a type T junction, J/(m^3 K): the mean of its two conductors,
+#: copper (8933 kg/m^3, 385 J/(kg K)) and constantan (8920 kg/m^3, 384 J/(kg K)) (Incropera and
+#: DeWitt, Fundamentals of Heat and Mass Transfer, Table A.1, at 300 K).
+TYPE_T_HEAT_CAPACITY = 0.5 * (8933.0 * 385.0 + 8920.0 * 384.0)
+
+
+def first_order_lag(time: ArrayLike, signal: ArrayLike, tau: float) -> NDArray[np.float64]:
+    """The response `y` of `tau dy/dt = u - y` to the sampled `signal` `u` (last axis over
+    `time`, s), starting in equilibrium (`y = u` at the first sample), exact for `u` linear
+    between samples: over a step `h` with `u` rising by `du`, the offset `e = y - u` decays as
+    `e e^(-h/tau) - (du/h) tau (1 - e^(-h/tau))`. `tau = 0` returns the signal."""
+    t = np.asarray(time, dtype=float)
+    u = np.asarray(signal, dtype=float)
+    if not (np.isfinite(tau) and tau >= 0):
+        raise ParameterError(
+            f"invalid `tau`: {tau!r} s (allowed: finite and >= 0)", field="tau", value=tau, allowed=">= 0 s"
+        )
+    if t.ndim != 1 or u.shape[-1:] != t.shape or np.any(np.diff(t) <= 0):
+        raise ParameterError(
+            f"invalid `time`: shape {t.shape} against the signal's {u.shape} (allowed: increasing "
+            "times, one per sample of the signal's last axis)",
+            field="time",
+            value=t.shape,
+            allowed="increasing, as long as the signal's last axis",
+        )
+    if tau == 0.0:
+        return u.copy()
+    h = np.diff(t)
+    decay = np.exp(-h / tau)
+    ramp = tau / h * (1.0 - decay)
+    du = np.diff(u, axis=-1)
+    e = np.zeros(u.shape[:-1])
+    out = np.empty_like(u)
+    out[..., 0] = u[..., 0]
+    for k in range(h.size):
+        e = e * decay[k] - du[..., k] * ramp[k]
+        out[..., k + 1] = u[..., k + 1] + e
+    return out
+
+
 def awg_diameter(gauge: int) -> float:
     """Diameter of a solid conductor of American Wire Gauge `gauge`, m: by the gauge's definition
     (ASTM B258) `0.005 in x 92^((36 - gauge) / 39)`, 0.127 mm for 36 AWG."""
@@ -56,14 +102,28 @@ def awg_diameter(gauge: int) -> float:
 
 @dataclass(frozen=True)
 class Thermocouple:
-    """The model's thermocouple cast next to the wire: it reads the silicone at `offset` beyond the
-    wire's surface (m; default half a 36 AWG conductor, the bead's centre), within a band from the
-    wire's surface to `span` beyond it (the bead's extent, one conductor)."""
+    """The model's thermocouple cast next to the wire: its bead sits in the silicone at `offset`
+    beyond the wire's surface (m; default half a 36 AWG conductor, the bead's centre), within a
+    band from the wire's surface to `span` beyond it (the bead's extent, one conductor). It reads
+    its own temperature, which lags the silicone's there by `time_constant`: a sphere of
+    `bead_diameter` (m; default one 36 AWG conductor, ours) and volumetric heat capacity
+    `bead_heat_capacity` (J/(m^3 K); default `TYPE_T_HEAT_CAPACITY`, the paper's type T)."""
 
     offset: float = awg_diameter(paper.THERMOCOUPLE_AWG) / 2
     span: float = awg_diameter(paper.THERMOCOUPLE_AWG)
+    bead_diameter: float = awg_diameter(paper.THERMOCOUPLE_AWG)
+    bead_heat_capacity: float = TYPE_T_HEAT_CAPACITY
 
     def __post_init__(self) -> None:
+        for name in ("bead_diameter", "bead_heat_capacity"):
+            v = getattr(self, name)
+            if not (np.isfinite(v) and v > 0):
+                raise ParameterError(
+                    f"invalid `{name}`: {v!r} (allowed: finite and > 0)",
+                    field=name,
+                    value=v,
+                    allowed="> 0",
+                )
         for name in ("offset", "span"):
             v = getattr(self, name)
             if not (np.isfinite(v) and v >= 0):
@@ -80,6 +140,25 @@ class Thermocouple:
                 value=self.span,
                 allowed=f">= {self.offset} m",
             )
+
+    def time_constant(self, conductivity: float) -> float:
+        """The bead's first-order time constant in a medium of `conductivity` (W/(m K)), s:
+        `rho c V / (G)` with the steady conductance of a sphere in an unbounded medium,
+        `G = 2 pi k d` (Nusselt number 2), so `tau = rho c d^2 / (12 k)`."""
+        if not (np.isfinite(conductivity) and conductivity > 0):
+            raise ParameterError(
+                f"invalid `conductivity`: {conductivity!r} W/(m K) (allowed: finite and > 0)",
+                field="conductivity",
+                value=conductivity,
+                allowed="> 0 W/(m K)",
+            )
+        return float(self.bead_heat_capacity * self.bead_diameter**2 / (12.0 * conductivity))
+
+    def bead(self, time: ArrayLike, local: ArrayLike, conductivity: float) -> NDArray[np.float64]:
+        """The thermocouple's reading: the bead's temperature (C) over `time` (s) from the
+        silicone's `local` temperature at its centre (`read`'s first output; last axis over
+        `time`), through `first_order_lag` with `time_constant(conductivity)`."""
+        return first_order_lag(time, local, self.time_constant(conductivity))
 
     def radii(self, wire_diameter: float) -> tuple[float, float, float]:
         """The radii read: the reading's, the band's inner and outer end, m."""
@@ -125,8 +204,10 @@ class PulseRun:
     """One SDS through an open-loop pulse and its cooling, bare or cast (`cast`).
 
     Time series (one value per record, `time` in s): `wire_C` the hottest driven wire,
-    `reading_C` the thermocouple and its band (`reading_inner_C` at the wire's surface,
-    `reading_outer_C` one bead beyond it; `None` bare: no cast to read), `martensite` the mean
+    `reading_C` the silicone's temperature at the thermocouple's bead and its band
+    (`reading_inner_C` at the wire's surface, `reading_outer_C` one bead beyond it), `bead_C` the
+    thermocouple's reading (the bead's lagged temperature, time constant `bead_tau_s`; all `None`
+    bare: no cast to read), `martensite` the mean
     martensite fraction of the driven wires and `twinned` its twinned part (0 for `liang_rogers`),
     `contraction_mm` the SDS's contraction.
     `peak_wire_C`: the core's peak over the run (between records too); `energy_J` the electrical
@@ -149,6 +230,8 @@ class PulseRun:
     reading_inner_C: NDArray[np.float64] | None = None
     reading_outer_C: NDArray[np.float64] | None = None
     twinned: NDArray[np.float64] | None = None
+    bead_C: NDArray[np.float64] | None = None
+    bead_tau_s: float | None = None
 
     @property
     def heating(self) -> NDArray[np.bool_]:
@@ -201,6 +284,17 @@ class PulseRun:
                 "end_reading_C": float(self.reading_C[-1]),
                 "wire_minus_reading_at_peak_K": float(self.wire_C[k] - self.reading_C[k]),
             }
+        if self.bead_C is not None:
+            assert self.reading_C is not None
+            j = int(np.argmax(self.bead_C))
+            out |= {
+                "bead_tau_s": self.bead_tau_s,
+                "peak_bead_C": float(self.bead_C[j]),
+                "peak_bead_s": float(self.time[j]),
+                "reading_minus_bead_at_peak_K": float(np.max(self.reading_C) - self.bead_C[j]),
+                "wire_minus_bead_at_peak_K": float(self.wire_C[j] - self.bead_C[j]),
+                "end_bead_C": float(self.bead_C[-1]),
+            }
         return out
 
     def to_dict(self) -> dict[str, Any]:
@@ -220,6 +314,8 @@ class PulseRun:
         }
         if self.reading_C is not None:
             d["reading_C"] = self.reading_C.tolist()
+        if self.bead_C is not None:
+            d["bead_C"] = self.bead_C.tolist()
         return d
 
 
@@ -254,7 +350,7 @@ def open_loop_pulse(
     """The paper's open-loop pulse on one SDS (`sds_bank`): `sets` of its sets at `voltage` for
     `heat_s`, then `cool_s` of cooling, recorded every `HEAT_RECORD_S` / `COOL_RECORD_S` s (the
     solver of the geometry's law, as the ankle's pulses). Cast, the thermocouple is read on the hottest
-    driven wire."""
+    driven wire: the silicone at its bead and the bead's lagged reading (`Thermocouple.bead`)."""
     if not (1 <= sets <= geometry.channels):
         raise ParameterError(
             f"invalid `sets`: {sets} (allowed: 1..{geometry.channels})",
@@ -298,6 +394,7 @@ def open_loop_pulse(
         bank.advance(cool_s / n_cool, voltage=0.0 * drive, **cooling)
         record(heat_s + (i + 1) * cool_s / n_cool)
     a = np.array(rows)
+    bead = None if sheath is None else tc.bead(a[:, 0], a[:, 5], sheath.conductivity)
     return PulseRun(
         cast=sheath is not None,
         constitutive=geometry.law.constitutive,
@@ -316,6 +413,8 @@ def open_loop_pulse(
         reading_C=a[:, 5] if sheath is not None else None,
         reading_inner_C=a[:, 6] if sheath is not None else None,
         reading_outer_C=a[:, 7] if sheath is not None else None,
+        bead_C=bead,
+        bead_tau_s=None if sheath is None else tc.time_constant(sheath.conductivity),
     )
 
 
@@ -328,7 +427,9 @@ def _heat_cool(ax: Any, t: NDArray[np.float64], y: NDArray[np.float64], heat_s: 
 
 def temperature_figure(bare: PulseRun, cast: PulseRun, a_f: float) -> Any:
     """Fig. 15 on the SDS, bare beside cast: the open-loop pulse's heating (orange) and cooling
-    (blue); cast, the thermocouple's reading (thick) with its band and the wire itself (thin)."""
+    (blue); cast, the thermocouple's reading (the bead's lagged temperature, thick), the
+    silicone's temperature at the bead (thin dashed) with its band and the wire itself (thin
+    grey), and an inset of the pulse where the lag shows."""
     from matplotlib.lines import Line2D
 
     top = 1.08 * max(bare.peak_wire_C, cast.peak_wire_C)
@@ -343,10 +444,8 @@ def temperature_figure(bare: PulseRun, cast: PulseRun, a_f: float) -> Any:
             if run.reading_C is None:
                 _heat_cool(ax, run.time, run.wire_C, run.heat_s, lw=1.6)
             else:
-                assert run.reading_inner_C is not None and run.reading_outer_C is not None
-                ax.fill_between(run.time, run.reading_outer_C, run.reading_inner_C, color="0.88", lw=0)
-                ax.plot(run.time, run.wire_C, color="0.35", lw=0.7)
-                _heat_cool(ax, run.time, run.reading_C, run.heat_s, lw=1.6)
+                _cast_curves(ax, run)
+                _pulse_inset(ax, run)
             ax.axhline(a_f, color=LIMIT, ls="--", lw=1.0)
             ax.set_xlabel("time (s)")
             ax.set_xlim(0.0, float(run.time[-1]))
@@ -359,13 +458,16 @@ def temperature_figure(bare: PulseRun, cast: PulseRun, a_f: float) -> Any:
             Line2D([], [], color=LIMIT, ls="--", label=f"$A_f$ = {a_f:g} {DEG_C}"),
         ]
         axes[0].legend(handles=handles, loc="upper right")
+        tau = cast.bead_tau_s or 0.0
         axes[1].legend(
             handles=[
-                Line2D([], [], color=HEATING, lw=1.6, label="thermocouple (model reading)"),
+                Line2D([], [], color=HEATING, lw=1.6, label=f"thermocouple (bead, tau {tau * 1e3:.0f} ms)"),
+                Line2D([], [], color=HEATING, lw=0.8, ls="--", label="silicone at the bead"),
                 Line2D([], [], color="0.88", lw=6, label="its bead's span"),
                 Line2D([], [], color="0.35", lw=0.7, label="wire"),
             ],
-            loc="upper right",
+            loc="center right",
+            fontsize=6.5,
         )
         fig.suptitle(
             f"Fig. 15 on one SDS: {paper.TABLE1_VOLTAGE_V:g} V / {bare.heat_s * 1e3:.0f} ms open loop, "
@@ -374,6 +476,35 @@ def temperature_figure(bare: PulseRun, cast: PulseRun, a_f: float) -> Any:
         )
         fig.tight_layout()
     return fig
+
+
+def _cast_curves(ax: Any, run: PulseRun) -> None:
+    """A cast pulse's temperatures: the local band, the wire, the silicone at the bead and the bead."""
+    assert run.reading_C is not None and run.reading_inner_C is not None and run.reading_outer_C is not None
+    ax.fill_between(run.time, run.reading_outer_C, run.reading_inner_C, color="0.88", lw=0)
+    ax.plot(run.time, run.wire_C, color="0.35", lw=0.7)
+    _heat_cool(ax, run.time, run.reading_C, run.heat_s, lw=0.8, ls="--")
+    if run.bead_C is not None:
+        _heat_cool(ax, run.time, run.bead_C, run.heat_s, lw=1.6)
+
+
+def _pulse_inset(ax: Any, run: PulseRun) -> None:
+    """An inset of the heating and the first of the cooling, where the bead's lag is visible."""
+    span = 2.0 * run.heat_s
+    k = run.time <= span + 1e-12
+    inset = ax.inset_axes((0.5, 0.42, 0.46, 0.36))
+    _cast_curves(inset, PulseRun(**{**run.__dict__, **_clip_series(run, k)}))
+    inset.set_xlim(0.0, span)
+    lo = float(np.min(run.reading_outer_C[k])) if run.reading_outer_C is not None else 15.0
+    inset.set_ylim(lo, 1.05 * float(np.max(run.wire_C[k])))
+    inset.tick_params(labelsize=5.5, direction="in")
+
+
+def _clip_series(run: PulseRun, keep: NDArray[np.bool_]) -> dict[str, Any]:
+    """The run's time series restricted to `keep`."""
+    names = ("time", "wire_C", "martensite", "contraction_mm", "reading_C", "reading_inner_C",
+             "reading_outer_C", "twinned", "bead_C")  # fmt: skip
+    return {n: getattr(run, n)[keep] for n in names if getattr(run, n) is not None}
 
 
 def pulse_figure(bare: PulseRun, cast: PulseRun) -> Any:
@@ -565,10 +696,11 @@ class CastHold:
     set-points and loads as the bare `holding`), then `cool_s` of cooling with every switch open.
 
     Traces per system `(systems, samples)` on `time` (the hold's records, then the cooling's):
-    `wire_C` the hottest driven wire, `reading_C` the thermocouple on it with its band
-    (`reading_inner_C`, `reading_outer_C`), `estimate_C` the observer's estimate of the hottest
-    driven set during the hold (NaN while cooling: the observer runs with the controller),
-    `angle_deg` the true angle. `hold_end` is the index of the hold's last record.
+    `wire_C` the hottest driven wire, `reading_C` the silicone at the thermocouple's bead on it
+    with its band (`reading_inner_C`, `reading_outer_C`), `bead_C` the thermocouple's reading
+    (the bead's lagged temperature, time constant `bead_tau_s`), `estimate_C` the observer's
+    estimate of the hottest driven set during the hold (NaN while cooling: the observer runs with
+    the controller), `angle_deg` the true angle. `hold_end` is the index of the hold's last record.
     `watchdog_peak_C`: per system the highest temperature of the watchdog's heat model over the
     hold (its on-time check, `Watchdog.with_heat_model`), against its limit `watchdog_limit_C`
     (None for a watchdog without the heat model)."""
@@ -587,6 +719,8 @@ class CastHold:
     hold_end: int
     watchdog_peak_C: NDArray[np.float64] | None = None
     watchdog_limit_C: float | None = None
+    bead_C: NDArray[np.float64] | None = None
+    bead_tau_s: float | None = None
 
     def observer_error_K(self) -> NDArray[np.float64]:
         """Largest |estimate - hottest driven wire| over the hold, K, per system."""
@@ -613,6 +747,9 @@ class CastHold:
             "peak_temperature_C": h.peak_temperature.tolist(),
             "hold_temperature_C": h.hold_temperature().tolist(),
             "hold_reading_C": np.mean(self.reading_C[:, w], axis=1).tolist(),
+            "hold_bead_C": None if self.bead_C is None else np.mean(self.bead_C[:, w], axis=1).tolist(),
+            "end_bead_C": None if self.bead_C is None else self.bead_C[:, -1].tolist(),
+            "bead_tau_s": self.bead_tau_s,
             "reading_gap_K": self.reading_gap_K().tolist(),
             "observer_error_K": self.observer_error_K().tolist(),
             "end_wire_C": self.wire_C[:, -1].tolist(),
@@ -634,6 +771,7 @@ class CastHold:
             "time_s": self.time.tolist(),
             "wire_C": self.wire_C.tolist(),
             "reading_C": self.reading_C.tolist(),
+            "bead_C": None if self.bead_C is None else self.bead_C.tolist(),
             "estimate_C": self.estimate_C.tolist(),
             "angle_deg": self.angle_deg.tolist(),
         }
@@ -709,7 +847,7 @@ def cast_hold(
     n_cool = max(1, round(cool_s / HOLD_COOL_RECORD_S))
     nan = np.full(cmask.shape[0], np.nan)
     for i in range(n_cool):
-        bank.advance(cool_s / n_cool, method="adaptive", rtol=s.rtol, atol=s.atol)
+        bank.advance(cool_s / n_cool, **geometry.law.solver(rtol=s.rtol, atol=s.atol, cooling=True))
         record(t_end + (i + 1) * cool_s / n_cool, nan)
     if progress is not None:
         progress(1.0)
@@ -729,6 +867,8 @@ def cast_hold(
         hold_end=hold_end,
         watchdog_peak_C=watchdog_peak,
         watchdog_limit_C=None if wd is None else wd.overheat_temperature,
+        bead_C=tc.bead(a[0, 0], a[2], sheath.conductivity),
+        bead_tau_s=tc.time_constant(sheath.conductivity),
     )
 
 
@@ -772,8 +912,8 @@ def hold_figure(bare: Any, cast: CastHold, tolerance_deg: float) -> Any:
 def hold_temperature_figure(bare: Any, cast: CastHold, a_f: float, system: int = -1) -> Any:
     """Fig. 15 of the hold, bare beside cast: (a) the bare hold's hottest driven wire; (b) the cast
     hold of `system` (default: the heaviest dorsiflexion load) and its cooling: the
-    thermocouple's reading (heating orange, cooling blue) with its band, the wire (thin grey) and
-    the observer's estimate (dotted)."""
+    thermocouple's reading (the bead, heating orange, cooling blue), the silicone at the bead (thin
+    dashed) with its band, the wire (thin grey) and the observer's estimate (dotted)."""
     from matplotlib.lines import Line2D
 
     h = cast.hold
@@ -786,7 +926,9 @@ def hold_temperature_figure(bare: Any, cast: CastHold, a_f: float, system: int =
         bx.fill_between(cast.time, cast.reading_outer_C[k], cast.reading_inner_C[k], color="0.88", lw=0)
         bx.plot(cast.time, cast.wire_C[k], color="0.35", lw=0.7)
         bx.plot(cast.time, cast.estimate_C[k], color="0.1", ls=":", lw=0.9)
-        _heat_cool(bx, cast.time, cast.reading_C[k], t_heat, lw=1.6)
+        _heat_cool(bx, cast.time, cast.reading_C[k], t_heat, lw=0.8, ls="--")
+        if cast.bead_C is not None:
+            _heat_cool(bx, cast.time, cast.bead_C[k], t_heat, lw=1.6)
         panel_label(bx, f"(b) cast: {_load_label(h.setpoint_deg[k], h.load_Nm[k])}, then cooling")
         for x in (ax, bx):
             x.axhline(a_f, color=LIMIT, ls="--", lw=1.0)
@@ -795,8 +937,9 @@ def hold_temperature_figure(bare: Any, cast: CastHold, a_f: float, system: int =
         ax.set_ylim(15.0, 1.15 * max(float(np.max(bare.temperature[k])), float(np.max(cast.wire_C[k]))))
         bx.legend(
             handles=[
-                Line2D([], [], color=HEATING, lw=1.6, label="thermocouple, hold"),
-                Line2D([], [], color=COOLING, lw=1.6, label="thermocouple, cooling"),
+                Line2D([], [], color=HEATING, lw=1.6, label="thermocouple (bead), hold"),
+                Line2D([], [], color=COOLING, lw=1.6, label="thermocouple (bead), cooling"),
+                Line2D([], [], color=HEATING, lw=0.8, ls="--", label="silicone at the bead"),
                 Line2D([], [], color="0.88", lw=6, label="its bead's span"),
                 Line2D([], [], color="0.35", lw=0.7, label="wire"),
                 Line2D([], [], color="0.1", ls=":", lw=0.9, label="observer's estimate"),

@@ -424,6 +424,12 @@ def captions() -> dict[str, str]:
         "cast_fig15_holding_temperature": "Fig. 15 of the hold, bare beside cast (the heaviest dorsiflexion "
         "load): cast, the thermocouple's reading in the hold (orange) and after it (blue, switches open) "
         "with its bead's span, the wire and the observer's estimate; A_f dashed.",
+        "built_fig13_holding": "Fig. 13 on the actuator as built, a design variant that reaches the "
+        "set-points (not the paper's build; see the cast section): (a) its angles held, solid, beside the "
+        f"bare holds, dashed; (b) the hold errors against +-{HOLD_TOLERANCE_DEG:g} deg.",
+        "built_fig15_holding_temperature": "Fig. 15 of the hold on the design variant as built, beside the "
+        "bare: the thermocouple's reading (the bead) in the hold and after it, the silicone at the bead, "
+        "the wire and the observer's estimate; A_f dashed.",
         "beyond_bandwidth": "Beyond the paper: gain, phase and peak wire temperature of the paper's ankle "
         "following sinusoidal references under its closed loop, one line per heat transfer coefficient h.",
     }
@@ -435,11 +441,19 @@ def cast_heading() -> str:
 
 
 def _reading(s: Mapping[str, Any]) -> str:
-    """A pulse's peak thermocouple reading with its band (empty bare: no cast to read)."""
+    """A pulse's peak silicone temperature at the thermocouple's bead with its band (empty bare:
+    no cast to read)."""
     if "peak_reading_C" not in s:
         return ""
     lo, hi = s["peak_reading_band_C"]
     return f"{s['peak_reading_C']:.1f} (band {lo:.1f}-{hi:.1f})"
+
+
+def _bead(s: Mapping[str, Any]) -> str:
+    """A pulse's peak thermocouple reading, the bead's lagged temperature (empty bare)."""
+    if "peak_bead_C" not in s:
+        return ""
+    return f"{s['peak_bead_C']:.1f} at {s['peak_bead_s']:.2f} s"
 
 
 def cast_text(cs: Mapping[str, Any]) -> str:
@@ -513,8 +527,9 @@ def cast_text(cs: Mapping[str, Any]) -> str:
         row("open-loop pulse: least martensite fraction", [f"{s['least_martensite']:.3f}" for s in su]),
         row("open-loop pulse: largest contraction (mm)", [f"{s['stroke_mm']:.2f}" for s in su]),
         row(f"after the {bare.cool_s:g} s of cooling", [state(s) for s in su], "the cycles repeat"),
-        row("thermocouple reading: peak (C)",
-            [_reading(s) for s in su], "Fig. 15: curves, no numbers"),
+        row("silicone at the thermocouple's bead: peak (C)", [_reading(s) for s in su]),
+        row(f"thermocouple reading (the bead, tau {tc['bead_tau_s'] * 1e3:.0f} ms): peak (C)",
+            [_bead(s) for s in su], "Fig. 15: curves, no numbers"),
     ]  # fmt: skip
     drive = f"{paper.TABLE1_VOLTAGE_V:g} V / {bare.heat_s * 1e3:.0f} ms"
     return "\n".join(
@@ -570,20 +585,34 @@ def cast_text(cs: Mapping[str, Any]) -> str:
             "",
             "**The thermocouple's reading (Fig. 15).** The paper's thermocouple "
             f"({paper.THERMOCOUPLE_AWG} AWG type {paper.THERMOCOUPLE_TYPE}, spot-welded to the wire and cast "
-            f"in) reads the silicone at its junction. The model reads the cast at {tc['offset_m'] * 1e6:.1f} "
-            f"um beyond the wire's surface (r = {r_tc * 1e3:.4f} mm), the centre of a bead one "
+            "in) reads its junction's own temperature. The model places the junction, a bead one "
             f"{paper.THERMOCOUPLE_AWG} AWG conductor ({tc['span_m'] * 1e3:.3f} mm) across that touches the "
-            "wire, the band being the bead's span. During the pulse it lags the wire: on the actuator it "
-            f"peaks at {c['peak_reading_C']:.1f} C at {c['peak_reading_s']:.2f} s, "
-            f"{c['wire_minus_reading_at_peak_K']:.0f} K below the wire, because while the wire heats the "
-            "flux into the cast is large and the gradient across the bead's "
-            f"{tc['offset_m'] * 1e6:.0f} um of silicone steep. In a steady hold the gap is small: the "
-            f"conduction resistance out to the bead is {steady_pct:.1f} % of the cell's series resistance, "
-            "so the reading sits that fraction of the wire's rise below it: a wire held at "
+            f"wire, with its centre {tc['offset_m'] * 1e6:.1f} um beyond the wire's surface "
+            f"(r = {r_tc * 1e3:.4f} mm), and takes the silicone's temperature there (the band: the bead's "
+            "span) as what the bead is immersed in. The bead then follows it as a lumped sphere in a "
+            f"conducting medium: tau = rho c d^2 / (12 k) = {tc['bead_heat_capacity_J_per_m3K'] / 1e6:.2f} "
+            f"MJ/(m3 K) x ({tc['bead_diameter_m'] * 1e3:.3f} mm)^2 / (12 x {sh['conductivity_W_per_mK']:g} "
+            f"W/(m K)) = {tc['bead_tau_s'] * 1e3:.1f} ms (rho c the mean of copper's and constantan's, "
+            "Incropera's Table A.1; the conductance 2 pi k d of a sphere in an unbounded medium; ours: the "
+            "bead's size, which the paper does not give; tau grows with its square). What the model calls "
+            "the reading is that bead temperature, applied to the simulated trace as a first-order lag "
+            "(exact for the trace linear between its records). During the pulse the silicone at the bead "
+            f"lags the wire: on the actuator it peaks at {c['peak_reading_C']:.1f} C at "
+            f"{c['peak_reading_s']:.2f} s, {c['wire_minus_reading_at_peak_K']:.0f} K below the wire, because "
+            "while the wire heats the flux into the cast is large and the gradient across the bead's "
+            f"{tc['offset_m'] * 1e6:.0f} um of silicone steep; the bead itself peaks "
+            f"{c['reading_minus_bead_at_peak_K']:.1f} K lower still, at {c['peak_bead_C']:.1f} C at "
+            f"{c['peak_bead_s']:.2f} s. In a steady hold both gaps are small: the bead's lag vanishes, and "
+            f"the conduction resistance out to the bead is {steady_pct:.1f} % of the cell's series "
+            "resistance, so the reading sits that fraction of the wire's rise below it: a wire held at "
             f"A_f = {paper.A_F_C:g} C reads {held_reading:.1f} C. The paper's Fig. 15 is such a hold and "
             "gives no numbers beyond its A_f line: the model's thermocouple would show its plateau "
-            f"{paper.A_F_C - held_reading:.1f} K under the wire. Figure cast_fig15_temperature draws the "
-            "open-loop pulse's heating (orange) and cooling (blue) on the paper's model and on the actuator. "
+            f"{paper.A_F_C - held_reading:.1f} K under the wire. Neglected: the heat the leads draw along "
+            "the cast and through the weld from the wire (they pull the reading in opposite directions), "
+            "and the silicone's own heat capacity next to the bead (the quasi-steady conductance holds once "
+            "the signal is slower than the diffusion time over the bead's radius, about 30 ms). Figure "
+            "cast_fig15_temperature draws the open-loop pulse's heating (orange) and cooling (blue) on the "
+            "paper's model and on the actuator, the reading thick and the silicone at the bead dashed. "
             "The holds of Fig. 13 and 15 on the cast ankle, with this reading, follow below (the cast hold).",
             "",
             "**Anchors and choices.** Nothing of the cast is fitted to the paper: the density is "
@@ -719,7 +748,7 @@ def cast_hold_text(ch: Any, bare: Any | None = None) -> str:
     rows = [
         "| set-point (deg) | load (N m) | (n, m) bare / cast | mean angle bare / cast (deg) | largest error "
         "bare / cast (deg) | peak wire T bare / cast (C) | wire T in hold bare / cast (C) | thermocouple "
-        "in hold (C) | observer error (K) |",
+        "in hold: bead / silicone at it (C) | observer error (K) |",
         "|---|---|---|---|---|---|---|---|---|",
     ]
     for i in range(h.setpoint_deg.size):
@@ -735,7 +764,7 @@ def cast_hold_text(ch: Any, bare: Any | None = None) -> str:
             f"| {h.setpoint_deg[i]:+g} | {h.load_Nm[i]:g} | {nm_b} / ({h.n[i]}, {h.m[i]}) | {ang_b} / "
             f"{h.mean_angle_deg()[i]:+.2f} | {err_b} / {h.hold_error_deg()[i]:.2f} | {peak_b} / "
             f"{h.peak_temperature[i]:.1f} | {t_b} / {h.hold_temperature()[i]:.1f} | "
-            f"{sm['hold_reading_C'][i]:.1f} | {sm['observer_error_K'][i]:.2f} |"
+            f"{_hold_bead(sm, i)}{sm['hold_reading_C'][i]:.1f} | {sm['observer_error_K'][i]:.2f} |"
         )
     held = int(np.sum(h.hold_error_deg() <= HOLD_TOLERANCE_DEG))
     count = h.setpoint_deg.size
@@ -770,10 +799,114 @@ def cast_hold_text(ch: Any, bare: Any | None = None) -> str:
             "into the cast, so the reading sits well below the wire, unlike the small steady gap of the "
             f"cast section above. After the hold every switch opens for {ch.cool_s:g} s: the wire and the "
             f"reading fall to {_list(sm['end_wire_C'], '.1f')} C and {_list(sm['end_reading_C'], '.1f')} C, "
-            f"the angles return to {_list(sm['end_angle_deg'], '+.2f')} deg.",
+            f"the angles return to {_list(sm['end_angle_deg'], '+.2f')} deg. {_hold_bead_words(sm)}",
             "",
             _cast_watchdog_text(sm),
         ]
+    )
+
+
+def built_hold_text(bh: Mapping[str, Any], bare: Any | None = None, quick: bool = False) -> str:
+    """Fig. 13 and 15 on the actuator as built (`built_holding`): the paper's build's reach, the
+    design variant that reaches the set-points, and its hold beside the bare one."""
+    pb, d, ch = bh["paper_build"], bh["design"], bh["hold"]
+    h = ch.hold
+    sm = ch.summary()
+    tol = f"+-{HOLD_TOLERANCE_DEG:g} deg"
+    margin = d["stroke_margin"]
+    pb_dorsi = _list(pb["held_deg"]["dorsiflexion"], ".1f")
+    pb_plantar = _list(pb["held_deg"]["plantarflexion"], ".1f")
+    cases = "; ".join(
+        f"{a:+g} deg: (n, m) = ({n}, {m}), held angle {got:.1f} deg, pull {f:.1f} N"
+        for a, (n, m), got, f in zip(d["setpoint_deg"], d["nm"], d["held_deg"], d["force_N"], strict=True)
+    )
+    rows = [
+        "| set-point (deg) | load (N m) | (n, m) | mean angle (deg) | largest error (deg) | "
+        "peak wire T (C) | wire T in hold (C) | thermocouple in hold: bead / silicone at it (C) | "
+        "observer error (K) |",
+        "|---|---|---|---|---|---|---|---|---|",
+    ]
+    for i in range(h.setpoint_deg.size):
+        rows.append(
+            f"| {h.setpoint_deg[i]:+g} | {h.load_Nm[i]:g} | ({h.n[i]}, {h.m[i]}) | "
+            f"{h.mean_angle_deg()[i]:+.2f} | {h.hold_error_deg()[i]:.2f} | {h.peak_temperature[i]:.1f} | "
+            f"{h.hold_temperature()[i]:.1f} | {_hold_bead(sm, i)}{sm['hold_reading_C'][i]:.1f} | "
+            f"{sm['observer_error_K'][i]:.2f} |"
+        )
+    held = int(np.sum(h.hold_error_deg() <= HOLD_TOLERANCE_DEG))
+    short = " (--quick: one case, a short hold)" if quick else ""
+    bare_words = ""
+    if bare is not None:
+        idx = bh["bare_cases"]
+        bare_words = (
+            f" Beside it the bare hold of the same case{'s' if len(idx) > 1 else ''} (the paper's model, "
+            f"{bare.hold_s:g} s): largest error {_list(bare.hold_error_deg()[idx], '.2f')} deg at "
+            f"{_list(bare.hold_temperature()[idx], '.1f')} C."
+        )
+    ld = bh.get("loaded_design")
+    loaded = (
+        "Under the paper's loads the same search needs "
+        f"{ld['channels']} sets x {ld['sds']} SDSs per side ((n, m) = "
+        f"{', '.join(f'({n}, {m})' for n, m in ld['nm'])} for {_list(bare.setpoint_deg, '+g')} deg under "
+        f"{_list(bare.load_Nm, 'g')} N m): the load's pull on the {d['moment_arm_m'] * 1e3:.1f} mm arm "
+        f"({max(bare.load_Nm) / d['moment_arm_m']:.0f} N at {max(bare.load_Nm):g} N m) must be carried "
+        f"within the force per strand; that variant ({2 * ld['channels'] * ld['sds'] * d['strands']} wires) is not "
+        "simulated here."
+        if ld is not None and bare is not None
+        else "The loaded cases' design (the full run) is not searched under --quick."
+    )
+    return "\n".join(
+        [
+            f"**Fig. 13 and Fig. 15 on the actuator as built**{short}. Is 20 deg within the paper's build "
+            f"as built ({pb['channels']} sets x {pb['sds']} SDSs per side, `brinson` wires in the cast, "
+            "the antagonist its real wires)? The closed loop heats a wire until it holds, so the pulse's "
+            "incomplete transformation does not bound it; the hold's thermal ceiling does "
+            f"(A_f + {HoldSettings().ceiling_above_af:g} K = {d['ceiling_C']:.1f} C). The held envelope "
+            "(`amm.ankle.held_envelope`: the joint's static balance with the driven sets at that "
+            "temperature, the idle AMM's wires stretched onto their detwinning plateau, both lines "
+            f"stretched by the pull) gives the full drive {pb_dorsi} deg of dorsiflexion and {pb_plantar} "
+            f"deg of plantarflexion under {_list(pb['loads_Nm'], 'g')} N m; the matrix selection, which "
+            f"wants {margin:.0%} beyond the set-point, answers for 20 deg at 0 N m: \"{pb['selection']}\" "
+            "(the self-sensing heater, which runs to point B, turned the full drive to 24.9 deg, measured "
+            "once). What eats the stroke is the lines: the pull rises with the antagonist's sets (each "
+            "detwinning at about 100 MPa), and each 1e4 N/m line stretches 0.1 mm per newton.",
+            "",
+            "**A design variant, not the paper's build**: the same joint, wires, law, cast and moment arm "
+            f"with AMMs of {d['channels']} set{'s' if d['channels'] > 1 else ''} x {d['sds']} SDSs per side "
+            f"({d['wires_per_side']} wires per side against the paper's "
+            f"{pb['channels'] * pb['sds'] * d['strands']}), the smallest AMM pair on which the same "
+            f"selection (its force per strand, its {margin:.0%} margin) takes the unloaded set-points "
+            f"(`amm.ankle.reaching_design`; {d['rejected']} smaller or equal pairs rejected on their force "
+            f"or their angle): {cases}. Fewer sets reach further here, because the antagonist, which has "
+            "as many sets, pulls less, and so do the lines. "
+            f"{loaded}",
+            "",
+            f"Its hold{short}: the cast hold's controller on the variant, {h.hold_s:g} s after "
+            f"{h.settle_s:g} s of heating and settling, then {ch.cool_s:g} s with every switch open; "
+            f"{held} of {h.setpoint_deg.size} within {tol}.{bare_words} {_hold_bead_words(sm)}",
+            "",
+            *rows,
+        ]
+    )
+
+
+def _hold_bead(sm: Mapping[str, Any], i: int) -> str:
+    """The bead's mean reading in hold `i` and a separator (empty without a bead trace)."""
+    beads = sm.get("hold_bead_C")
+    return "" if beads is None else f"{beads[i]:.1f} / "
+
+
+def _hold_bead_words(sm: Mapping[str, Any]) -> str:
+    """What the bead's lag does in the hold (empty without a bead trace)."""
+    beads, tau = sm.get("hold_bead_C"), sm.get("bead_tau_s")
+    if beads is None or tau is None:
+        return ""
+    lag = np.asarray(sm["hold_reading_C"]) - np.asarray(beads)
+    return (
+        f"The thermocouple's reading proper, the bead's own temperature (first-order lag, tau = "
+        f"{tau * 1e3:.0f} ms, see the cast section), is {_list(beads, '.1f')} C in the hold, within "
+        f"{float(np.max(np.abs(lag))):.2f} K of the silicone at it: over seconds the lag is negligible, "
+        f"and the bead ends the cooling at {_list(sm['end_bead_C'], '.1f')} C."
     )
 
 

@@ -74,6 +74,14 @@ REGISTRY: tuple[Experiment, ...] = (
         summary="Fig. 13, 15 on the cast ankle beside the bare: angles held under load, the thermocouple "
         "in the hold and its cooling",
     ),
+    Experiment(
+        "built_holding",
+        runs.built_holding,
+        figures=("built_fig13_holding", "built_fig15_holding_temperature"),
+        needs=("holding",),
+        summary="Fig. 13, 15 on the actuator as built: the paper's build's reach, and the hold of a design "
+        "variant that reaches the 20 deg set-points (--quick: one case, 0.5 s)",
+    ),
 )
 #: The experiments by name.
 BY_NAME = {e.name: e for e in REGISTRY}

@@ -129,7 +129,7 @@ def write_markdown(rep: Report, argv: Sequence[str]) -> None:
         ]
         lines += [f"| {' | '.join(r)} |" for r in res["table2"].rows()]
     on_ankle = "cast_table1" in res or "cast_torque" in res
-    if "cast" in res or on_ankle or "cast_holding" in res:
+    if "cast" in res or on_ankle or "cast_holding" in res or "built_holding" in res:
         lines += ["", f"## {prose.cast_heading()}"]
     if "cast" in res:
         lines += ["", prose.cast_text(res["cast"])]
@@ -138,6 +138,9 @@ def write_markdown(rep: Report, argv: Sequence[str]) -> None:
     if "cast_holding" in res:
         bare = res["holding"].hold if "holding" in res else None
         lines += ["", prose.cast_hold_text(res["cast_holding"], bare)]
+    if "built_holding" in res:
+        bare = res["holding"].hold if "holding" in res else None
+        lines += ["", prose.built_hold_text(res["built_holding"], bare, rep.quick)]
     if "beyond" in res:
         lines += ["", f"## {prose.beyond_heading()}", "", prose.beyond_text(res["beyond"])]
     lines += ["", "## Assumptions (not in the paper) and why", ""]

@@ -16,6 +16,7 @@ import numpy as np
 from .. import paper
 from .._core import Load, Sheath, WireBank, WireParams
 from ..ankle.geometry import AnkleGeometry
+from ..ankle.selection import HoldSettings, held_envelope, reaching_design, select_nm, tendon_force
 from ..design import DesignProblem, Space, Targets, bode_figure, paper_bandwidth
 from ..design.report import (
     PAPER_CAST_DESIGN,
@@ -23,6 +24,7 @@ from ..design.report import (
     built_bandwidth,
     cast_sentence,
 )
+from ..errors import SelectionError
 from ..experiments import ankle as ankle_ex
 from ..experiments import matrix as matrix_ex
 from ..experiments.results import figures_of, to_plain
@@ -52,6 +54,15 @@ CAST_QUICK_TORQUE_COOL_S = 0.1
 RECOVERABLE_STRAIN = 5e-4
 #: ADC noise of the repeated holds (V rms at the sampling resistor; not run under `--quick`).
 HOLD_NOISE_V = matrix_ex.ADC_NOISE_V
+#: The holds of Fig. 13 run as built (`built_holding`), on the bare `holding`'s unloaded cases
+#: (+20 and -20 deg at 0 N m): how many of them, the heating and settling before the hold, the
+#: hold and the cooling after it, s, under `--quick` (True) and in the full run (False). Ours, from
+#: the measured cost: a `brinson` ankle in the cast runs the core's scalar path, one call per 1 ms
+#: PWM period, 2-30 ms of CPU per period for the 16-wire variant (docs/experiments.md).
+BUILT_HOLD_CASES = {True: 1, False: 2}
+BUILT_SETTLE_S = {True: 2.0, False: 3.0}
+BUILT_HOLD_S = {True: 0.5, False: 2.0}
+BUILT_COOL_S = {True: 0.5, False: 2.0}
 
 
 @dataclass(frozen=True)
@@ -331,6 +342,9 @@ def cast(ctx: Context) -> Outcome:
             "offset_m": tc.offset,
             "span_m": tc.span,
             "radius_m": tc.radii(ctx.geometry.wire.diameter)[0],
+            "bead_diameter_m": tc.bead_diameter,
+            "bead_heat_capacity_J_per_m3K": tc.bead_heat_capacity,
+            "bead_tau_s": tc.time_constant(sheath.conductivity),
         },
         "sds_model": stroke,
         "pulse": pulse,
@@ -374,6 +388,103 @@ def cast_torque(ctx: Context) -> Outcome:
 def _cast_geometry(ctx: Context) -> AnkleGeometry:
     """The run's ankle (the paper's model) with every wire cast in the paper's SDS silicone."""
     return ctx.geometry.replace(sheath=Sheath.ecoflex_00_30())
+
+
+def built_holding(ctx: Context) -> Outcome:
+    """Fig. 13 and Fig. 15 of the hold on the actuator as built (`brinson` in the cast, the
+    antagonist its real wires). The matrix selection on the held envelope
+    (`amm.ankle.selection.held_envelope`: the joint's static balance at the hold's thermal
+    ceiling) says whether the paper's build (4 x 4 per side) takes the holds' 20 deg; the design
+    search on it (`reaching_design`) gives the smallest AMM pair whose selection takes the
+    unloaded set-points (+-20 deg) and, in the full run, the one that takes every load of the bare
+    `holding`. The unloaded variant's hold (`cast.cast_hold` with the selected `(n, m)`) runs on
+    `BUILT_HOLD_CASES` of those cases, beside the bare holds of the same cases."""
+    bare = ctx.results["holding"].hold
+    built = _built_geometry(ctx)
+    s = HoldSettings()
+    sp_all, ld_all = bare.setpoint_deg.tolist(), bare.load_Nm.tolist()
+    unloaded = [i for i, x in enumerate(ld_all) if x == 0.0]
+    loads = sorted(set(ld_all))
+    full = {d: held_envelope(built, loads, d, s, cases=[(built.channels, built.sds)]) for d in (0, 1)}
+    paper_build: dict[str, Any] = {
+        "channels": built.channels,
+        "sds": built.sds,
+        "loads_Nm": loads,
+        "held_deg": {
+            "dorsiflexion": [full[0].angle(x, built.channels, built.sds) for x in loads],
+            "plantarflexion": [full[1].angle(x, built.channels, built.sds) for x in loads],
+        },
+    }
+    try:
+        env = held_envelope(built, [ld_all[0]], 0, s)
+        paper_build["nm"] = list(select_nm(built, sp_all[0], ld_all[0], env, stroke_margin=s.stroke_margin))
+        paper_build["selection"] = "accepted"
+    except SelectionError as exc:
+        paper_build["nm"] = None
+        paper_build["selection"] = str(exc)
+    sp, ld = [sp_all[i] for i in unloaded], [ld_all[i] for i in unloaded]
+    design = reaching_design(built, sp, ld, s)
+    loaded = None
+    if not ctx.quick:
+        heavy = reaching_design(built, sp_all, ld_all, s)
+        hg = heavy.geometry
+        loaded = {"channels": hg.channels, "sds": hg.sds, "nm": [list(x) for x in heavy.nm]}
+    ctx.progress(0.05)
+    k = BUILT_HOLD_CASES[ctx.quick]
+    g = design.geometry
+    r = cast_sds.cast_hold(
+        g,
+        sp[:k],
+        ld[:k],
+        hold_s=BUILT_HOLD_S[ctx.quick],
+        settle_s=BUILT_SETTLE_S[ctx.quick],
+        cool_s=BUILT_COOL_S[ctx.quick],
+        nm=design.nm[:k],
+        progress=lambda f: ctx.progress(0.05 + 0.95 * f),
+    )
+    data = {
+        "paper_build": paper_build,
+        "design": {
+            "channels": g.channels,
+            "sds": g.sds,
+            "strands": g.strands,
+            "wires_per_side": g.channels * g.sds * g.strands,
+            "moment_arm_m": g.moment_arm,
+            "setpoint_deg": sp,
+            "load_Nm": ld,
+            "nm": [list(x) for x in design.nm],
+            "held_deg": [
+                design.envelopes[0 if a > 0 else 1].angle(x, n, m)
+                for a, x, (n, m) in zip(sp, ld, design.nm, strict=True)
+            ],
+            "force_N": [tendon_force(g, float(np.radians(a)), x) for a, x in zip(sp, ld, strict=True)],
+            "rejected": len(design.rejected),
+            "stroke_margin": s.stroke_margin,
+            "ceiling_C": g.wire.a_f + s.ceiling_above_af,
+        },
+        "loaded_design": loaded,
+        "bare_cases": unloaded[:k],
+        "hold": r,
+    }
+    twin = _hold_subset(bare, unloaded[:k])
+    a_f = ctx.geometry.wire.a_f
+    figures = {
+        "built_fig13_holding": cast_sds.hold_figure(twin, r, ankle_ex.HOLD_TOLERANCE_DEG),
+        "built_fig15_holding_temperature": cast_sds.hold_temperature_figure(twin, r, a_f),
+    }
+    return Outcome(data, figures)
+
+
+def _hold_subset(hold: Any, rows: list[int]) -> Any:
+    """The bare `HoldResult` restricted to the systems `rows` (for figures beside a subset)."""
+    from dataclasses import fields, replace
+
+    systems = hold.setpoint_deg.shape
+    values = {f.name: getattr(hold, f.name) for f in fields(hold)}
+    per_system = {
+        k: v[rows] for k, v in values.items() if isinstance(v, np.ndarray) and v.shape[:1] == systems
+    }
+    return replace(hold, **per_system)
 
 
 def cast_holding(ctx: Context) -> Outcome:
