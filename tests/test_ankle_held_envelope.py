@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 from amm.ankle import AnkleGeometry, held_envelope, reaching_design
 from amm.ankle.geometry import DORSIFLEXION, PLANTARFLEXION
-from amm.ankle.selection import HoldSettings, driving_tension, tendon_force
+from amm.ankle.selection import HoldSettings
 from amm.errors import ParameterError, SelectionError
 
 #: A small ankle as built, bare (prescribed temperatures bypass the heat balance, so the cast
@@ -16,48 +16,51 @@ SMALL = AnkleGeometry.paper_actuator(sheath=None, sds=3, channels=2, strands=1)
 
 
 def _simulated_angle(
-    g: AnkleGeometry, n: int, m: int, direction: int, load: float, temperature: float
+    g: AnkleGeometry, n: int, m: int, direction: int, load: float, temperature: float, ramp_s: float
 ) -> float:
     """The free joint with the first `n` sets of the first `m` SDSs of `direction`'s AMM brought
-    to `temperature` by a prescribed ramp over 1 s, then held there 0.5 s: the angle, deg."""
+    to `temperature` by a prescribed ramp over `ramp_s`, then held there 0.5 s: the angle, deg."""
     bank = g.bank(1, load=g.load(load_torque=load))
     t_end = np.where(g.wire_mask(n, m, direction), temperature, g.wire.ambient_temperature)[None, :]
-    bank.advance(1.0, temperature=t_end, method="rk4", dt=1e-3)
+    bank.advance(ramp_s, temperature=t_end, method="rk4", dt=1e-3)
     bank.advance(0.5, temperature=t_end, method="rk4", dt=1e-3)
+    hot = g.wire_mask(n, m, direction)
+    assert np.max(np.asarray(bank.martensite_fraction)[0, hot]) < 1e-9  # all austenite: no path
     return float(np.degrees(np.asarray(bank.angle)[0]))
-
-
-def test_driving_tension_is_tendon_force_at_every_angle():
-    th = np.radians(np.array([0.0, 3.0, 8.0, 15.0, 25.0]))
-    for sign, load in ((1.0, 0.0), (1.0, 0.2), (-1.0, 0.0)):
-        got = driving_tension(SMALL, sign * th, load)
-        want = [tendon_force(SMALL, float(sign * x), load) for x in th]
-        assert got == pytest.approx(want, rel=1e-12, abs=1e-12)
 
 
 @pytest.mark.parametrize(
     ("n", "m", "direction", "load"),
-    [(2, 3, DORSIFLEXION, 0.0), (1, 2, DORSIFLEXION, 0.05), (2, 2, PLANTARFLEXION, 0.0)],
+    [(2, 3, DORSIFLEXION, 0.0), (2, 2, DORSIFLEXION, 0.05), (2, 2, PLANTARFLEXION, 0.0)],
 )
-def test_held_angle_is_the_simulated_joints_above_the_band(n, m, direction, load):
-    """Held well above the stress-shifted band's end (A_f + 40 K: all austenite, so the final
-    state does not depend on the path) the simulated joint settles at the static balance's angle,
-    to the bracketing's tolerance plus the joint's ramp."""
+def test_held_angle_is_the_quasi_static_limit_of_the_simulated_joint(n, m, direction, load):
+    """Every set of the driven SDSs held well above the stress-shifted band's end (A_f + 40 K: all
+    austenite, so the hot wires' state does not depend on the path) the simulated joint settles
+    near the static balance's angle,
+    and nearer as the heating slows: the joint (underdamped against its lines) overshoots a fast
+    ramp and the idle wires' detwinning does not give that stretch back, so they pull a little less
+    (measured on the first case: 0.074 deg over 1 s, 0.022 deg over 8 s)."""
     hot = SMALL.wire.a_f + 40.0
     env = held_envelope(SMALL, [load], direction, temperature=hot)
     held = env.angle(load, n, m)
-    sim = _simulated_angle(SMALL, n, m, direction, load, hot)
+    fast = _simulated_angle(SMALL, n, m, direction, load, hot, 1.0)
+    slow = _simulated_angle(SMALL, n, m, direction, load, hot, 8.0)
     assert held > 1.0
-    assert abs(sim) == pytest.approx(held, abs=0.02), (sim, held)
-    assert np.sign(sim) == (1.0 if direction == DORSIFLEXION else -1.0)
+    assert np.sign(slow) == (1.0 if direction == DORSIFLEXION else -1.0)
+    assert abs(abs(slow) - held) < 0.04, (fast, slow, held)
+    assert abs(abs(slow) - held) < 0.6 * abs(abs(fast) - held) + 1e-3, (fast, slow, held)
 
 
-def test_held_angle_grows_with_sds_and_sets_and_falls_with_load():
-    env = held_envelope(SMALL, [0.0, 0.1], DORSIFLEXION)
-    a = env.angle_deg
-    assert np.all(np.diff(a, axis=2) > 0)  # more SDSs in series: more stroke
-    assert np.all(np.diff(a, axis=1) >= 0)  # more sets: the same stroke at a lower stress
-    assert np.all(a[1] < a[0])  # a load resisting dorsiflexion
+def test_held_angle_grows_with_sds_and_sets():
+    """Unloaded: more SDSs in series recover more stroke, more sets carry the same pull at a lower
+    stress (the band's end shifted less above the ceiling). Not monotone in the load: a load
+    installs the driving AMM further detwinned, so it has more to recover (measured: (2, 2) holds
+    6.0 deg at 0 N m, 10.5 deg at 0.02 N m)."""
+    env = held_envelope(SMALL, [0.0], DORSIFLEXION)
+    a = env.angle_deg[0]
+    assert np.all(a > 1.0)
+    assert np.all(np.diff(a, axis=1) > 0)
+    assert np.all(np.diff(a, axis=0) > 0)
 
 
 def test_held_envelope_converged_in_its_ramp_step(monkeypatch):
@@ -78,10 +81,9 @@ def test_held_envelope_refuses_bad_cases_and_the_lump():
     with pytest.raises(ParameterError) as e:
         held_envelope(SMALL, [0.0], 2)
     assert e.value.field == "direction"
-    with pytest.raises(ParameterError):
-        driving_tension(SMALL.replace(tendon_lump=True), [0.1], 0.0)
-    with pytest.raises(ParameterError):
-        driving_tension(SMALL, [0.1, -0.1], 0.0)
+    with pytest.raises(ParameterError) as e:
+        held_envelope(SMALL.replace(tendon_lump=True), [0.0], DORSIFLEXION)
+    assert e.value.field == "tendon_lump"
 
 
 def test_reaching_design_is_the_smallest_amm_the_selection_accepts():

@@ -367,7 +367,7 @@ def held_envelope(
             lo, hi = np.where(stuck, t0, lo), np.where(stuck, t0, hi)
         mid = 0.5 * (lo + hi)
         theta = (-g.sds * _wire_contraction(g, mid / side, s_idle, None) + (mid - t0) / k) / r
-        out[i, nm[:, 0] - 1, nm[:, 1] - 1] = np.degrees(theta)
+        out[i, nm[:, 0] - 1, nm[:, 1] - 1] = np.where(stuck, 0.0, np.degrees(theta))
     return AnkleEnvelope(g, loads_a, direction, out)
 
 

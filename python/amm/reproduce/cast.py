@@ -876,10 +876,10 @@ def _load_label(setpoint: float, load: float) -> str:
     return f"{'dorsi' if setpoint > 0 else 'plantar'} {abs(setpoint):g} deg, {load:g} N m"
 
 
-def hold_figure(bare: Any, cast: CastHold, tolerance_deg: float) -> Any:
+def hold_figure(bare: Any, cast: CastHold, tolerance_deg: float, title: str | None = None) -> Any:
     """Fig. 13, bare beside cast (the bare `amm.ankle.control.HoldResult` of `holding`): (a) the
     angle of every hold, bare dashed, cast solid; (b) each hold's error over its hold window,
-    against the +-`tolerance_deg` band."""
+    against the +-`tolerance_deg` band. `title`: the figure's (default: the cast ankle's)."""
     colours = ["#212121", "#1565c0", "#c2185b", "#2e7d32", "#ef6c00"]
     h = cast.hold
     with rc_context(paper_style()):
@@ -904,12 +904,15 @@ def hold_figure(bare: Any, cast: CastHold, tolerance_deg: float) -> Any:
         bx.set_xlabel("time in the hold (s)")
         bx.set_ylabel("angle - set-point (deg)")
         panel_label(bx, f"(b) hold error, +-{tolerance_deg:g} deg shaded")
-        fig.suptitle(f"Fig. 13 on the ankle cast in {paper.SDS_SILICONE} beside the bare wire", fontsize=9)
+        default = f"Fig. 13 on the ankle cast in {paper.SDS_SILICONE} beside the bare wire"
+        fig.suptitle(title or default, fontsize=9)
         fig.tight_layout()
     return fig
 
 
-def hold_temperature_figure(bare: Any, cast: CastHold, a_f: float, system: int = -1) -> Any:
+def hold_temperature_figure(
+    bare: Any, cast: CastHold, a_f: float, system: int = -1, title: str | None = None
+) -> Any:
     """Fig. 15 of the hold, bare beside cast: (a) the bare hold's hottest driven wire; (b) the cast
     hold of `system` (default: the heaviest dorsiflexion load) and its cooling: the
     thermocouple's reading (the bead, heating orange, cooling blue), the silicone at the bead (thin
@@ -948,6 +951,6 @@ def hold_temperature_figure(bare: Any, cast: CastHold, a_f: float, system: int =
             loc="lower center",
             fontsize=6.5,
         )
-        fig.suptitle("Fig. 15: temperature in the hold (PD, eq. 9), bare beside cast", fontsize=9)
+        fig.suptitle(title or "Fig. 15: temperature in the hold (PD, eq. 9), bare beside cast", fontsize=9)
         fig.tight_layout()
     return fig

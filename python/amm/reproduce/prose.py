@@ -850,8 +850,8 @@ def built_hold_text(bh: Mapping[str, Any], bare: Any | None = None, quick: bool 
         f"{', '.join(f'({n}, {m})' for n, m in ld['nm'])} for {_list(bare.setpoint_deg, '+g')} deg under "
         f"{_list(bare.load_Nm, 'g')} N m): the load's pull on the {d['moment_arm_m'] * 1e3:.1f} mm arm "
         f"({max(bare.load_Nm) / d['moment_arm_m']:.0f} N at {max(bare.load_Nm):g} N m) must be carried "
-        f"within the force per strand; that variant ({2 * ld['channels'] * ld['sds'] * d['strands']} wires) is not "
-        "simulated here."
+        f"within the force per strand; that variant ({2 * ld['channels'] * ld['sds'] * d['strands']} wires) "
+        "is not simulated here."
         if ld is not None and bare is not None
         else "The loaded cases' design (the full run) is not searched under --quick."
     )

@@ -54,15 +54,17 @@ CAST_QUICK_TORQUE_COOL_S = 0.1
 RECOVERABLE_STRAIN = 5e-4
 #: ADC noise of the repeated holds (V rms at the sampling resistor; not run under `--quick`).
 HOLD_NOISE_V = matrix_ex.ADC_NOISE_V
-#: The holds of Fig. 13 run as built (`built_holding`), on the bare `holding`'s unloaded cases
-#: (+20 and -20 deg at 0 N m): how many of them, the heating and settling before the hold, the
-#: hold and the cooling after it, s, under `--quick` (True) and in the full run (False). Ours, from
-#: the measured cost: a `brinson` ankle in the cast runs the core's scalar path, one call per 1 ms
-#: PWM period, 2-30 ms of CPU per period for the 16-wire variant (docs/experiments.md).
-BUILT_HOLD_CASES = {True: 1, False: 2}
-BUILT_SETTLE_S = {True: 2.0, False: 3.0}
-BUILT_HOLD_S = {True: 0.5, False: 2.0}
-BUILT_COOL_S = {True: 0.5, False: 2.0}
+#: The hold of Fig. 13 run as built (`built_holding`), on the first of the bare `holding`'s
+#: unloaded cases (+20 deg at 0 N m), the same under `--quick` and in the full run: the heating
+#: and settling before the hold (the cast hold's `CAST_SETTLE_S`), the hold and the cooling after
+#: it, s. Ours, from the measured cost: a `brinson` ankle in the cast runs the core's scalar path,
+#: one call per 1 ms PWM period, 2-30 ms of CPU per period for the 16-wire variant; the paper's
+#: 10 s hold and the other cases would not fit the full run's `REPRODUCE_CPU_S`
+#: (docs/experiments.md).
+BUILT_HOLD_CASES = 1
+BUILT_SETTLE_S = cast_sds.CAST_SETTLE_S
+BUILT_HOLD_S = 1.0
+BUILT_COOL_S = 1.0
 
 
 @dataclass(frozen=True)
@@ -398,7 +400,8 @@ def built_holding(ctx: Context) -> Outcome:
     search on it (`reaching_design`) gives the smallest AMM pair whose selection takes the
     unloaded set-points (+-20 deg) and, in the full run, the one that takes every load of the bare
     `holding`. The unloaded variant's hold (`cast.cast_hold` with the selected `(n, m)`) runs on
-    `BUILT_HOLD_CASES` of those cases, beside the bare holds of the same cases."""
+    `BUILT_HOLD_CASES` of those cases for `BUILT_HOLD_S` (not shortened by `--quick`), beside the
+    bare holds of the same cases."""
     bare = ctx.results["holding"].hold
     built = _built_geometry(ctx)
     s = HoldSettings()
@@ -430,15 +433,15 @@ def built_holding(ctx: Context) -> Outcome:
         hg = heavy.geometry
         loaded = {"channels": hg.channels, "sds": hg.sds, "nm": [list(x) for x in heavy.nm]}
     ctx.progress(0.05)
-    k = BUILT_HOLD_CASES[ctx.quick]
+    k = BUILT_HOLD_CASES
     g = design.geometry
     r = cast_sds.cast_hold(
         g,
         sp[:k],
         ld[:k],
-        hold_s=BUILT_HOLD_S[ctx.quick],
-        settle_s=BUILT_SETTLE_S[ctx.quick],
-        cool_s=BUILT_COOL_S[ctx.quick],
+        hold_s=BUILT_HOLD_S,
+        settle_s=BUILT_SETTLE_S,
+        cool_s=BUILT_COOL_S,
         nm=design.nm[:k],
         progress=lambda f: ctx.progress(0.05 + 0.95 * f),
     )
@@ -469,10 +472,19 @@ def built_holding(ctx: Context) -> Outcome:
     twin = _hold_subset(bare, unloaded[:k])
     a_f = ctx.geometry.wire.a_f
     figures = {
-        "built_fig13_holding": cast_sds.hold_figure(twin, r, ankle_ex.HOLD_TOLERANCE_DEG),
-        "built_fig15_holding_temperature": cast_sds.hold_temperature_figure(twin, r, a_f),
+        "built_fig13_holding": cast_sds.hold_figure(
+            twin, r, ankle_ex.HOLD_TOLERANCE_DEG, title=f"Fig. 13 as built: the design variant {_variant(g)}"
+        ),
+        "built_fig15_holding_temperature": cast_sds.hold_temperature_figure(
+            twin, r, a_f, title=f"Fig. 15 of the hold as built: the design variant {_variant(g)}"
+        ),
     }
     return Outcome(data, figures)
+
+
+def _variant(g: AnkleGeometry) -> str:
+    """A design variant's size for figure titles."""
+    return f"({g.channels} x {g.sds} per side, brinson, cast), beside the bare"
 
 
 def _hold_subset(hold: Any, rows: list[int]) -> Any:
