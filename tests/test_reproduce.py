@@ -44,6 +44,8 @@ CAST_FIGURES = (
     "cast_fig08_torque",
     "cast_fig13_holding",
     "cast_fig15_holding_temperature",
+    "built_fig13_holding",
+    "built_fig15_holding_temperature",
 )
 
 
@@ -401,3 +403,31 @@ def test_quick_cast_hold_cools_for_the_quick_cooling(report_dir):
     ex = json.loads((report_dir / "results.json").read_text())["experiments"]
     ch = ex["cast_holding"]
     assert ch["cool_s"] == CAST_QUICK_COOL_S < paper.TABLE1_COOL_S
+
+
+def test_built_hold_the_papers_build_short_the_variant_holds(report_dir):
+    """Fig. 13 as built: the selection refuses the paper's 4 x 4 for 20 deg (its held full drive
+    short of the stroke margin), the design search returns a smaller-or-other AMM whose selected
+    (n, m) clear the margin, and the variant's closed loop holds its set-point within the
+    report's tolerance, the thermocouple's bead within a fraction of a kelvin of the silicone at
+    it (the lag is negligible over seconds)."""
+    from amm.ankle.selection import HoldSettings
+    from amm.experiments.ankle import HOLD_TOLERANCE_DEG
+
+    data = json.loads((report_dir / "results.json").read_text())
+    bh = data["experiments"]["built_holding"]
+    pb, d, h = bh["paper_build"], bh["design"], bh["hold"]
+    margin = HoldSettings().stroke_margin
+    assert (pb["channels"], pb["sds"]) == (paper.AMM_CHANNELS, paper.AMM_SDS)
+    assert pb["nm"] is None and "angle beyond the ankle" in pb["selection"]
+    assert pb["held_deg"]["dorsiflexion"][0] < 20.0 * (1 + margin)
+    assert (d["channels"], d["sds"]) != (pb["channels"], pb["sds"])
+    assert all(x >= abs(a) * (1 + margin) for x, a in zip(d["held_deg"], d["setpoint_deg"], strict=True))
+    assert h["n"] == [d["nm"][0][0]] and h["m"] == [d["nm"][0][1]]
+    assert h["setpoint_deg"] == [20.0] and h["load_Nm"] == [0.0]
+    assert h["hold_error_deg"][0] <= HOLD_TOLERANCE_DEG
+    assert abs(h["mean_angle_deg"][0] - 20.0) <= HoldSettings().deadband_deg
+    assert abs(h["hold_bead_C"][0] - h["hold_reading_C"][0]) < 0.5
+    assert h["hold_reading_C"][0] < h["hold_temperature_C"][0]
+    text = (report_dir / "report.md").read_text()
+    assert "A design variant, not the paper's build" in text

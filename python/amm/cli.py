@@ -29,9 +29,11 @@ from .montecarlo import cli as mc_cli
 #: The full run is measured: 657 s (646.7 user + 10.0 sys, 63 min of wall time) before the sweep
 #: of the actuator as built was added to `beyond`, which adds its 8 ankle-seconds at the measured
 #: 14 ms per 64-wire brinson ankle step (28.5 s for the quick sweep's 2): about 115 s. The quick
-#: run is measured with it, as tests/test_reproduce.py runs it once: 165 s (162.5 user + 2.3 sys).
+#: run is measured with it, as tests/test_reproduce.py runs it once: 238 s (235.2 user + 2.9 sys,
+#: load average 5 to 7), with `built_holding` (the hold of the actuator as built, the same in both
+#: runs); it was 165 s before.
 REPRODUCE_CPU_S = 770
-QUICK_CPU_S = 165
+QUICK_CPU_S = 240
 MEASURED_ON = "a 2-core x86-64 (Intel Xeon, AVX-512, 2026-12-18)"
 FULL_RUN_COST = f"about {REPRODUCE_CPU_S} s of CPU"
 QUICK_RUN_COST = f"about {QUICK_CPU_S} s of CPU"

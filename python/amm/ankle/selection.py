@@ -305,7 +305,10 @@ def held_envelope(
     (`_wire_contraction`; `e = -c_cold` of the idle side), bracketed in `T` on `HELD_GRID`
     candidates per pass. The angles are magnitudes, as `AnkleEnvelope.compute`'s, so
     `select_nm` takes either. `cases`: only these `(n, m)` (the others NaN, which `select_nm`
-    never picks). A `ParameterError` for a lumped antagonist (the paper's model: its simulated
+    never picks). With every set of the driven SDSs hot (`n = channels`) and above its band the
+    hot wires' end state is free of the path; with cold sets beside them the hot ones carry more
+    stress and may end inside their band, where the path matters and this static balance
+    overestimates the angle (docs/experiments.md). A `ParameterError` for a lumped antagonist (the paper's model: its simulated
     envelope is `AnkleEnvelope.compute`)."""
     g = geometry
     s = settings or HoldSettings()

@@ -834,7 +834,10 @@ def built_hold_text(bh: Mapping[str, Any], bare: Any | None = None, quick: bool 
             f"{sm['observer_error_K'][i]:.2f} |"
         )
     held = int(np.sum(h.hold_error_deg() <= HOLD_TOLERANCE_DEG))
-    short = " (--quick: one case, a short hold)" if quick else ""
+    short = (
+        f" (one case, {h.hold_s:g} s, also under --quick: the paper's {paper.HOLD_S:g} s and the other "
+        "cases would not fit the full run's CPU budget)"
+    )
     bare_words = ""
     if bare is not None:
         idx = bh["bare_cases"]
