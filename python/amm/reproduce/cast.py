@@ -466,7 +466,7 @@ def temperature_figure(bare: PulseRun, cast: PulseRun, a_f: float) -> Any:
                 Line2D([], [], color="0.88", lw=6, label="its bead's span"),
                 Line2D([], [], color="0.35", lw=0.7, label="wire"),
             ],
-            loc="center right",
+            loc="upper left",
             fontsize=6.5,
         )
         fig.suptitle(
