@@ -31,8 +31,9 @@ from .montecarlo import cli as mc_cli
 #: 14 ms per 64-wire brinson ankle step (28.5 s for the quick sweep's 2): about 115 s. The quick
 #: run is measured with it, as tests/test_reproduce.py runs it once: 238 s (235.2 user + 2.9 sys,
 #: load average 5 to 7), with `built_holding` (the hold of the actuator as built, the same in both
-#: runs); it was 165 s before.
-REPRODUCE_CPU_S = 770
+#: runs); it was 165 s before. `built_holding` in the full run (its hold and the loaded design
+#: search) measured alone: 110 s of process CPU, added to the 770 s.
+REPRODUCE_CPU_S = 880
 QUICK_CPU_S = 240
 MEASURED_ON = "a 2-core x86-64 (Intel Xeon, AVX-512, 2026-12-18)"
 FULL_RUN_COST = f"about {REPRODUCE_CPU_S} s of CPU"
