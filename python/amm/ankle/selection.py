@@ -308,8 +308,8 @@ def held_envelope(
     never picks). With every set of the driven SDSs hot (`n = channels`) and above its band the
     hot wires' end state is free of the path; with cold sets beside them the hot ones carry more
     stress and may end inside their band, where the path matters and this static balance
-    overestimates the angle (docs/experiments.md). A `ParameterError` for a lumped antagonist (the paper's model: its simulated
-    envelope is `AnkleEnvelope.compute`)."""
+    overestimates the angle (docs/experiments.md). A `ParameterError` for a lumped antagonist
+    (the paper's model: its simulated envelope is `AnkleEnvelope.compute`)."""
     g = geometry
     s = settings or HoldSettings()
     hot = g.wire.a_f + s.ceiling_above_af if temperature is None else float(temperature)
