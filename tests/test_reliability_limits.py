@@ -88,6 +88,8 @@ CHILD = textwrap.dedent(
     import numpy as np
     import amm
 
+    # SIGINT's default, as a terminal gives it (a background job's child inherits it ignored).
+    signal.signal(signal.SIGINT, signal.default_int_handler)
     P = amm.WireParams.table_a1()
     t = np.linspace(0.0, 100.0, 2_000_001)
     calls = {

@@ -300,8 +300,11 @@ def test_the_same_bank_from_two_threads_is_an_error_not_a_crash() -> None:
 
 SUBPROCESS = textwrap.dedent(
     """
-    import sys, time
+    import signal, sys, time
     import amm
+    # A child started from a shell's background job inherits SIGINT ignored, and Python then
+    # raises no KeyboardInterrupt: Ctrl-C's default, as a terminal gives it.
+    signal.signal(signal.SIGINT, signal.default_int_handler)
     bank = amm.WireBank(amm.WireParams.table_a1(), 200)
     catch = sys.argv[1] == "catch"
     print("started", flush=True)
