@@ -44,6 +44,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from .._checks import positive
 from .._core import WireBank
 from ..ankle import DERIVED_MOMENT_ARM
 from ..errors import ParameterError
@@ -273,13 +274,7 @@ def run_tracking(
 
     `h0` (per system, W/(m^2 K)) must be what the bank was built with (default: the wire's;
     a cast bank's loss is its sheath's, and `h0` is not used)."""
-    if not (np.isfinite(duration) and duration > 0):
-        raise ParameterError(
-            f"invalid `duration`: {duration!r} s (allowed: finite and > 0)",
-            field="duration",
-            value=duration,
-            allowed="> 0",
-        )
+    duration = positive("duration", duration)
     bank = dbank.bank
     n = bank.n_systems
     tracker = AngleTracker(dbank, settings)

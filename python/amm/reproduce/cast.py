@@ -33,6 +33,7 @@ from matplotlib import rc_context
 from numpy.typing import ArrayLike, NDArray
 
 from .. import paper
+from .._checks import positive
 from .._core import Load, Sheath, WireBank
 from ..ankle.geometry import AnkleGeometry
 from ..ankle.selection import HoldSettings
@@ -145,13 +146,7 @@ class Thermocouple:
         """The bead's first-order time constant in a medium of `conductivity` (W/(m K)), s:
         `rho c V / (G)` with the steady conductance of a sphere in an unbounded medium,
         `G = 2 pi k d` (Nusselt number 2), so `tau = rho c d^2 / (12 k)`."""
-        if not (np.isfinite(conductivity) and conductivity > 0):
-            raise ParameterError(
-                f"invalid `conductivity`: {conductivity!r} W/(m K) (allowed: finite and > 0)",
-                field="conductivity",
-                value=conductivity,
-                allowed="> 0 W/(m K)",
-            )
+        conductivity = positive("conductivity", conductivity, unit="W/(m K)")
         return float(self.bead_heat_capacity * self.bead_diameter**2 / (12.0 * conductivity))
 
     def bead(self, time: ArrayLike, local: ArrayLike, conductivity: float) -> NDArray[np.float64]:
