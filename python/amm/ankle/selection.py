@@ -374,6 +374,12 @@ def held_envelope(
     return AnkleEnvelope(g, loads_a, direction, out)
 
 
+def direction_of(setpoint_deg: float) -> int:
+    """The AMM that drives a signed set-point: `DORSIFLEXION` for a positive angle, else
+    `PLANTARFLEXION`."""
+    return DORSIFLEXION if setpoint_deg > 0 else PLANTARFLEXION
+
+
 @dataclass
 class ReachingDesign:
     """The result of `reaching_design`: the ankle `geometry` with its AMMs resized, the `(n, m)`
@@ -418,7 +424,7 @@ def reaching_design(
         key=lambda ck: (ck[0] * ck[1], ck[1], ck[0]),
     )
     rejected: list[tuple[int, int, str]] = []
-    directions = sorted({DORSIFLEXION if a > 0 else PLANTARFLEXION for a in sp})
+    directions = sorted({direction_of(a) for a in sp})
     for channels, sds in candidates:
         g = base.replace(channels=channels, sds=sds)
         per_set = s.force_per_strand * g.strands
@@ -430,14 +436,12 @@ def reaching_design(
             d: held_envelope(g, sorted(set(ld)), d, s, cases=[(channels, sds)]) for d in directions
         }
         short = [
-            (a, lo)
+            (a, lo, got)
             for a, lo in zip(sp, ld, strict=True)
-            if full[DORSIFLEXION if a > 0 else PLANTARFLEXION].angle(lo, channels, sds)
-            < abs(a) * (1.0 + s.stroke_margin)
+            if (got := full[direction_of(a)].angle(lo, channels, sds)) < abs(a) * (1.0 + s.stroke_margin)
         ]
         if short:
-            a, lo = short[0]
-            got = full[DORSIFLEXION if a > 0 else PLANTARFLEXION].angle(lo, channels, sds)
+            a, lo, got = short[0]
             rejected.append((channels, sds, f"angle: {got:.1f} deg at {a:+g} deg, {lo:g} N m"))
             continue
         envs = {d: held_envelope(g, sorted(set(ld)), d, s) for d in directions}
@@ -446,7 +450,7 @@ def reaching_design(
                 g,
                 a,
                 lo,
-                envs[DORSIFLEXION if a > 0 else PLANTARFLEXION],
+                envs[direction_of(a)],
                 force_per_strand=s.force_per_strand,
                 stroke_margin=s.stroke_margin,
             )

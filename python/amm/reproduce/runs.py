@@ -8,7 +8,7 @@ ankle experiments wrap `amm.experiments.ankle`.
 from __future__ import annotations
 
 from collections.abc import Mapping
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields, replace
 from typing import Any
 
 import numpy as np
@@ -16,7 +16,14 @@ import numpy as np
 from .. import paper
 from .._core import Load, Sheath, WireBank, WireParams
 from ..ankle.geometry import AnkleGeometry
-from ..ankle.selection import HoldSettings, held_envelope, reaching_design, select_nm, tendon_force
+from ..ankle.selection import (
+    HoldSettings,
+    direction_of,
+    held_envelope,
+    reaching_design,
+    select_nm,
+    tendon_force,
+)
 from ..design import DesignProblem, Space, Targets, bode_figure, paper_bandwidth
 from ..design.report import (
     PAPER_CAST_DESIGN,
@@ -457,7 +464,7 @@ def built_holding(ctx: Context) -> Outcome:
             "load_Nm": ld,
             "nm": [list(x) for x in design.nm],
             "held_deg": [
-                design.envelopes[0 if a > 0 else 1].angle(x, n, m)
+                design.envelopes[direction_of(a)].angle(x, n, m)
                 for a, x, (n, m) in zip(sp, ld, design.nm, strict=True)
             ],
             "force_N": [tendon_force(g, float(np.radians(a)), x) for a, x in zip(sp, ld, strict=True)],
@@ -489,8 +496,6 @@ def _variant(g: AnkleGeometry) -> str:
 
 def _hold_subset(hold: Any, rows: list[int]) -> Any:
     """The bare `HoldResult` restricted to the systems `rows` (for figures beside a subset)."""
-    from dataclasses import fields, replace
-
     systems = hold.setpoint_deg.shape
     values = {f.name: getattr(hold, f.name) for f in fields(hold)}
     per_system = {
