@@ -44,6 +44,8 @@ CAST_FIGURES = (
     "cast_fig08_torque",
     "cast_fig13_holding",
     "cast_fig15_holding_temperature",
+    "built_fig13_holding",
+    "built_fig15_holding_temperature",
 )
 
 
@@ -217,6 +219,35 @@ def test_cast_thermocouple_reads_between_the_wire_and_ambient(report_dir):
     assert f"{cs['pulse']['bare']['peak_wire_C']:.1f}" in section
 
 
+def test_cast_thermocouple_bead_lags_the_silicone_it_sits_in(report_dir):
+    """The reading proper is the bead's lagged temperature: below the silicone at it while that
+    rises, above it while it falls, peaking later and lower; it is the first-order lag of the
+    recorded trace with the bead's time constant (about 23 ms), and the report states its peak."""
+    from amm.reproduce.cast import first_order_lag
+
+    data = json.loads((report_dir / "results.json").read_text())
+    cs = data["experiments"]["cast"]
+    cast = cs["pulse"]["cast"]
+    t = np.asarray(cast["time_s"])
+    local, bead = np.asarray(cast["reading_C"]), np.asarray(cast["bead_C"])
+    tau = cs["thermocouple"]["bead_tau_s"]
+    assert tau == cast["bead_tau_s"] == pytest.approx(0.0231, abs=2e-4)
+    assert np.array_equal(bead, first_order_lag(t, local, tau))
+    # a weighted mean of the past signal: within its range; below it until the bead's own peak
+    # (the bead rises only while the silicone is warmer), above it just after
+    assert local.min() - 1e-12 <= bead.min() and bead.max() <= local.max() + 1e-12
+    j = int(np.argmax(bead))
+    assert np.all(bead[:j] <= local[:j] + 1e-12)
+    after = np.flatnonzero((t > t[j]) & (t <= t[j] + 5 * tau))
+    assert after.size and np.all(bead[after] >= local[after] - 1e-12)
+    assert cast["peak_reading_s"] < cast["peak_bead_s"] < cast["peak_reading_s"] + 5 * tau
+    assert 0.0 < cast["reading_minus_bead_at_peak_K"] < cast["wire_minus_bead_at_peak_K"]
+    assert "bead_C" not in cs["pulse"]["bare"]
+    text = (report_dir / "report.md").read_text()
+    section = text.split("## The SDS cast in", 1)[1].split("\n## ", 1)[0]
+    assert f"{cast['peak_bead_C']:.1f} C" in section and f"{tau * 1e3:.1f} ms" in section
+
+
 def test_thermocouple_reading_is_exact_on_a_steady_radial_profile():
     """Steady radial conduction is `T = a + b ln r`: sampled at the shells' log-centres, the reading
     and its band must give it back at their radii (the interpolation is linear in ln r)."""
@@ -372,3 +403,31 @@ def test_quick_cast_hold_cools_for_the_quick_cooling(report_dir):
     ex = json.loads((report_dir / "results.json").read_text())["experiments"]
     ch = ex["cast_holding"]
     assert ch["cool_s"] == CAST_QUICK_COOL_S < paper.TABLE1_COOL_S
+
+
+def test_built_hold_the_papers_build_short_the_variant_holds(report_dir):
+    """Fig. 13 as built: the selection refuses the paper's 4 x 4 for 20 deg (its held full drive
+    short of the stroke margin), the design search returns a smaller-or-other AMM whose selected
+    (n, m) clear the margin, and the variant's closed loop holds its set-point within the
+    report's tolerance, the thermocouple's bead within a fraction of a kelvin of the silicone at
+    it (the lag is negligible over seconds)."""
+    from amm.ankle.selection import HoldSettings
+    from amm.experiments.ankle import HOLD_TOLERANCE_DEG
+
+    data = json.loads((report_dir / "results.json").read_text())
+    bh = data["experiments"]["built_holding"]
+    pb, d, h = bh["paper_build"], bh["design"], bh["hold"]
+    margin = HoldSettings().stroke_margin
+    assert (pb["channels"], pb["sds"]) == (paper.AMM_CHANNELS, paper.AMM_SDS)
+    assert pb["nm"] is None and "angle beyond the ankle" in pb["selection"]
+    assert pb["held_deg"]["dorsiflexion"][0] < 20.0 * (1 + margin)
+    assert (d["channels"], d["sds"]) != (pb["channels"], pb["sds"])
+    assert all(x >= abs(a) * (1 + margin) for x, a in zip(d["held_deg"], d["setpoint_deg"], strict=True))
+    assert h["n"] == [d["nm"][0][0]] and h["m"] == [d["nm"][0][1]]
+    assert h["setpoint_deg"] == [20.0] and h["load_Nm"] == [0.0]
+    assert h["hold_error_deg"][0] <= HOLD_TOLERANCE_DEG
+    assert abs(h["mean_angle_deg"][0] - 20.0) <= HoldSettings().deadband_deg
+    assert abs(h["hold_bead_C"][0] - h["hold_reading_C"][0]) < 0.5
+    assert h["hold_reading_C"][0] < h["hold_temperature_C"][0]
+    text = (report_dir / "report.md").read_text()
+    assert "A design variant, not the paper's build" in text
