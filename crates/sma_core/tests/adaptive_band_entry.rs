@@ -60,7 +60,10 @@ fn adaptive_and_rk4_agree_mid_transformation() {
         let half = run(calls, rk4(3e-6));
         // RK4 converged: it reaches the band's edge between steps, where the rate kinks in its
         // derivative (second order there).
-        assert!((half.0 - reference.0).abs() < 1e-10, "{half:?} {reference:?}");
+        assert!(
+            (half.0 - reference.0).abs() < 1e-10,
+            "{half:?} {reference:?}"
+        );
         assert!(0.3 < reference.2 && reference.2 < 0.7, "{reference:?}");
         for tol in [1e-6, 1e-8, 1e-10] {
             let mut paths = vec![];
