@@ -223,6 +223,21 @@ pub struct StrainResponse {
     pub iterations: u32,
 }
 
+/// The stress equation at a trial `(T, sigma)` ([`BrinsonLaw::stress_equation`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StressEquation {
+    /// Phases at the trial point.
+    pub phases: Phases,
+    /// `r = sigma - E(xi) (eps - eps_tr) - Theta (T - T_ref)`, Pa.
+    pub residual: f64,
+    /// `dr/d sigma` along the branch (>= 1 in tension), 1.
+    pub dr_dsigma: f64,
+    /// `dr/dT` along the branch, Pa/K.
+    pub dr_dt: f64,
+    /// `E(xi)` at the trial's phases (`dr/d eps = -E`), Pa.
+    pub modulus: f64,
+}
+
 /// Tolerance of the strain-driven stress solve on the estimated stress error `|f/f'|`, Pa (1e-9
 /// of a 1 MPa stress; `f' >= 1` in tension).
 pub const STRESS_TOLERANCE: f64 = 1e-3;
@@ -728,14 +743,7 @@ impl BrinsonLaw {
         }
         let th = self.p.theta * (t - self.p.t_ref);
         let f = |ph: &Phases, sigma: f64| -> (f64, f64) {
-            let xi = ph.xi();
-            let e = self.modulus(xi);
-            let (strain, kept) = self.transformation_strain(s, ph, g);
-            let e_el = eps - strain;
-            let dxi = ph.dxi_s_dsigma + ph.dxi_t_dsigma;
-            let r = sigma - e * e_el - th;
-            let dr = 1.0 - self.modulus_slope(xi) * e_el * dxi
-                + e * self.p.eps_l * kept * ph.dxi_s_dsigma;
+            let (r, dr, _) = self.residual(s, ph, eps, sigma, th, g);
             (r, dr)
         };
         let ph0 = self.phases(s, t, 0.0);
@@ -780,6 +788,57 @@ impl BrinsonLaw {
             };
         }
         Ok(self.response(s, g, ph, sigma, eps, false, r, iterations))
+    }
+
+    /// The stress equation `r = sigma - E(xi) (eps - eps_tr(xi)) - Theta (T - T_ref)` at phases
+    /// `ph` of a trial stress `sigma` (`th`: the thermoelastic term), and its slopes
+    /// `(r, dr/d sigma, dr/dT)` along the branch of `ph`.
+    #[inline]
+    fn residual(
+        &self,
+        s: &BrinsonState,
+        ph: &Phases,
+        eps: f64,
+        sigma: f64,
+        th: f64,
+        g: f64,
+    ) -> (f64, f64, f64) {
+        let xi = ph.xi();
+        let e = self.modulus(xi);
+        let (strain, kept) = self.transformation_strain(s, ph, g);
+        let e_el = eps - strain;
+        let ep = self.modulus_slope(xi);
+        let dxi = ph.dxi_s_dsigma + ph.dxi_t_dsigma;
+        let r = sigma - e * e_el - th;
+        let dr = 1.0 - ep * e_el * dxi + e * self.p.eps_l * kept * ph.dxi_s_dsigma;
+        let dr_dt = -(ep * e_el * (ph.dxi_s_dt + ph.dxi_t_dt)
+            - e * self.p.eps_l * kept * ph.dxi_s_dt
+            + self.p.theta);
+        (r, dr, dr_dt)
+    }
+
+    /// The stress equation of [`BrinsonLaw::solve_strain_with`] evaluated at a trial
+    /// `(T, sigma)` (tension, `sigma >= 0`) instead of solved: the phases there, the residual and
+    /// its slopes, for a caller that solves it together with other equations (`dr/d eps` is
+    /// `-modulus`). The wire is slack at `(eps, T)` where the residual at `sigma = 0` is `>= 0`.
+    pub fn stress_equation(
+        &self,
+        s: &BrinsonState,
+        eps: f64,
+        t: f64,
+        sigma: f64,
+        unrecoverable: f64,
+    ) -> StressEquation {
+        let phases = self.phases(s, t, sigma);
+        let th = self.p.theta * (t - self.p.t_ref);
+        let (residual, dr_dsigma, dr_dt) = self.residual(s, &phases, eps, sigma, th, unrecoverable);
+        StressEquation {
+            phases,
+            residual,
+            dr_dsigma,
+            dr_dt,
+            modulus: self.modulus(phases.xi()),
+        }
     }
 
     /// The strain the phases `ph` hold beside the elastic strain, from a state `s` with the

@@ -11,7 +11,7 @@ pub mod sheath;
 
 pub use brinson::{
     BrinsonLaw, BrinsonParams, BrinsonState, InitialMartensite, Installed, Mechanism, ModulusRule,
-    Phases, StrainResponse,
+    Phases, StrainResponse, StressEquation,
 };
 pub use convection::{Air, AirCooling, Convection, Orientation, PlateOrientation, Surface};
 pub use sheath::{Sheath, SheathCell, SheathStepHeat};

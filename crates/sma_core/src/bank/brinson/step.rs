@@ -1,6 +1,9 @@
 //! One implicit step of a brinson system (see the parent module): per wire the enthalpy balance
 //! at its strain, per SDS the force balance in its contraction, per chain the balance with its
-//! load, each a monotone root; then the state written and the phases committed.
+//! load, each a monotone root (or, where it converges, all of them at once: `newton`); then the
+//! state written and the phases committed.
+
+mod newton;
 
 use super::BrinsonWire;
 use crate::integrate::SysDrive;
@@ -35,6 +38,8 @@ struct Start {
     q: f64,
     /// Prescribed temperature at the step's end, C (NaN: from the heat balance).
     held: f64,
+    /// Stress, Pa.
+    sigma: f64,
     /// Unrecoverable strain, from `L_A`.
     plastic: f64,
     /// Share of the transformation strain recovered in the step that stays unrecoverable, at
@@ -84,6 +89,9 @@ pub(super) struct System<'a> {
     sc: Scratch,
     /// Half the step in progress, s (the weight of the end point's loss).
     half: f64,
+    /// Work of [`System::chain_newton`]: the wires and SDSs of one chain.
+    newton_wires: Vec<newton::NewtonWire>,
+    newton_sds: Vec<newton::NewtonSds>,
 }
 
 impl<'a> System<'a> {
@@ -130,6 +138,8 @@ impl<'a> System<'a> {
             trial: vec![0.0; topo.n_state()],
             sc: Scratch::new(topo),
             half: 0.0,
+            newton_wires: vec![Default::default(); topo.sds_per_chain * topo.wires_per_sds()],
+            newton_sds: vec![Default::default(); topo.sds_per_chain],
         }
     }
 
@@ -169,6 +179,7 @@ impl<'a> System<'a> {
                 xi: yw[wv::XI],
                 q: 0.0,
                 held: held.map_or(f64::NAN, |h| h[w]),
+                sigma: yw[wv::SIG],
                 plastic: yw[wv::EPS_P],
                 unrecoverable: unrecoverable_share(&ctx.consts[w], yw[wv::SIG]),
             };
@@ -433,6 +444,10 @@ impl<'a> System<'a> {
     /// joint's angle has moved by `geo` (m, towards the chain). Returns false if the balance is
     /// not finite.
     fn chain(&mut self, ch: usize, t: f64, phases: &[BrinsonState], geo: f64) -> bool {
+        if let Some(f) = self.chain_newton(ch, phases, geo) {
+            self.force[ch] = f;
+            return true;
+        }
         let load = self.ctx.load;
         let scale = self.ctx.load_scale;
         let f0 = self.force[ch].max(0.0);
