@@ -189,7 +189,8 @@ def markdown(res: dict) -> str:
         "",
     ]
     for b in builds:
-        lines.append(f"- **{b}**: {res['builds'][b]['amm']} ({res['builds'][b]['commit']})")
+        lines.append(f"- **{b}**: {res['builds'][b]['amm']} (source tree at {res['builds'][b]['commit']}; "
+                     "its extension as last built)")
     lines += ["", "| workload, law | phase | " + " | ".join(f"{b}: ms/step | wire-steps/s" for b in builds)
               + (" | speed-up |" if len(builds) == 2 else " |"),
               "|---|---|" + "---:|---:|" * len(builds) + ("---:|" if len(builds) == 2 else "")]
