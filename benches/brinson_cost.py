@@ -82,6 +82,27 @@ def _bank(workload: str, law: str, n: int):  # type: ignore[no-untyped-def]
     return bank, np.ones(sets), np.ones(2 * sets, dtype=bool)
 
 
+def _timed(bank, mask, wires, acc: dict, seconds: float, volts: float, duty: float,  # type: ignore[no-untyped-def]
+           solver: dict, name: str) -> float:
+    """One timed call: its CPU seconds and steps into `acc` under the class of what the driven
+    wires did in it; their mean martensite fraction after it."""
+    import numpy as np
+
+    n = bank.temperature.shape[0]
+    xi0 = np.asarray(bank.martensite_fraction)[:, wires]
+    v = np.broadcast_to(volts * mask, (n, mask.size))
+    c0 = time.process_time()
+    bank.advance(seconds, voltage=v, duty=duty, method="rk4", threads=1, **solver)
+    cpu = time.process_time() - c0
+    xi = np.asarray(bank.martensite_fraction)[:, wires]
+    moved = float(np.max(np.abs(xi - xi0)))
+    what = "transforming" if moved > 1e-4 else "before transforming"
+    cls = name if name == "holding" else f"{name}, {what}"
+    acc[cls][0] += cpu
+    acc[cls][1] += int(np.sum(bank.steps))
+    return float(np.mean(xi))
+
+
 def worker(workloads: list[str], n: int, dt: str) -> dict:
     """Time every workload and law in this process's build: per class, CPU seconds and steps."""
     import amm
@@ -99,19 +120,9 @@ def worker(workloads: list[str], n: int, dt: str) -> dict:
             nw = bank.temperature.shape[1]
             acc = {c: [0.0, 0] for c in CLASSES}
 
-            def call(seconds: float, volts: float, duty: float, solver: dict, name: str) -> float:
-                xi0 = np.asarray(bank.martensite_fraction)[:, wires]
-                v = np.broadcast_to(volts * mask, (n, mask.size))
-                c0 = time.process_time()
-                bank.advance(seconds, voltage=v, duty=duty, method="rk4", threads=1, **solver)
-                cpu = time.process_time() - c0
-                xi = np.asarray(bank.martensite_fraction)[:, wires]
-                moved = float(np.max(np.abs(xi - xi0)))
-                cls = name if name == "holding" else \
-                    f"{name}, {'transforming' if moved > 1e-4 else 'before transforming'}"
-                acc[cls][0] += cpu
-                acc[cls][1] += int(np.sum(bank.steps))
-                return float(np.mean(xi))
+            def call(seconds: float, volts: float, duty: float, solver: dict, name: str,
+                     run: tuple = (bank, mask, wires, acc)) -> float:
+                return _timed(*run, seconds, volts, duty, solver, name)
 
             if workload == "ankle":
                 for _ in range(round(0.1 / HOLD_CALL)):
@@ -218,10 +229,11 @@ def markdown(res: dict) -> str:
         lines += ["", f"speed-up: the second build's ms per step over the first's ({builds[0]} against "
                   f"{builds[1]}).", "", "The states at the end of each workload, largest difference between "
                   "the builds (first round):", "",
-                  "| workload, law | temperature, K | martensite fraction | contraction, m |", "|---|---:|---:|---:|"]
+                  "| workload, law | temperature, K | martensite fraction | contraction, m |",
+                  "|---|---:|---:|---:|"]
         for key, d in res["agreement"].items():
-            lines.append(f"| {key.replace('|', ', ')} | {d['temperature']:.2g} | {d['martensite_fraction']:.2g} | "
-                         f"{d['contraction']:.2g} |")
+            lines.append(f"| {key.replace('|', ', ')} | {d['temperature']:.2g} | "
+                         f"{d['martensite_fraction']:.2g} | {d['contraction']:.2g} |")
     return "\n".join(lines) + "\n"
 
 
@@ -258,8 +270,10 @@ def main() -> int:
         import numpy as np
 
         a, b = (rounds[k][0]["results"] for k in pythons)
-        res["agreement"] = {key: {q: float(np.max(np.abs(np.subtract(a[key]["final"][q], b[key]["final"][q]))))
-                                  for q in a[key]["final"]} for key in a if key in b}
+        def gap(key: str, q: str) -> float:
+            return float(np.max(np.abs(np.subtract(a[key]["final"][q], b[key]["final"][q]))))
+
+        res["agreement"] = {key: {q: gap(key, q) for q in a[key]["final"]} for key in a if key in b}
     from amm.machine import cpu_model
 
     res["meta"] = {"cpu": cpu_model(), "cpus": os.cpu_count(), "rounds": args.rounds,
