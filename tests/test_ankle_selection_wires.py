@@ -2,8 +2,9 @@
 
 The idle side's tension is solved on the core's Brinson law (`antagonist_tension`); it is checked
 against Brinson's detwinning closed form, against the tension the simulated joint shows while it
-turns, and the choice of `(n, m)` against the simulated pulse of the ankle it selects. The
-paper's model (`liang_rogers`, the lump) keeps its formula bit for bit.
+turns, and the choice of `(n, m)` against the simulated pulse of the ankle it selects. The lump
+on these wires stretches them through the lump instead of the line (the paper's model:
+tests/test_ankle_static_balance.py).
 """
 
 import numpy as np
@@ -13,13 +14,13 @@ from amm.ankle import AnkleEnvelope, AnkleGeometry, Pulse, pulse_response, selec
 from amm.ankle.selection import FORCE_PER_STRAND, antagonist_tension, tendon_force
 
 
-def _brinson_angle(g: AnkleGeometry, force: float, installed: float) -> float:
+def _brinson_angle(g: AnkleGeometry, force: float, installed: float, tendon: float | None = None) -> float:
     """Joint angle (rad) at which the idle side, installed at `installed` N, pulls `force` N:
     Brinson's detwinning branch of the installed twinned wire pre-stretched half way through the
     band (`xi_S = 1/2` until the stress passes the band's middle, then
     `1 - xi_S = (1 - cos(pi (s_f - sigma)/(s_f - s_s)))/2`, all martensite so `E = E_M`), its
     strain `sigma/E_M + eps_L xi_S` from the austenite length `L_A = L0 / (1 + eps_install)`,
-    `sds` such SDSs in series with the line."""
+    `sds` such SDSs in series with the line (or a `tendon` of that stiffness, N/m)."""
     w = g.wire
     wires = g.channels * g.strands
     area = np.pi * w.diameter**2 / 4
@@ -33,7 +34,8 @@ def _brinson_angle(g: AnkleGeometry, force: float, installed: float) -> float:
     x0 = xi_s(s_i)
     l_a = w.length / (1.0 + s_i / w.e_m + w.eps_r * x0)
     wires_stretch = g.sds * l_a * ((s - s_i) / w.e_m + w.eps_r * (xi_s(s) - x0))
-    return (wires_stretch + (force - installed) / g.line_stiffness) / g.moment_arm
+    k = g.line_stiffness if tendon is None else tendon
+    return (wires_stretch + (force - installed) / k) / g.moment_arm
 
 
 @pytest.mark.parametrize("force", [1.0, 6.0, 12.0, 13.5, 14.5, 15.5, 16.5, 17.0, 25.0])
@@ -69,21 +71,19 @@ def test_plantarflexion_stretches_the_dorsiflexion_side_as_installed_under_load(
         assert tendon_force(g, -theta, load) == pytest.approx(max(0.0, force - gravity), abs=1e-7)
 
 
-def test_the_paper_model_keeps_the_lumped_tendon_bit_for_bit():
-    g = AnkleGeometry()
+@pytest.mark.parametrize("force", [2.0, 6.0, 14.5, 16.5])
+def test_the_lump_on_detwinning_wires_stretches_them_through_the_lump(force):
+    """`tendon_lump=True` on the actuator as built: the idle side is still its real wires, in
+    series with the lump instead of the line, for both signs of the angle (for theta < 0 from
+    the dorsiflexion side's installed tension)."""
+    g = AnkleGeometry.paper_actuator(tendon_lump=True)
     assert g.lumped
-    r, k, pre = g.moment_arm, g.tendon_stiffness, g.tendon_preload
-    for deg, load in ((20.0, 0.0), (20.0, 0.3), (-20.0, 0.15), (5.0, 0.0)):
-        th = float(np.radians(deg))
-        ant = pre + k * r * abs(th)
-        grav = g.gravity_torque * np.cos(th)
-        want = ant + (grav + load) / r if th >= 0 else max(0.0, ant - (grav + load) / r)
-        assert tendon_force(g, th, load) == want
-        assert antagonist_tension(g, th, load) == ant
-    # the lump stays an option on the actuator as built
-    lumped = AnkleGeometry.paper_actuator(tendon_lump=True)
-    th = float(np.radians(20.0))
-    assert antagonist_tension(lumped, th) == pre + k * lumped.moment_arm * th
+    theta = _brinson_angle(g, force, g.tendon_preload, tendon=g.tendon_stiffness)
+    assert antagonist_tension(g, theta) == pytest.approx(force, abs=1e-7)
+    installed = g.tendon_preload + g.gravity_torque / g.moment_arm
+    if force > installed:
+        theta = _brinson_angle(g, force, installed, tendon=g.tendon_stiffness)
+        assert antagonist_tension(g, -theta) == pytest.approx(force, abs=1e-7)
 
 
 #: A small bare ankle as built (2 SDSs of 2 single-strand sets a side): cheap to simulate.

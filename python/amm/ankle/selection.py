@@ -86,19 +86,28 @@ STRETCH_PASSES = 5
 def stretched_tension(geometry: AnkleGeometry, installed: float, stretch: ArrayLike) -> NDArray[np.float64]:
     """Tension (N) of one idle side of the ankle, installed at `installed` N and cold, whose
     tendon end is pulled `stretch` m (>= 0) further: its chain of `sds` SDSs lengthens by
-    `e(F)` and its line by `(F - installed) / line_stiffness`, so `F` solves
-    `e(F) + (F - installed) / k = stretch`. `e(F)` is the core's: `sds` times the lengthening
-    of one of this ankle's wires (its law and installation, `install_stress` the installed
-    tension shared over an SDS's `channels x strands` wires) brought to `F / wires` at
-    constant temperature, detwinning on Brinson's branch above `detwin_start_stress` (the
-    wires of an SDS are alike, so they share the tension evenly and the SDSs of the chain
-    lengthen alike). The root is bracketed in `[installed, installed + k stretch]` (the wires
-    cannot shorten cold) and narrowed on `STRETCH_GRID` candidates per pass."""
+    `e(F)` and its tendon (`free_tendon_stiffness` `k`: the lump or the line) by
+    `(F - installed) / k`, so `F` solves `e(F) + (F - installed) / k = stretch`.
+
+    `e(F)` is the core's lengthening of the cold chain from its installed tension (the wires of
+    an SDS are alike, so they share the tension evenly and the SDSs of the chain lengthen
+    alike). A wire that cannot detwin (`liang_rogers`: installed fully detwinned, `xi = 1`, and
+    cold, so neither band moves it) is elastic on the martensite modulus,
+    `e(F) = (F - installed) / k_c` with `k_c = channels strands E_M A / (sds L0)`, and the root
+    is the series spring `F = installed + stretch k k_c / (k + k_c)`. A detwinning wire
+    (`brinson`) is brought to `F / wires` on the core's own law and installation
+    (`install_stress` the installed tension shared over an SDS's `channels x strands` wires),
+    detwinning above `detwin_start_stress`; the root is bracketed in
+    `[installed, installed + k stretch]` (the wires cannot shorten cold) and narrowed on
+    `STRETCH_GRID` candidates per pass."""
     g = geometry
     s = np.atleast_1d(np.asarray(stretch, dtype=float))
-    k = g.line_stiffness
+    k = g.free_tendon_stiffness
     wires = g.channels * g.strands
     area = np.pi * g.wire.diameter**2 / 4
+    if not g.law.detwins:
+        chain = wires * area * g.wire.e_m / (g.sds * g.wire.length)
+        return np.asarray(float(installed) + s * (k * chain / (k + chain)))
     lo = np.full(s.shape, float(installed))
     hi = installed + k * s
     u = np.linspace(0.0, 1.0, STRETCH_GRID)
@@ -129,38 +138,67 @@ def installed_tensions(geometry: AnkleGeometry, load_torque: float = 0.0) -> NDA
     return np.asarray(bank.force)[0].astype(float)
 
 
-def antagonist_tension(geometry: AnkleGeometry, theta: float, load_torque: float = 0.0) -> float:
-    """Tension of the idle side's tendon with the joint held at `theta` (rad), N.
-
-    The lump (`geometry.lumped`: the paper's model) is `F0 + k_t r |theta|`. Otherwise the idle
-    side is its real wires: the plantarflexion chain for `theta >= 0`, the dorsiflexion chain
-    (installed carrying the plate and `load_torque`) for `theta < 0`, stretched by `r |theta|`
-    from its installed tension (`stretched_tension`)."""
+def drive_tension(
+    geometry: AnkleGeometry, direction: int, theta: ArrayLike, idle_tension: ArrayLike, load_torque: float
+) -> NDArray[np.float64]:
+    """Tension (N) the chain driving `direction` holds `theta` (rad) with against the idle
+    side's `idle_tension` (N), the foot plate's gravity and `load_torque` (N m, resisting
+    dorsiflexion): the torque balance at rest `r (F_0 - F_1) = G cos theta + tau_L`, so the
+    dorsiflexion chain pulls `T + (G cos theta + tau_L) / r` and the plantarflexion chain
+    `T - (G cos theta + tau_L) / r`; zero where that is negative (a tendon cannot push: the
+    idle side alone turns the joint that far)."""
     g = geometry
-    if g.lumped:
-        return float(g.tendon_preload + g.tendon_stiffness * g.moment_arm * abs(theta))
+    other = (g.gravity_torque * np.cos(np.asarray(theta, dtype=float)) + load_torque) / g.moment_arm
+    pull = np.asarray(idle_tension) + other if direction == DORSIFLEXION else np.asarray(idle_tension) - other
+    return np.asarray(np.maximum(0.0, pull))
+
+
+def static_tensions(geometry: AnkleGeometry, theta: float, load_torque: float = 0.0) -> NDArray[np.float64]:
+    """Tension of each chain (dorsiflexion, plantarflexion), N, with the joint held at rest at
+    `theta` (rad) under `load_torque` (N m) by the driving chain, the other side idle and cold.
+
+    The core's joint (`Load.joint`) pulls chain `c` through its tendon,
+    `F_c = F0_c + k (X_c - X_geo,c)` with `X_geo,0 = r theta`, `X_geo,1 = -r theta`, and installs
+    it at rest at `theta = 0` (`installed_tensions`): `F0_0 = F0 + max(0, N)`,
+    `F0_1 = F0 + max(0, -N)`, `N = (G + tau_L) / r`. The idle side is the plantarflexion chain
+    for `theta >= 0` and the dorsiflexion chain for `theta < 0`; either way its tendon end has
+    moved `r |theta|` away from it, so its tension solves `e(F) + (F - F0_idle) / k = r |theta|`
+    from ITS installed tension (`stretched_tension`), and the driving chain's follows from the
+    torque balance (`drive_tension`). With the lump on cold `liang_rogers` wires
+    (`k_s = k k_c / (k + k_c)`, `stretched_tension`) and `G + tau_L >= 0` this is
+
+    - `theta >= 0`: `F_1 = F0 + k_s r theta`, `F_0 = F_1 + (G cos theta + tau_L) / r`;
+    - `theta < 0`: `F_0 = F0 + (G + tau_L) / r + k_s r |theta|`,
+      `F_1 = F_0 - (G cos theta + tau_L) / r = F0 + k_s r |theta| + G (1 - cos theta) / r`:
+      the load the dorsiflexion side was installed carrying is handed back by it, so a
+      plantarflexion hold needs nearly the same pull under any load.
+
+    Each chain's tension is continuous at `theta = 0`, where both are the installed ones."""
+    g = geometry
+    installed = installed_tensions(g, load_torque)
     idle = PLANTARFLEXION if theta >= 0 else DORSIFLEXION
-    installed = float(installed_tensions(g, load_torque)[idle])
-    if theta == 0:
-        return installed
-    return float(stretched_tension(g, installed, g.moment_arm * abs(theta))[0])
+    out = installed.copy()
+    if theta != 0:
+        out[idle] = float(stretched_tension(g, float(installed[idle]), g.moment_arm * abs(theta))[0])
+    out[1 - idle] = float(drive_tension(g, 1 - idle, theta, out[idle], load_torque))
+    return out
+
+
+def antagonist_tension(geometry: AnkleGeometry, theta: float, load_torque: float = 0.0) -> float:
+    """Tension of the idle side's tendon with the joint held at `theta` (rad), N: the
+    plantarflexion chain for `theta >= 0`, the dorsiflexion chain (installed carrying the plate
+    and `load_torque`) for `theta < 0`, stretched by `r |theta|` from its installed tension
+    (`static_tensions`)."""
+    idle = PLANTARFLEXION if theta >= 0 else DORSIFLEXION
+    return float(static_tensions(geometry, theta, load_torque)[idle])
 
 
 def tendon_force(geometry: AnkleGeometry, theta: float, load_torque: float) -> float:
-    """Tension the driving chain needs to hold `theta` (rad) against the other tendon
+    """Tension the driving chain needs to hold `theta` (rad) against the idle side
     (`antagonist_tension`), the foot plate's gravity and `load_torque` (N m, resisting
-    dorsiflexion), N (static balance)."""
-    g = geometry
-    r = g.moment_arm
-    pre = g.tendon_preload
-    if g.lumped:
-        antagonist = pre + g.tendon_stiffness * r * abs(theta)
-    else:
-        antagonist = antagonist_tension(g, theta, load_torque)
-    gravity = g.gravity_torque * np.cos(theta)
-    if theta >= 0:
-        return float(antagonist + (gravity + load_torque) / r)
-    return float(max(0.0, antagonist - (gravity + load_torque) / r))
+    dorsiflexion), N (the static balance, `static_tensions`)."""
+    drive = DORSIFLEXION if theta >= 0 else PLANTARFLEXION
+    return float(static_tensions(geometry, theta, load_torque)[drive])
 
 
 def holding_duty(geometry: AnkleGeometry, settings: HoldSettings, force_per_strand: float) -> float:
@@ -296,7 +334,7 @@ def held_envelope(
     transformation in the cast and whose simulated envelope would cost a `brinson` ankle pulse
     per `(n, m)`. Parametrised by the idle side's tension `T` (installed at `T0`): its chain
     lengthens by `sds e(T)` and its line by `(T - T0) / k_line`, which is `r theta`; the driving
-    chain then pulls `F = T +- (G cos theta + tau_L) / r` (as `tendon_force`); its `n` hot sets
+    chain then pulls `F = T +- (G cos theta + tau_L) / r` (`drive_tension`); its `n` hot sets
     of each of the `m` driven SDSs carry `F` alone (the cold sets beside them slack), its
     `sds - m` idle SDSs carry it on all their sets, cold, and its line stretches by
     `(F - F0) / k_line` from the installed `F0`. The balance is
@@ -357,8 +395,7 @@ def held_envelope(
         for _ in range(HELD_PASSES):
             tension = lo[:, None] + (hi - lo)[:, None] * u[None, :]
             theta = (-g.sds * _wire_contraction(g, tension / side, s_idle, None) + (tension - t0) / k) / r
-            other = (g.gravity_torque * np.cos(theta) + float(load)) / r
-            force = tension + other if direction == DORSIFLEXION else np.maximum(0.0, tension - other)
+            force = drive_tension(g, direction, theta, tension, float(load))
             c_hot = _wire_contraction(g, force / (n * g.strands * g.wire.area), s0, hot)
             c_cold = _wire_contraction(g, force / side, s0, None)
             chain = m * c_hot + (g.sds - m) * c_cold
