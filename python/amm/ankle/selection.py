@@ -5,11 +5,12 @@ SDSs `m` whose simulated full stroke under that load (`AnkleEnvelope`, one bank 
 `(n, m)`) exceeds the set-point by a margin; `holding_duty` and `steady_duty` are the heat-balance
 feed-forwards of the hold (`amm.ankle.control`).
 
-The force is a static balance of the joint against the idle side (`antagonist_tension`): on the
-paper's model (`liang_rogers`, whose cold wires cannot be stretched) the lumped tendon; on the
-actuator as built (`brinson`, `AnkleGeometry.paper_actuator()`) the idle AMM's real wires,
-stretched through the line until they detwin, solved on the core's own law and installation
-(the lump stays available there with `tendon_lump=True`).
+The force is the joint's static balance (`static_tensions`) against the idle side, stretched
+from its own installed tension: on the paper's model (`liang_rogers`, whose cold wires cannot
+detwin) through the lumped tendon in series with its chain's elastic give; on the actuator as
+built (`brinson`, `AnkleGeometry.paper_actuator()`) the idle AMM's real wires, stretched through
+the line until they detwin, solved on the core's own law and installation (through the lump
+with `tendon_lump=True`).
 """
 
 from __future__ import annotations
