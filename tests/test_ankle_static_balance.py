@@ -115,7 +115,7 @@ def test_balance_invariants(theta, load):
 def test_the_settled_joint_pulls_what_the_balance_says():
     """The paper's ankle driven steadily (3 sets of `m` SDSs at 12 V, duty 0.1) comes to rest at
     `m` SDSs' stroke either way, loaded or not; there both chains' simulated tensions are
-    `static_tensions` of the simulated angle to 1e-6 N (the simulation agrees to about 1e-10),
+    `static_tensions` of the simulated angle to 1e-6 N (the simulation agrees within 2e-10 N),
     where the old lumped formula missed the plantarflexion side's pull by more than 1 N."""
     g = PAPER
     cases = [(m, d, lo) for m in (1, 2, 4) for d in (DORSIFLEXION, PLANTARFLEXION) for lo in (0.0, 0.15)]
