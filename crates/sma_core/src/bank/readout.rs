@@ -29,15 +29,17 @@ pub(crate) fn copy_of<T: Clone>(src: &[T], what: &'static str) -> Result<Vec<T>>
 }
 
 impl Bank {
-    fn gather_wire(&self, f: impl Fn(&WireConsts, &[f64]) -> f64) -> Result<Vec<f64>> {
+    /// One value per wire, system-major: `f(block, k, y)` for the wire `k` of its block
+    /// (`k = s * wires + i`: its constants are `block.consts[k]`) with its ODE values `y`.
+    fn gather_wire(&self, f: impl Fn(&Block, usize, &[f64]) -> f64) -> Result<Vec<f64>> {
         let w = self.topo.wires();
         let mut out = room(self.n * w, "wire values")?;
         for b in &self.blocks {
             for s in 0..b.n {
                 let y = b.state.y.column(s);
                 let y = y.as_slice();
-                for (i, c) in b.consts[s * w..(s + 1) * w].iter().enumerate() {
-                    out.push(f(c, &y[i * wv::N..(i + 1) * wv::N]));
+                for i in 0..w {
+                    out.push(f(b, s * w + i, &y[i * wv::N..(i + 1) * wv::N]));
                 }
             }
         }
@@ -46,7 +48,7 @@ impl Bank {
 
     /// One ODE variable of every wire (see [`crate::topology::wv`]), system-major.
     pub fn wire_var(&self, var: usize) -> Result<Vec<f64>> {
-        self.gather_wire(|_, y| y[var])
+        self.gather_wire(|_, _, y| y[var])
     }
     /// Unrecoverable (plastic) strain of every wire as a share of its installed length `L0`:
     /// its permanent elongation over `L0`, under either law. The Brinson step carries it from
@@ -54,45 +56,25 @@ impl Bank {
     /// `L_A/L0` here; the rate form's is from `L0` already (docs/physics.md, "Two martensites
     /// in the bank").
     pub fn plastic_strain(&self) -> Result<Vec<f64>> {
-        let w = self.topo.wires();
-        let mut out = room(self.n * w, "wire values")?;
-        for b in &self.blocks {
-            for s in 0..b.n {
-                let y = b.state.y.column(s);
-                for i in 0..w {
-                    let k = s * w + i;
-                    let eps_p = y[i * wv::N + wv::EPS_P];
-                    out.push(match b.brinson.get(k) {
-                        Some(bw) => eps_p * bw.austenite_length() / b.consts[k].length,
-                        None => eps_p,
-                    });
-                }
-            }
-        }
-        Ok(out)
+        self.gather_wire(|b, k, y| match b.brinson.get(k) {
+            Some(bw) => y[wv::EPS_P] * bw.austenite_length() / b.consts[k].length,
+            None => y[wv::EPS_P],
+        })
     }
     /// Electrical resistance of every wire, ohm.
     pub fn resistance(&self) -> Result<Vec<f64>> {
-        self.gather_wire(|c, y| resistance(c, y[wv::T], y[wv::XI], y[wv::EPS]))
+        self.gather_wire(|b, k, y| resistance(&b.consts[k], y[wv::T], y[wv::XI], y[wv::EPS]))
     }
     /// Contraction `L0 (eps_r - eps)` of every wire, m.
     pub fn wire_contraction(&self) -> Result<Vec<f64>> {
-        self.gather_wire(|c, y| c.length * (c.eps_r - y[wv::EPS]))
+        self.gather_wire(|b, k, y| {
+            let c = &b.consts[k];
+            c.length * (c.eps_r - y[wv::EPS])
+        })
     }
     /// Heat stored since the start, `rho c V (T - T_init)`, J, per wire.
     pub fn stored_heat(&self) -> Result<Vec<f64>> {
-        let w = self.topo.wires();
-        let mut out = room(self.n * w, "wire values")?;
-        for b in &self.blocks {
-            for s in 0..b.n {
-                let y = b.state.y.column(s);
-                for i in 0..w {
-                    let c = &b.consts[s * w + i];
-                    out.push(c.heat_capacity * (y[i * wv::N + wv::T] - b.t_init[s * w + i]));
-                }
-            }
-        }
-        Ok(out)
+        self.gather_wire(|b, k, y| b.consts[k].heat_capacity * (y[wv::T] - b.t_init[k]))
     }
     /// Whether each wire carries load (1) or is slack (0).
     pub fn taut(&self) -> Result<Vec<f64>> {
