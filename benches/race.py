@@ -8,10 +8,12 @@ threads. The block peer is checked against amm first (heating pulse and cooling:
 RK4, adaptive DP5, resolved PWM, the silicone sheath and its cost per shell). ``--against
 PYTHON`` adds the same amm workload on the build of another interpreter (another worktree's
 venv), run in a worker process of that interpreter and interleaved with the rest, so that two
-builds of amm are compared in one run. Prints wire-steps/s, the ratios and the CPU; ``--json``
-writes them.
+builds of amm are compared in one run. ``--cpu`` times the head-to-head at 1 thread in CPU
+time of the process (each build's and the peer's), the rate to set against the machine's
+ceiling by operation count; wall times are recorded beside it. Prints wire-steps/s, the ratios
+and the CPU; ``--json`` writes them.
 
-    python -m benches.race [--systems 12000] [--steps 200] [--repeats 7] [--scalar]
+    python -m benches.race [--systems 12000] [--steps 200] [--repeats 7] [--scalar] [--cpu]
                            [--against PYTHON ...] [--scaling] [--modes] [--json out.json]
 """
 
@@ -57,8 +59,8 @@ def check_agreement(n: int = 64) -> float:
 
 
 #: a worker in another interpreter: builds the race's bank on that interpreter's amm, then
-#: answers each line "span threads" with the wall time of `advance` (a line "where" with the
-#: path of its amm)
+#: answers each line "span threads" with the wall and the process's CPU time of `advance` (a line
+#: "where" with the path of its amm)
 WORKER = """
 import sys, time
 import amm
@@ -69,9 +71,9 @@ for line in sys.stdin:
         print(amm.__file__, flush=True)
         continue
     span, threads = line.split()
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     bank.advance(float(span), current=1.2, duty=0.3, dt=float(sys.argv[3]), threads=int(threads))
-    print(time.perf_counter() - t0, flush=True)
+    print(time.perf_counter() - t0, time.process_time() - c0, flush=True)
 """
 
 
@@ -94,9 +96,10 @@ class OtherBuild:
             raise SystemExit(f"the worker of {self.proc.args[0]} stopped")
         return answer
 
-    def advance(self, span: float, threads: int) -> float:
-        """Wall time (s) of one call, measured in the worker."""
-        return float(self._ask(f"{span!r} {threads}"))
+    def advance(self, span: float, threads: int) -> tuple[float, float]:
+        """Wall and CPU time (s) of one call, measured in the worker."""
+        wall, cpu = self._ask(f"{span!r} {threads}").split()
+        return float(wall), float(cpu)
 
     def close(self) -> None:
         if self.proc.stdin is not None:
@@ -104,18 +107,25 @@ class OtherBuild:
         self.proc.wait(timeout=60)
 
 
-def interleaved(jobs: dict[str, Callable[[], object]], repeats: int) -> dict[str, list[float]]:
-    """Wall times of every job, run in turn `repeats` times (after one untimed warm run each)."""
+def interleaved(jobs: dict[str, Callable[[], object]],
+                repeats: int) -> tuple[dict[str, list[float]], dict[str, list[float]]]:
+    """Wall and CPU times (of the process running it) of every job, run in turn `repeats` times
+    (after one untimed warm run each)."""
     for fn in jobs.values():
         fn()
     walls: dict[str, list[float]] = {k: [] for k in jobs}
+    cpus: dict[str, list[float]] = {k: [] for k in jobs}
     for _ in range(repeats):
         for k, fn in jobs.items():
-            t0 = time.perf_counter()
+            t0, c0 = time.perf_counter(), time.process_time()
             inner = fn()
-            # a job in a worker process reports its own wall time (no pipe round trip in it)
-            walls[k].append(inner if isinstance(inner, float) else time.perf_counter() - t0)
-    return walls
+            wall, cpu = time.perf_counter() - t0, time.process_time() - c0
+            # a job in a worker process reports its own times (no pipe round trip in them)
+            if isinstance(inner, tuple):
+                wall, cpu = inner
+            walls[k].append(wall)
+            cpus[k].append(cpu)
+    return walls, cpus
 
 
 def rates(walls: dict[str, list[float]], work: dict[str, float] | float) -> dict[str, dict[str, float]]:
@@ -135,37 +145,44 @@ def paired_ratio(walls: dict[str, list[float]], slow: str, fast: str) -> dict[st
     return {"median": float(np.median(r)), "min": float(r.min()), "max": float(r.max())}
 
 
-def paired(walls: dict[str, list[float]]) -> dict[int, dict[str, float]]:
+def paired(walls: dict[str, list[float]], threads: tuple[int, ...] = (1, 2)) -> dict[int, dict[str, float]]:
     """amm / peer per repeat."""
-    return {t: paired_ratio(walls, f"numba blocks ({t}T)", f"amm ({t}T)") for t in (1, 2)}
+    return {t: paired_ratio(walls, f"numba blocks ({t}T)", f"amm ({t}T)") for t in threads}
 
 
-def head_to_head(n: int, steps: int, repeats: int, scalar: bool, against: list[str]) -> dict:
+def head_to_head(n: int, steps: int, repeats: int, scalar: bool, against: list[str],
+                 cpu: bool = False) -> dict:
+    """The race at 1 and 2 threads in wall time, or (`cpu`) at 1 thread in CPU time."""
     span = steps * DT
+    threads = (1,) if cpu else (1, 2)
     params = amm.WireParams.table_a1()
     bank = amm_bank(n)
     peer = numba_blocks.Bank(n, params.to_dict())
     others = [OtherBuild(python, n) for python in against]
     jobs: dict[str, Callable[[], object]] = {}
-    for t in (1, 2):
+    for t in threads:
         jobs[f"amm ({t}T)"] = lambda t=t: bank.advance(span, current=1.2, duty=0.3, dt=DT, threads=t)
         jobs[f"numba blocks ({t}T)"] = lambda t=t: peer.advance(span, 1.2, 0.3, DT, threads=t)
         for i, other in enumerate(others):
             jobs[f"amm build {i + 1} ({t}T)"] = lambda t=t, o=other: o.advance(span, t)
         if scalar:
             jobs[f"numba scalar ({t}T)"] = lambda t=t: numba_rk4.run(n, span, DT, duty=0.3, threads=t)
-    walls = interleaved(jobs, repeats)
+    walls, cpus = interleaved(jobs, repeats)
     for other in others:
         other.close()
-    r = rates(walls, n * N_WIRES * steps)
-    ratio = {t: r[f"amm ({t}T)"]["median"] / r[f"numba blocks ({t}T)"]["median"] for t in (1, 2)}
-    out = {"systems": n, "steps": steps, "repeats": repeats, "wire_steps_per_s": r, "ratio": ratio,
-           "paired_ratio": paired(walls)}
+    times = cpus if cpu else walls
+    r = rates(times, n * N_WIRES * steps)
+    ratio = {t: r[f"amm ({t}T)"]["median"] / r[f"numba blocks ({t}T)"]["median"] for t in threads}
+    out = {"systems": n, "steps": steps, "repeats": repeats, "clock": "cpu" if cpu else "wall",
+           "wire_steps_per_s": r, "ratio": ratio, "paired_ratio": paired(times, threads)}
+    if cpu:
+        # the wall rates of the same calls: CPU near wall means no thread of the process spun
+        out["wire_steps_per_wall_s"] = rates(walls, n * N_WIRES * steps)
     if others:
         out["builds"] = {"amm": amm.__file__, **{f"amm build {i + 1}": o.where for i, o in enumerate(others)}}
         out["ratio_to_builds"] = {
-            f"amm build {i + 1}": {t: paired_ratio(walls, f"amm build {i + 1} ({t}T)", f"amm ({t}T)")
-                                   for t in (1, 2)} for i in range(len(others))}
+            f"amm build {i + 1}": {t: paired_ratio(times, f"amm build {i + 1} ({t}T)", f"amm ({t}T)")
+                                   for t in threads} for i in range(len(others))}
     return out
 
 
@@ -185,7 +202,7 @@ def scaling(repeats: int) -> dict:
             jobs[f"amm ({t}T)"] = lambda t=t, b=bank, s=span: b.advance(s, current=1.2, duty=0.3, dt=DT,
                                                                           threads=t)
             jobs[f"numba blocks ({t}T)"] = lambda t=t, p=peer, s=span: p.advance(s, 1.2, 0.3, DT, threads=t)
-        walls = interleaved(jobs, repeats)
+        walls, _ = interleaved(jobs, repeats)
         r = rates(walls, wires * steps)
         out[wires] = {"steps": steps, "wire_steps_per_s": r, "paired_ratio": paired(walls),
                       "ratio": {t: r[f"amm ({t}T)"]["median"] / r[f"numba blocks ({t}T)"]["median"]
@@ -225,7 +242,7 @@ def modes(n: int, repeats: int) -> dict:
         for k, (_, adv) in configs.items():
             jobs[f"{k} ({t}T)"] = lambda b=banks[k], a=adv, t=t: b.advance(span, current=1.2, duty=0.3,
                                                                            threads=t, **a)
-    walls = interleaved(jobs, repeats)
+    walls, _ = interleaved(jobs, repeats)
     for t in (1, 2):
         for k in configs:
             # accepted steps of the last call (the adaptive solver's vary per system)
@@ -253,6 +270,8 @@ def main() -> int:
     ap.add_argument("--scalar", action="store_true", help="also time the scalar numba peer")
     ap.add_argument("--against", nargs="+", default=[], metavar="PYTHON",
                     help="also time the amm build of these interpreters (in the head-to-head)")
+    ap.add_argument("--cpu", action="store_true",
+                    help="the head-to-head at 1 thread in CPU time of the process (wall beside it)")
     ap.add_argument("--scaling", action="store_true", help="1e3 to 1e6 wires")
     ap.add_argument("--modes", action="store_true", help="amm per mode and the sheath's cost per shell")
     ap.add_argument("--skip-race", action="store_true", help="only --scaling / --modes")
@@ -269,12 +288,16 @@ def main() -> int:
     print(f"{out['cpu']}, {out['cpus']} CPUs, load {load0[0]:.1f}; peer agrees with amm to "
           f"{out['agreement_K']:.1e} K", flush=True)
     if not args.skip_race:
-        h = out["race"] = head_to_head(args.systems, args.steps, args.repeats, args.scalar, args.against)
+        h = out["race"] = head_to_head(args.systems, args.steps, args.repeats, args.scalar, args.against,
+                                       args.cpu)
+        unit = "CPU-s" if args.cpu else "s"
         print(f"{h['systems']} systems x {N_WIRES} wires, {h['steps']} RK4 steps, {h['repeats']} interleaved "
-              "repeats: median (min-max) wire-steps/s")
+              f"repeats: median (min-max) wire-steps/{unit}")
         for k, v in h["wire_steps_per_s"].items():
-            print(f"  {k:22s} {v['median']:10.3e} ({v['min']:.2e}-{v['max']:.2e})")
-        for t in (1, 2):
+            wall = h["wire_steps_per_wall_s"][k]["median"] if args.cpu else None
+            print(f"  {k:22s} {v['median']:10.3e} ({v['min']:.2e}-{v['max']:.2e})"
+                  + (f"  wall {wall:.3e}" if wall is not None else ""))
+        for t in h["ratio"]:
             p = h["paired_ratio"][t]
             print(f"  amm / numba blocks at {t} thread(s): {h['ratio'][t]:.2f} (per repeat: median "
                   f"{p['median']:.2f}, {p['min']:.2f}-{p['max']:.2f})", flush=True)
