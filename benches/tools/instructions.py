@@ -104,7 +104,9 @@ def main() -> int:
     if not kcount.exists():
         subprocess.run(["cc", "-O2", "-o", str(kcount), str(HERE / "kcount.c")], check=True)
     symbols = subprocess.run(["nm", str(args.probe)], capture_output=True, text=True, check=True).stdout
-    entry = next(line.split()[0] for line in symbols.splitlines() if "8sma_core8dispatch3run" in line)
+    # `dispatch::run` is generic: one copy per kind of bank (without LTO none is inlined away);
+    # the count is of the copy the workload calls, the first that executes any instructions
+    entries = [line.split()[0] for line in symbols.splitlines() if "8sma_core8dispatch3run" in line]
     text = subprocess.run(["objdump", "-d", "--no-show-raw-insn", str(args.probe)], capture_output=True,
                           text=True, check=True).stdout
     ins = {int(m.group(1), 16): m.group(2) for m in re.finditer(r"^\s+([0-9a-f]+):\s+(.*)$", text, re.M)}
@@ -117,12 +119,16 @@ def main() -> int:
     for level in args.levels:
         if args.extension:
             run = [args.python, "-c", EXTENSION_RUN, str(args.systems)]
-            lib = args.probe.name
-            h = [histogram(kcount, entry, level, [*run, str(s), str(args.wires), str(args.warm)], lib)
-                 for s in (lo, hi)]
+            lib: str | None = args.probe.name
+            commands = [[*run, str(s), str(args.wires), str(args.warm)] for s in (lo, hi)]
         else:
             run = [str(args.probe), str(args.wires), str(args.systems)]
-            h = [histogram(kcount, entry, level, [*run, str(s), "pwm"], None) for s in (lo, hi)]
+            lib = None
+            commands = [[*run, str(s), "pwm"] for s in (lo, hi)]
+        for entry in entries:
+            h = [histogram(kcount, entry, level, c, lib) for c in commands]
+            if h[1]:
+                break
         count: collections.Counter[str] = collections.Counter()
         lanes: collections.Counter[str] = collections.Counter()
         for a in set(h[0]) | set(h[1]):
