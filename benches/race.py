@@ -173,8 +173,8 @@ def head_to_head(n: int, steps: int, repeats: int, scalar: bool, against: list[s
     times = cpus if cpu else walls
     r = rates(times, n * N_WIRES * steps)
     ratio = {t: r[f"amm ({t}T)"]["median"] / r[f"numba blocks ({t}T)"]["median"] for t in threads}
-    out = {"systems": n, "steps": steps, "repeats": repeats, "clock": "cpu" if cpu else "wall",
-           "wire_steps_per_s": r, "ratio": ratio, "paired_ratio": paired(times, threads)}
+    out: dict = {"systems": n, "steps": steps, "repeats": repeats, "clock": "cpu" if cpu else "wall",
+                 "wire_steps_per_s": r, "ratio": ratio, "paired_ratio": paired(times, threads)}
     if cpu:
         # the wall rates of the same calls: CPU near wall means no thread of the process spun
         out["wire_steps_per_wall_s"] = rates(walls, n * N_WIRES * steps)
