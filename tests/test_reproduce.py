@@ -408,26 +408,39 @@ def test_quick_cast_hold_cools_for_the_quick_cooling(report_dir):
 def test_built_hold_the_papers_build_short_the_variant_holds(report_dir):
     """Fig. 13 as built: the selection refuses the paper's 4 x 4 for 20 deg (its held full drive
     short of the stroke margin), the design search returns a smaller-or-other AMM whose selected
-    (n, m) clear the margin, and the variant's closed loop holds its set-point within the
-    report's tolerance, the thermocouple's bead within a fraction of a kelvin of the silicone at
-    it (the lag is negligible over seconds)."""
+    (n, m) clear the margin, and the variant's closed loop holds every unloaded set-point of the
+    bare holds (+-20 deg) as long as they do, within half the report's tolerance (measured 0.36
+    and 0.09 deg), its wires under the hold's ceiling and the watchdog's limit, the
+    thermocouple's bead within a fraction of a kelvin of the silicone at it (the lag is
+    negligible over seconds). The loaded design is the full run's (tests/test_reproduce_built_hold.py)."""
     from amm.ankle.selection import HoldSettings
     from amm.experiments.ankle import HOLD_TOLERANCE_DEG
 
     data = json.loads((report_dir / "results.json").read_text())
     bh = data["experiments"]["built_holding"]
+    bare = data["experiments"]["holding"]
     pb, d, h = bh["paper_build"], bh["design"], bh["hold"]
-    margin = HoldSettings().stroke_margin
+    s = HoldSettings()
+    margin = s.stroke_margin
     assert (pb["channels"], pb["sds"]) == (paper.AMM_CHANNELS, paper.AMM_SDS)
     assert pb["nm"] is None and "angle beyond the ankle" in pb["selection"]
     assert pb["held_deg"]["dorsiflexion"][0] < 20.0 * (1 + margin)
     assert (d["channels"], d["sds"]) != (pb["channels"], pb["sds"])
     assert all(x >= abs(a) * (1 + margin) for x, a in zip(d["held_deg"], d["setpoint_deg"], strict=True))
-    assert h["n"] == [d["nm"][0][0]] and h["m"] == [d["nm"][0][1]]
-    assert h["setpoint_deg"] == [20.0] and h["load_Nm"] == [0.0]
-    assert h["hold_error_deg"][0] <= HOLD_TOLERANCE_DEG
-    assert abs(h["mean_angle_deg"][0] - 20.0) <= HoldSettings().deadband_deg
-    assert abs(h["hold_bead_C"][0] - h["hold_reading_C"][0]) < 0.5
-    assert h["hold_reading_C"][0] < h["hold_temperature_C"][0]
+    unloaded = [i for i, x in enumerate(bare["load_Nm"]) if x == 0.0]
+    assert bh["bare_cases"] == unloaded and len(unloaded) == 2
+    assert h["setpoint_deg"] == [bare["setpoint_deg"][i] for i in unloaded] == [20.0, -20.0]
+    assert h["load_Nm"] == [0.0, 0.0] and h["hold_s"] == bare["hold_s"]
+    assert [list(x) for x in zip(h["n"], h["m"], strict=True)] == d["nm"]
+    ceiling = d["ceiling_C"]
+    for i, a in enumerate(h["setpoint_deg"]):
+        assert h["hold_error_deg"][i] <= 0.5 * HOLD_TOLERANCE_DEG
+        assert abs(h["mean_angle_deg"][i] - a) <= s.deadband_deg
+        assert h["peak_temperature_C"][i] < ceiling
+        assert h["watchdog_peak_C"][i] < h["watchdog_limit_C"]
+        assert abs(h["hold_bead_C"][i] - h["hold_reading_C"][i]) < 0.5
+        assert h["hold_reading_C"][i] < h["hold_temperature_C"][i]
+    assert h["watchdog_breaches"] == 0 and h["watchdog_faults"] == 0
+    assert bh["loaded_design"] is None  # the loaded design is searched and held in the full run
     text = (report_dir / "report.md").read_text()
     assert "A design variant, not the paper's build" in text

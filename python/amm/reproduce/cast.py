@@ -871,23 +871,39 @@ def _load_label(setpoint: float, load: float) -> str:
     return f"{'dorsi' if setpoint > 0 else 'plantar'} {abs(setpoint):g} deg, {load:g} N m"
 
 
-def hold_figure(bare: Any, cast: CastHold, tolerance_deg: float, title: str | None = None) -> Any:
+def hold_figure(
+    bare: Any,
+    cast: CastHold,
+    tolerance_deg: float,
+    title: str | None = None,
+    label: str = "",
+    more: Sequence[tuple[Any, CastHold, str]] = (),
+) -> Any:
     """Fig. 13, bare beside cast (the bare `amm.ankle.control.HoldResult` of `holding`): (a) the
     angle of every hold, bare dashed, cast solid; (b) each hold's error over its hold window,
-    against the +-`tolerance_deg` band. `title`: the figure's (default: the cast ankle's)."""
+    against the +-`tolerance_deg` band. `title`: the figure's (default: the cast ankle's);
+    `label` prefixes the cast's legend entries; `more`: further `(bare, cast, label)` groups drawn
+    the same way (e.g. another design's holds beside the bare holds of the same cases)."""
     colours = ["#212121", "#1565c0", "#c2185b", "#2e7d32", "#ef6c00"]
     h = cast.hold
+    prefix = f"{label}: " if label else ""
+    groups = [(bare, cast, prefix), *((b, c, f"{x}: ") for b, c, x in more)]
     with rc_context(paper_style()):
         fig, (ax, bx) = new_figure(2, 3.8, 3.0)
-        for i in range(h.setpoint_deg.size):
-            c = colours[i % len(colours)]
-            ax.plot(bare.time, bare.angle[i], color=c, ls="--", lw=0.8)
-            ax.plot(h.time, h.angle[i], color=c, label=_load_label(h.setpoint_deg[i], h.load_Nm[i]))
-            ax.axhline(h.setpoint_deg[i], color="0.6", ls=":", lw=0.6)
-            wb, wc = bare.window(), h.window()
-            bx.plot(bare.time[wb] - bare.time[wb][0], bare.angle[i, wb] - bare.setpoint_deg[i], color=c,
-                    ls="--", lw=0.8)  # fmt: skip
-            bx.plot(h.time[wc] - h.time[wc][0], h.angle[i, wc] - h.setpoint_deg[i], color=c, lw=1.0)
+        k = 0
+        for b, c_hold, pre in groups:
+            hh = c_hold.hold
+            for i in range(hh.setpoint_deg.size):
+                c = colours[k % len(colours)]
+                k += 1
+                ax.plot(b.time, b.angle[i], color=c, ls="--", lw=0.8)
+                name = pre + _load_label(hh.setpoint_deg[i], hh.load_Nm[i])
+                ax.plot(hh.time, hh.angle[i], color=c, label=name)
+                ax.axhline(hh.setpoint_deg[i], color="0.6", ls=":", lw=0.6)
+                wb, wc = b.window(), hh.window()
+                bx.plot(b.time[wb] - b.time[wb][0], b.angle[i, wb] - b.setpoint_deg[i], color=c, ls="--",
+                        lw=0.8)  # fmt: skip
+                bx.plot(hh.time[wc] - hh.time[wc][0], hh.angle[i, wc] - hh.setpoint_deg[i], color=c, lw=1.0)
         ax.axvspan(h.time[-1] - h.hold_s, h.time[-1], color="0.93", zorder=0)
         ax.set_xlabel("time (s)")
         ax.set_ylabel("output angle (deg)")
@@ -895,7 +911,10 @@ def hold_figure(bare: Any, cast: CastHold, tolerance_deg: float, title: str | No
         ax.legend(loc="center right", fontsize=6.5)
         bx.axhspan(-tolerance_deg, tolerance_deg, color="0.93", zorder=0)
         bx.axhline(0.0, color="0.6", lw=0.6)
-        bx.set_ylim(-2.0 * tolerance_deg, 2.0 * tolerance_deg)
+        errors = [g.hold.angle[:, g.hold.window()] - g.hold.setpoint_deg[:, None] for _, g, _ in groups]
+        worst = max(float(np.max(np.abs(e))) for e in errors)
+        span = max(2.0 * tolerance_deg, 1.1 * worst)  # a hold far off its set-point stays in view
+        bx.set_ylim(-span, span)
         bx.set_xlabel("time in the hold (s)")
         bx.set_ylabel("angle - set-point (deg)")
         panel_label(bx, f"(b) hold error, +-{tolerance_deg:g} deg shaded")

@@ -808,7 +808,8 @@ def cast_hold_text(ch: Any, bare: Any | None = None) -> str:
 
 def built_hold_text(bh: Mapping[str, Any], bare: Any | None = None, quick: bool = False) -> str:
     """Fig. 13 and 15 on the actuator as built (`built_holding`): the paper's build's reach, the
-    design variant that reaches the set-points, and its hold beside the bare one."""
+    design variant that reaches the set-points, its holds beside the bare ones and, in the full
+    run, the design that takes the paper's loads holding the heaviest."""
     pb, d, ch = bh["paper_build"], bh["design"], bh["hold"]
     h = ch.hold
     sm = ch.summary()
@@ -820,47 +821,47 @@ def built_hold_text(bh: Mapping[str, Any], bare: Any | None = None, quick: bool 
         f"{a:+g} deg: (n, m) = ({n}, {m}), held angle {got:.1f} deg, pull {f:.1f} N"
         for a, (n, m), got, f in zip(d["setpoint_deg"], d["nm"], d["held_deg"], d["force_N"], strict=True)
     )
-    rows = [
-        "| set-point (deg) | load (N m) | (n, m) | mean angle (deg) | largest error (deg) | "
-        "peak wire T (C) | wire T in hold (C) | thermocouple in hold: bead / silicone at it (C) | "
-        "observer error (K) |",
-        "|---|---|---|---|---|---|---|---|---|",
-    ]
-    for i in range(h.setpoint_deg.size):
-        rows.append(
-            f"| {h.setpoint_deg[i]:+g} | {h.load_Nm[i]:g} | ({h.n[i]}, {h.m[i]}) | "
-            f"{h.mean_angle_deg()[i]:+.2f} | {h.hold_error_deg()[i]:.2f} | {h.peak_temperature[i]:.1f} | "
-            f"{h.hold_temperature()[i]:.1f} | {_hold_bead(sm, i)}{sm['hold_reading_C'][i]:.1f} | "
-            f"{sm['observer_error_K'][i]:.2f} |"
-        )
     held = int(np.sum(h.hold_error_deg() <= HOLD_TOLERANCE_DEG))
-    short = (
-        f" (one case, {h.hold_s:g} s, also under --quick: the paper's {paper.HOLD_S:g} s and the other "
-        "cases would not fit the full run's CPU budget)"
+    length = (
+        f"{h.hold_s:g} s as the bare holds under --quick (the full run holds the paper's {paper.HOLD_S:g} s)"
+        if h.hold_s < paper.HOLD_S
+        else f"the paper's {h.hold_s:g} s"
     )
-    bare_words = ""
-    if bare is not None:
-        idx = bh["bare_cases"]
-        bare_words = (
-            f" Beside it the bare hold of the same case{'s' if len(idx) > 1 else ''} (the paper's model, "
-            f"{bare.hold_s:g} s): largest error {_list(bare.hold_error_deg()[idx], '.2f')} deg at "
-            f"{_list(bare.hold_temperature()[idx], '.1f')} C."
-        )
     ld = bh.get("loaded_design")
-    loaded = (
-        "Under the paper's loads the same search needs "
-        f"{ld['channels']} sets x {ld['sds']} SDSs per side ((n, m) = "
-        f"{', '.join(f'({n}, {m})' for n, m in ld['nm'])} for {_list(bare.setpoint_deg, '+g')} deg under "
-        f"{_list(bare.load_Nm, 'g')} N m): the load's pull on the {d['moment_arm_m'] * 1e3:.1f} mm arm "
-        f"({max(bare.load_Nm) / d['moment_arm_m']:.0f} N at {max(bare.load_Nm):g} N m) must be carried "
-        f"within the force per strand; that variant ({2 * ld['channels'] * ld['sds'] * d['strands']} wires) "
-        "is not simulated here."
-        if ld is not None and bare is not None
-        else "The loaded cases' design (the full run) is not searched under --quick."
-    )
+    if ld is None or bare is None:
+        loaded = "The loaded cases' design (the full run) is not searched or simulated under --quick."
+        loaded_block: list[str] = []
+    else:
+        lh = ld["hold"]
+        lsum = lh.summary()
+        lheld = int(np.sum(lh.hold.hold_error_deg() <= HOLD_TOLERANCE_DEG))
+        loaded = (
+            "Under the paper's loads the same search needs "
+            f"{ld['channels']} sets x {ld['sds']} SDSs per side ((n, m) = "
+            f"{', '.join(f'({n}, {m})' for n, m in ld['nm'])} for {_list(bare.setpoint_deg, '+g')} deg under "
+            f"{_list(bare.load_Nm, 'g')} N m, held angles {_list(ld['held_deg'], '.1f')} deg on its "
+            f"envelopes): the load's pull on the {d['moment_arm_m'] * 1e3:.1f} mm arm "
+            f"({max(bare.load_Nm) / d['moment_arm_m']:.0f} N at {max(bare.load_Nm):g} N m) must be carried "
+            f"within the force per strand ({2 * ld['wires_per_side']} wires)."
+        )
+        loaded_block = [
+            "",
+            f"**The loaded design variant, not the paper's build** ({ld['channels']} x {ld['sds']} per "
+            f"side, simulated on the heaviest load{'s' if len(ld['bare_cases']) > 1 else ''} only: each "
+            "case of this 224-wire ankle costs about 430 s of CPU for the paper's hold on the core's "
+            f"scalar path): {lh.hold.hold_s:g} s after {lh.hold.settle_s:g} s of heating and settling; "
+            f"{lheld} of {lh.hold.setpoint_deg.size} within {tol}. "
+            f"{_built_bare_words(bare, ld['bare_cases'])} {_loaded_words(lh, d['ceiling_C'])}",
+            "",
+            *_built_rows(lh),
+            "",
+            f"Its watchdog (the cast hold's, as above): the heat model peaked at "
+            f"{_list(lsum['watchdog_peak_C'], '.1f')} C against its {lsum['watchdog_limit_C']:g} C limit; "
+            f"limit breaches {lsum['watchdog_breaches']}, sensor faults {lsum['watchdog_faults']}.",
+        ]
     return "\n".join(
         [
-            f"**Fig. 13 and Fig. 15 on the actuator as built**{short}. Is 20 deg within the paper's build "
+            f"**Fig. 13 and Fig. 15 on the actuator as built**. Is 20 deg within the paper's build "
             f"as built ({pb['channels']} sets x {pb['sds']} SDSs per side, `brinson` wires in the cast, "
             "the antagonist its real wires)? The closed loop heats a wire until it holds, so the pulse's "
             "incomplete transformation does not bound it; the hold's thermal ceiling does "
@@ -869,7 +870,7 @@ def built_hold_text(bh: Mapping[str, Any], bare: Any | None = None, quick: bool 
             "temperature, the idle AMM's wires stretched onto their detwinning plateau, both lines "
             f"stretched by the pull) gives the full drive {pb_dorsi} deg of dorsiflexion and {pb_plantar} "
             f"deg of plantarflexion under {_list(pb['loads_Nm'], 'g')} N m; the matrix selection, which "
-            f"wants {margin:.0%} beyond the set-point, answers for 20 deg at 0 N m: \"{pb['selection']}\" "
+            f'wants {margin:.0%} beyond the set-point, answers for 20 deg at 0 N m: "{pb["selection"]}" '
             "(the self-sensing heater, which runs to point B, turned the full drive to 24.9 deg, measured "
             "once). What eats the stroke is the lines: the pull rises with the antagonist's sets (each "
             "detwinning at about 100 MPa), and each 1e4 N/m line stretches 0.1 mm per newton.",
@@ -884,12 +885,77 @@ def built_hold_text(bh: Mapping[str, Any], bare: Any | None = None, quick: bool 
             "as many sets, pulls less, and so do the lines. "
             f"{loaded}",
             "",
-            f"Its hold{short}: the cast hold's controller on the variant, {h.hold_s:g} s after "
-            f"{h.settle_s:g} s of heating and settling, then {ch.cool_s:g} s with every switch open; "
-            f"{held} of {h.setpoint_deg.size} within {tol}.{bare_words} {_hold_bead_words(sm)}",
+            f"Its holds, every unloaded case of the bare holds, {length}: the cast hold's controller on "
+            f"the variant, {h.hold_s:g} s after {h.settle_s:g} s of heating and settling, then "
+            f"{ch.cool_s:g} s with every switch open; {held} of {h.setpoint_deg.size} within {tol}."
+            f"{'' if bare is None else ' ' + _built_bare_words(bare, bh['bare_cases'])} "
+            f"{_hold_bead_words(sm)}",
             "",
-            *rows,
+            *_built_rows(ch),
+            "",
+            _cast_watchdog_text(sm),
+            *loaded_block,
         ]
+    )
+
+
+def _built_rows(ch: Any) -> list[str]:
+    """The table of a hold as built: per case its (n, m), mean angle, largest error, wire and
+    thermocouple temperatures and the observer's error."""
+    h, sm = ch.hold, ch.summary()
+    rows = [
+        "| set-point (deg) | load (N m) | (n, m) | mean angle (deg) | largest error (deg) | "
+        "peak wire T (C) | wire T in hold (C) | thermocouple in hold: bead / silicone at it (C) | "
+        "observer error (K) |",
+        "|---|---|---|---|---|---|---|---|---|",
+    ]
+    for i in range(h.setpoint_deg.size):
+        rows.append(
+            f"| {h.setpoint_deg[i]:+g} | {h.load_Nm[i]:g} | ({h.n[i]}, {h.m[i]}) | "
+            f"{h.mean_angle_deg()[i]:+.2f} | {h.hold_error_deg()[i]:.2f} | {h.peak_temperature[i]:.1f} | "
+            f"{h.hold_temperature()[i]:.1f} | {_hold_bead(sm, i)}{sm['hold_reading_C'][i]:.1f} | "
+            f"{sm['observer_error_K'][i]:.2f} |"
+        )
+    return rows
+
+
+def _built_bare_words(bare: Any, idx: Sequence[int]) -> str:
+    """The bare holds of the cases `idx` beside a hold as built."""
+    pl = "s" if len(idx) > 1 else ""
+    return (
+        f"Beside it the bare hold{pl} of the same case{pl} (the paper's model, {bare.hold_s:g} s): "
+        f"mean angle {_list(bare.mean_angle_deg()[idx], '+.2f')} deg, "
+        f"largest error {_list(bare.hold_error_deg()[idx], '.2f')} deg at "
+        f"{_list(bare.hold_temperature()[idx], '.1f')} C."
+    )
+
+
+def _loaded_words(lh: Any, ceiling_C: float) -> str:
+    """What the loaded design's hold does where it stops short of its set-point."""
+    h = lh.hold
+    w = h.window()
+    err = h.angle[:, w] - h.setpoint_deg[:, None]
+    short = np.flatnonzero(np.max(np.abs(err), axis=1) > HOLD_TOLERANCE_DEG)
+    if short.size == 0:
+        return ""
+    drift = np.ptp(h.angle[short][:, w], axis=1)
+    words = (
+        f"Short of the set-point: the angle stops at {_list(h.mean_angle_deg()[short], '+.2f')} deg and "
+        f"stays there within {_list(drift, '.3f')} deg over the hold, the load held by the wires' hysteresis "
+        f"while they cool to {_list(h.hold_temperature()[short], '.1f')} C (peak "
+        f"{_list(h.peak_temperature[short], '.1f')} C, under the ceiling's {ceiling_C:.1f} C)."
+    )
+    frozen = np.ptp(h.eps_c[short], axis=1) == 0.0
+    if not np.all(frozen):
+        return words
+    over = np.mean(h.voltage[short][:, w] - h.v_desired[short][:, w], axis=1)
+    return (
+        f"{words} The inner PD (eq. 9) has reached its self-sensing reference, the calibrated eps_c "
+        f"({_list(h.eps_c[short, -1], '.3f')}), the measured voltage {_list(1e3 * over, '+.1f')} mV "
+        "beyond it over the hold; the encoder loop corrects eps_c only once the PD has settled (its "
+        "anti-windup), and the wires' hysteresis keeps the voltage beyond the reference while the duty "
+        "falls, so eps_c never moves. The envelope's angle is the stroke at the ceiling; this loop "
+        "does not take the wires there."
     )
 
 

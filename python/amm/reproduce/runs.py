@@ -61,16 +61,17 @@ CAST_QUICK_TORQUE_COOL_S = 0.1
 RECOVERABLE_STRAIN = 5e-4
 #: ADC noise of the repeated holds (V rms at the sampling resistor; not run under `--quick`).
 HOLD_NOISE_V = matrix_ex.ADC_NOISE_V
-#: The hold of Fig. 13 run as built (`built_holding`), on the first of the bare `holding`'s
-#: unloaded cases (+20 deg at 0 N m), the same under `--quick` and in the full run: the heating
-#: and settling before the hold (the cast hold's `CAST_SETTLE_S`), the hold and the cooling after
-#: it, s. Ours, from the measured cost: a `brinson` ankle in the cast runs the core's scalar path,
-#: one call per 1 ms PWM period, 2-30 ms of CPU per period for the 16-wire variant; the paper's
-#: 10 s hold and the other cases would not fit the full run's `REPRODUCE_CPU_S`
-#: (docs/experiments.md).
-BUILT_HOLD_CASES = 1
+#: The hold of Fig. 13 run as built (`built_holding`): the design variant that reaches the
+#: unloaded set-points holds every unloaded case of the bare `holding` (+20 and -20 deg at 0 N m)
+#: for the bare holds' length (the paper's `HOLD_S`, 2 s under `--quick`), and in the full run the
+#: design that takes the paper's loads holds the heaviest (`BUILT_LOADED_CASES`: +20 deg under
+#: 0.3 N m, the case that sizes it) as long: the heating and settling before the hold (the cast
+#: hold's `CAST_SETTLE_S`) and the cooling after it, s. Ours, from the measured cost (a `brinson`
+#: ankle in the cast runs the core's scalar path, one call per 1 ms PWM period): 3.8 ms of CPU per
+#: period for the two 16-wire unloaded cases, 33 ms for one 224-wire loaded case, whose other
+#: cases would add about 430 s each to the full run's `REPRODUCE_CPU_S` (docs/experiments.md).
+BUILT_LOADED_CASES = 1
 BUILT_SETTLE_S = cast_sds.CAST_SETTLE_S
-BUILT_HOLD_S = 1.0
 BUILT_COOL_S = 1.0
 
 
@@ -406,9 +407,9 @@ def built_holding(ctx: Context) -> Outcome:
     ceiling) says whether the paper's build (4 x 4 per side) takes the holds' 20 deg; the design
     search on it (`reaching_design`) gives the smallest AMM pair whose selection takes the
     unloaded set-points (+-20 deg) and, in the full run, the one that takes every load of the bare
-    `holding`. The unloaded variant's hold (`cast.cast_hold` with the selected `(n, m)`) runs on
-    `BUILT_HOLD_CASES` of those cases for `BUILT_HOLD_S` (not shortened by `--quick`), beside the
-    bare holds of the same cases."""
+    `holding`. The unloaded variant holds every unloaded case (`cast.cast_hold` with the selected
+    `(n, m)`) as long as the bare holds; in the full run the loaded design holds its
+    `BUILT_LOADED_CASES` heaviest loads as long; each beside the bare holds of the same cases."""
     bare = ctx.results["holding"].hold
     built = _built_geometry(ctx)
     s = HoldSettings()
@@ -434,64 +435,96 @@ def built_holding(ctx: Context) -> Outcome:
         paper_build["selection"] = str(exc)
     sp, ld = [sp_all[i] for i in unloaded], [ld_all[i] for i in unloaded]
     design = reaching_design(built, sp, ld, s)
-    loaded = None
-    if not ctx.quick:
-        heavy = reaching_design(built, sp_all, ld_all, s)
-        hg = heavy.geometry
-        loaded = {"channels": hg.channels, "sds": hg.sds, "nm": [list(x) for x in heavy.nm]}
-    ctx.progress(0.05)
-    k = BUILT_HOLD_CASES
+    ctx.progress(0.02)
+    share = 1.0 if ctx.quick else 0.15  # of the progress: the loaded hold costs the rest
     g = design.geometry
     r = cast_sds.cast_hold(
         g,
-        sp[:k],
-        ld[:k],
-        hold_s=BUILT_HOLD_S,
+        sp,
+        ld,
+        hold_s=bare.hold_s,
         settle_s=BUILT_SETTLE_S,
         cool_s=BUILT_COOL_S,
-        nm=design.nm[:k],
-        progress=lambda f: ctx.progress(0.05 + 0.95 * f),
+        nm=design.nm,
+        progress=lambda f: ctx.progress(0.02 + (share - 0.02) * f),
     )
+    loaded = None
+    figures_more: list[tuple[Any, Any, str]] = []
+    if not ctx.quick:
+        heavy = reaching_design(built, sp_all, ld_all, s)
+        ctx.progress(0.2)
+        hg = heavy.geometry
+        rows = sorted(range(len(ld_all)), key=lambda i: -ld_all[i])[:BUILT_LOADED_CASES]
+        lh = cast_sds.cast_hold(
+            hg,
+            [sp_all[i] for i in rows],
+            [ld_all[i] for i in rows],
+            hold_s=bare.hold_s,
+            settle_s=BUILT_SETTLE_S,
+            cool_s=BUILT_COOL_S,
+            nm=[heavy.nm[i] for i in rows],
+            progress=lambda f: ctx.progress(0.2 + 0.8 * f),
+        )
+        loaded = {
+            **_design_data(heavy, sp_all, ld_all, s),
+            "bare_cases": rows,
+            "hold": lh,
+        }
+        figures_more.append((_hold_subset(bare, rows), lh, f"{hg.channels} x {hg.sds}"))
     data = {
         "paper_build": paper_build,
-        "design": {
-            "channels": g.channels,
-            "sds": g.sds,
-            "strands": g.strands,
-            "wires_per_side": g.channels * g.sds * g.strands,
-            "moment_arm_m": g.moment_arm,
-            "setpoint_deg": sp,
-            "load_Nm": ld,
-            "nm": [list(x) for x in design.nm],
-            "held_deg": [
-                design.envelopes[direction_of(a)].angle(x, n, m)
-                for a, x, (n, m) in zip(sp, ld, design.nm, strict=True)
-            ],
-            "force_N": [tendon_force(g, float(np.radians(a)), x) for a, x in zip(sp, ld, strict=True)],
-            "rejected": len(design.rejected),
-            "stroke_margin": s.stroke_margin,
-            "ceiling_C": g.wire.a_f + s.ceiling_above_af,
-        },
+        "design": _design_data(design, sp, ld, s),
         "loaded_design": loaded,
-        "bare_cases": unloaded[:k],
+        "bare_cases": unloaded,
         "hold": r,
     }
-    twin = _hold_subset(bare, unloaded[:k])
+    twin = _hold_subset(bare, unloaded)
     a_f = ctx.geometry.wire.a_f
+    title = f"Fig. 13 as built: the design variant{'s' if figures_more else ''} {_variant(g, figures_more)}"
     figures = {
         "built_fig13_holding": cast_sds.hold_figure(
-            twin, r, ankle_ex.HOLD_TOLERANCE_DEG, title=f"Fig. 13 as built: the design variant {_variant(g)}"
+            twin,
+            r,
+            ankle_ex.HOLD_TOLERANCE_DEG,
+            title=title,
+            label=f"{g.channels} x {g.sds}",
+            more=figures_more,
         ),
         "built_fig15_holding_temperature": cast_sds.hold_temperature_figure(
-            twin, r, a_f, title=f"Fig. 15 of the hold as built: the design variant {_variant(g)}"
+            twin, r, a_f, title=f"Fig. 15 of the hold as built: the design variant {_variant(g, [])}"
         ),
     }
     return Outcome(data, figures)
 
 
-def _variant(g: AnkleGeometry) -> str:
-    """A design variant's size for figure titles."""
-    return f"({g.channels} x {g.sds} per side, brinson, cast), beside the bare"
+def _design_data(design: Any, sp: list[float], ld: list[float], s: HoldSettings) -> dict[str, Any]:
+    """A `reaching_design` result as results.json states it: its size, its `(n, m)` for the
+    set-points `sp` under the loads `ld` and the angles its envelopes hold them at."""
+    g = design.geometry
+    return {
+        "channels": g.channels,
+        "sds": g.sds,
+        "strands": g.strands,
+        "wires_per_side": g.channels * g.sds * g.strands,
+        "moment_arm_m": g.moment_arm,
+        "setpoint_deg": sp,
+        "load_Nm": ld,
+        "nm": [list(x) for x in design.nm],
+        "held_deg": [
+            design.envelopes[direction_of(a)].angle(x, n, m)
+            for a, x, (n, m) in zip(sp, ld, design.nm, strict=True)
+        ],
+        "force_N": [tendon_force(g, float(np.radians(a)), x) for a, x in zip(sp, ld, strict=True)],
+        "rejected": len(design.rejected),
+        "stroke_margin": s.stroke_margin,
+        "ceiling_C": g.wire.a_f + s.ceiling_above_af,
+    }
+
+
+def _variant(g: AnkleGeometry, more: list[tuple[Any, Any, str]]) -> str:
+    """The design variants' sizes for figure titles: `g`'s and each of `more`'s label."""
+    sizes = " and ".join([f"{g.channels} x {g.sds}", *(label for _, _, label in more)])
+    return f"({sizes} per side, brinson, cast), beside the bare"
 
 
 def _hold_subset(hold: Any, rows: list[int]) -> Any:
