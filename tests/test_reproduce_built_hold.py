@@ -17,7 +17,7 @@ from amm.reproduce.variants import BUILT
 SETPOINTS = [20.0] * len(paper.HOLD_LOADS_NM) + [-20.0]
 LOADS = [*paper.HOLD_LOADS_NM, 0.0]
 #: The stated error of the unloaded variant's hold, deg: half the report's +-1 deg criterion
-#: (measured 0.36 deg, the approach's overshoot as the hold begins; the rest of the hold is within
+#: (measured 0.36 deg, the approach's undershoot as the hold begins; the rest of the hold is within
 #: the encoder loop's 0.3 deg dead band).
 BUILT_HOLD_ERROR_DEG = 0.5 * HOLD_TOLERANCE_DEG
 

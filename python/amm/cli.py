@@ -25,16 +25,14 @@ from .montecarlo import cli as mc_cli
 
 #: What `amm reproduce` and `amm reproduce --quick` cost (user + sys of `/usr/bin/time -v`,
 #: beyond-the-paper sweep included) on the machine named by `MEASURED_ON`; CPU seconds, because
-#: wall time depends on the machine's load (load average 11 to 16 on its 2 cores while measured).
-#: The full run is measured: 657 s (646.7 user + 10.0 sys, 63 min of wall time) before the sweep
-#: of the actuator as built was added to `beyond`, which adds its 8 ankle-seconds at the measured
-#: 14 ms per 64-wire brinson ankle step (28.5 s for the quick sweep's 2): about 115 s. The quick
-#: run is measured with it, as tests/test_reproduce.py runs it once: 238 s (235.2 user + 2.9 sys,
-#: load average 5 to 7), with `built_holding` (the hold of the actuator as built, the same in both
-#: runs); it was 165 s before. `built_holding` in the full run (its hold and the loaded design
-#: search) measured alone: 110 s of process CPU, added to the 770 s.
-REPRODUCE_CPU_S = 880
-QUICK_CPU_S = 240
+#: wall time depends on the machine's load (load average 5 to 9 on its 2 cores while measured).
+#: The quick run is measured outright: 98.8 s (95.6 user + 3.2 sys, 6 min of wall time), with
+#: `built_holding`'s two unloaded 2 s holds. The full run is measured in two parts: every other
+#: experiment 470.6 s (457.6 user + 13.1 sys, 17 min of wall time), `built_holding` alone 450 s
+#: of process CPU (the unloaded variant's two 10 s holds about 50 s, the loaded design's search
+#: 30 s and its 10 s hold under 0.3 N m about 370 s).
+REPRODUCE_CPU_S = 920
+QUICK_CPU_S = 100
 MEASURED_ON = "a 2-core x86-64 (Intel Xeon, AVX-512, 2026-12-18)"
 FULL_RUN_COST = f"about {REPRODUCE_CPU_S} s of CPU"
 QUICK_RUN_COST = f"about {QUICK_CPU_S} s of CPU"
