@@ -925,34 +925,52 @@ def hold_figure(
 
 
 def hold_temperature_figure(
-    bare: Any, cast: CastHold, a_f: float, system: int = -1, title: str | None = None
+    bare: Any,
+    cast: CastHold,
+    a_f: float,
+    system: int = -1,
+    title: str | None = None,
+    more: tuple[CastHold, str] | None = None,
 ) -> Any:
     """Fig. 15 of the hold, bare beside cast: (a) the bare hold's hottest driven wire; (b) the cast
     hold of `system` (default: the heaviest dorsiflexion load) and its cooling: the
     thermocouple's reading (the bead, heating orange, cooling blue), the silicone at the bead (thin
-    dashed) with its band, the wire (thin grey) and the observer's estimate (dotted)."""
+    dashed) with its band, the wire (thin grey) and the observer's estimate (dotted). `more`: a
+    further cast hold and its label (e.g. another design's), drawn the same way in a panel (c)
+    on its heaviest dorsiflexion load."""
     from matplotlib.lines import Line2D
 
     h = cast.hold
     k = int(np.argmax(np.where(h.setpoint_deg > 0, h.load_Nm, -np.inf))) if system < 0 else system
-    t_heat = float(cast.time[cast.hold_end])
+    panels = [(cast, k, "(b) cast: ")]
+    if more is not None:
+        mh = more[0].hold
+        panels.append(
+            (more[0], int(np.argmax(np.where(mh.setpoint_deg > 0, mh.load_Nm, -np.inf))), f"(c) {more[1]}: ")
+        )
     with rc_context(paper_style()):
-        fig, (ax, bx) = new_figure(2, 3.6, 3.0, sharey=True)
+        fig, axes = new_figure(1 + len(panels), 3.6, 3.0, sharey=True)
+        ax = axes[0]
         ax.plot(bare.time, bare.temperature[k], color=HEATING, lw=1.4)
         panel_label(ax, f"(a) bare: {_load_label(bare.setpoint_deg[k], bare.load_Nm[k])}")
-        bx.fill_between(cast.time, cast.reading_outer_C[k], cast.reading_inner_C[k], color="0.88", lw=0)
-        bx.plot(cast.time, cast.wire_C[k], color="0.35", lw=0.7)
-        bx.plot(cast.time, cast.estimate_C[k], color="0.1", ls=":", lw=0.9)
-        _heat_cool(bx, cast.time, cast.reading_C[k], t_heat, lw=0.8, ls="--")
-        if cast.bead_C is not None:
-            _heat_cool(bx, cast.time, cast.bead_C[k], t_heat, lw=1.6)
-        panel_label(bx, f"(b) cast: {_load_label(h.setpoint_deg[k], h.load_Nm[k])}, then cooling")
-        for x in (ax, bx):
+        top = float(np.max(bare.temperature[k]))
+        for bx, (c, j, name) in zip(axes[1:], panels, strict=True):
+            t_heat = float(c.time[c.hold_end])
+            bx.fill_between(c.time, c.reading_outer_C[j], c.reading_inner_C[j], color="0.88", lw=0)
+            bx.plot(c.time, c.wire_C[j], color="0.35", lw=0.7)
+            bx.plot(c.time, c.estimate_C[j], color="0.1", ls=":", lw=0.9)
+            _heat_cool(bx, c.time, c.reading_C[j], t_heat, lw=0.8, ls="--")
+            if c.bead_C is not None:
+                _heat_cool(bx, c.time, c.bead_C[j], t_heat, lw=1.6)
+            ch = c.hold
+            panel_label(bx, f"{name}{_load_label(ch.setpoint_deg[j], ch.load_Nm[j])}, then cooling")
+            top = max(top, float(np.max(c.wire_C[j])))
+        for x in axes:
             x.axhline(a_f, color=LIMIT, ls="--", lw=1.0)
             x.set_xlabel("time (s)")
         ax.set_ylabel(f"temperature ({DEG_C})")
-        ax.set_ylim(15.0, 1.15 * max(float(np.max(bare.temperature[k])), float(np.max(cast.wire_C[k]))))
-        bx.legend(
+        ax.set_ylim(15.0, 1.15 * top)
+        axes[1].legend(
             handles=[
                 Line2D([], [], color=HEATING, lw=1.6, label="thermocouple (bead), hold"),
                 Line2D([], [], color=COOLING, lw=1.6, label="thermocouple (bead), cooling"),

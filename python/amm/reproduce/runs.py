@@ -481,7 +481,8 @@ def built_holding(ctx: Context) -> Outcome:
     }
     twin = _hold_subset(bare, unloaded)
     a_f = ctx.geometry.wire.a_f
-    title = f"Fig. 13 as built: the design variant{'s' if figures_more else ''} {_variant(g, figures_more)}"
+    plural = "s" if figures_more else ""
+    title = f"Fig. 13 as built: the design variant{plural} {_variant(g, figures_more)}"
     figures = {
         "built_fig13_holding": cast_sds.hold_figure(
             twin,
@@ -492,7 +493,11 @@ def built_holding(ctx: Context) -> Outcome:
             more=figures_more,
         ),
         "built_fig15_holding_temperature": cast_sds.hold_temperature_figure(
-            twin, r, a_f, title=f"Fig. 15 of the hold as built: the design variant {_variant(g, [])}"
+            twin,
+            r,
+            a_f,
+            title=f"Fig. 15 of the hold as built: the design variant{plural} {_variant(g, figures_more)}",
+            more=next(((c, f"{label}, cast") for _, c, label in figures_more), None),
         ),
     }
     return Outcome(data, figures)
