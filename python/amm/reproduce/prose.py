@@ -806,6 +806,12 @@ def cast_hold_text(ch: Any, bare: Any | None = None) -> str:
     )
 
 
+#: An angle that moves less than this over a hold stands still, deg (and one this close to 0 deg
+#: has not moved at all): ours, well above the encoder's resolution and the noiseless hold's
+#: drift (under 0.001 deg for the loaded design), well below the hold tolerance.
+STILL_DEG = 0.05
+
+
 def built_hold_text(bh: Mapping[str, Any], bare: Any | None = None, quick: bool = False) -> str:
     """Fig. 13 and 15 on the actuator as built (`built_holding`): the paper's build's reach, the
     design variant that reaches the set-points, its holds beside the bare ones and, in the full
@@ -932,7 +938,9 @@ def _built_bare_words(bare: Any, idx: Sequence[int]) -> str:
 
 
 def _loaded_words(lh: Any, ceiling_C: float) -> str:
-    """What the loaded design's hold does where it stops short of its set-point."""
+    """What the loaded design's hold does where it stops short of its set-point: where the angle
+    stands still over the hold, and why the loop leaves it there when its inner PD sits beyond
+    its reference with the encoder loop frozen."""
     h = lh.hold
     w = h.window()
     err = h.angle[:, w] - h.setpoint_deg[:, None]
@@ -940,23 +948,26 @@ def _loaded_words(lh: Any, ceiling_C: float) -> str:
     if short.size == 0:
         return ""
     drift = np.ptp(h.angle[short][:, w], axis=1)
+    mean = h.mean_angle_deg()[short]
+    if not np.all((drift < STILL_DEG) & (np.abs(mean) > STILL_DEG)):
+        return f"Short of the set-point: mean angle {_list(mean, '+.2f')} deg over the hold."
     words = (
-        f"Short of the set-point: the angle stops at {_list(h.mean_angle_deg()[short], '+.2f')} deg and "
-        f"stays there within {_list(drift, '.3f')} deg over the hold, the load held by the wires' hysteresis "
-        f"while they cool to {_list(h.hold_temperature()[short], '.1f')} C (peak "
-        f"{_list(h.peak_temperature[short], '.1f')} C, under the ceiling's {ceiling_C:.1f} C)."
+        f"Short of the set-point: the angle stops at {_list(mean, '+.2f')} deg and stays there within "
+        f"{_list(drift, '.3f')} deg over the hold, the load held by the wires' hysteresis while they cool "
+        f"to {_list(h.hold_temperature()[short], '.1f')} C (peak {_list(h.peak_temperature[short], '.1f')} "
+        f"C, under the ceiling's {ceiling_C:.1f} C)."
     )
-    frozen = np.ptp(h.eps_c[short], axis=1) == 0.0
-    if not np.all(frozen):
-        return words
     over = np.mean(h.voltage[short][:, w] - h.v_desired[short][:, w], axis=1)
+    frozen = np.ptp(h.eps_c[short], axis=1) == 0.0
+    if not np.all(frozen & (over > 0.0)):
+        return words
     return (
         f"{words} The inner PD (eq. 9) has reached its self-sensing reference, the calibrated eps_c "
         f"({_list(h.eps_c[short, -1], '.3f')}), the measured voltage {_list(1e3 * over, '+.1f')} mV "
-        "beyond it over the hold; the encoder loop corrects eps_c only once the PD has settled (its "
-        "anti-windup), and the wires' hysteresis keeps the voltage beyond the reference while the duty "
-        "falls, so eps_c never moves. The envelope's angle is the stroke at the ceiling; this loop "
-        "does not take the wires there."
+        "beyond it on average over the hold, and the duty falls; the encoder loop corrects eps_c only "
+        "once the PD has settled on every driven channel with point A found (its anti-windup), which "
+        "here it never does, so eps_c never moves, and the wires' hysteresis keeps the angle. The "
+        "envelope's angle is the stroke at the ceiling; this loop does not take the wires there."
     )
 
 
