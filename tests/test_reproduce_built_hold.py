@@ -46,11 +46,12 @@ def unloaded():
 @pytest.fixture(scope="module")
 def loaded():
     """The design that takes every load of the bare holds, on its heaviest (+20 deg, 0.3 N m):
-    heating and settling for 2 s (its angle stops rising at about 1.6 s), then a 0.5 s hold."""
+    heating and settling for 2 s, then a 3 s hold (the encoder loop brings it from about 16 deg
+    to its set-point in the first 1.5 s)."""
     d = reaching_design(_built(), SETPOINTS, LOADS, HoldSettings())
     i = int(np.argmax(LOADS))
     return d, cast_hold(
-        d.geometry, [SETPOINTS[i]], [LOADS[i]], hold_s=0.5, settle_s=2.0, cool_s=0.05, nm=[d.nm[i]]
+        d.geometry, [SETPOINTS[i]], [LOADS[i]], hold_s=3.0, settle_s=2.0, cool_s=0.05, nm=[d.nm[i]]
     )
 
 
@@ -79,26 +80,25 @@ def test_unloaded_variant_holds_twenty_degrees_for_the_papers_ten_seconds(unload
     assert h.hold_temperature()[0] < h.peak_temperature[0] - 5.0
 
 
-def test_loaded_design_lifts_the_heaviest_load_and_holds_against_it(loaded):
-    """Under 0.3 N m (21 N on the 14.3 mm arm) the loaded design's wires turn the joint well off
-    its rest at 0 deg against the load and hold the angle still for the whole hold while the
-    controller lowers their temperature by several kelvin: the load is carried by the wires'
-    hysteresis (cooled inside it, they do not transform back), not by more heat. The wires stay
-    under the hold's ceiling and the watchdog's limit. (The hold stops short of +20 deg, at
-    about 13.6 deg: the inner PD meets its self-sensing reference there and the encoder loop's
-    anti-windup keeps eps_c; the report states it, this test does not depend on it.)"""
+def test_loaded_design_lifts_the_heaviest_load_to_its_set_point(loaded):
+    """Under 0.3 N m (21 N on the 14.3 mm arm) the loaded design turns the joint to +20 deg
+    against the load and holds it there: the self-sensing detector never confirms point A under
+    this load, but the inner PD holds once it is past its reference, and the encoder loop then
+    moves eps_c (the PD past its reference, the correction brings it back: no windup). Without
+    that the hold stopped at 13.6 deg with eps_c never moved. The wires stay under the hold's
+    ceiling and the watchdog's limit."""
     d, ch = loaded
     h = ch.hold
     s = HoldSettings()
     n, m = d.nm[int(np.argmax(LOADS))]
     assert (int(h.n[0]), int(h.m[0])) == (n, m)
     assert d.geometry.channels * d.geometry.sds > paper.AMM_CHANNELS * paper.AMM_SDS  # more wires
-    w = h.window()
-    angle = h.angle[0, w]
-    assert np.min(angle) > 10.0  # lifted against the load (measured 13.6 deg)
-    assert np.ptp(angle) < 0.05  # held still against the load (measured < 0.001 deg)
-    assert h.hold_temperature()[0] < h.peak_temperature[0] - 4.0  # cooling in the hysteresis window
-    assert h.peak_temperature[0] < d.geometry.wire.a_f + s.ceiling_above_af
+    w = np.flatnonzero(h.window())
+    late = h.angle[0, w[w.size // 2 :]]  # the last 1.5 s of the hold
+    assert np.max(np.abs(late - 20.0)) <= 0.5 * HOLD_TOLERANCE_DEG  # measured 0.17 deg
+    assert abs(np.mean(late) - 20.0) <= s.deadband_deg  # measured 0.15 deg
+    assert h.angle[0, w[0]] < 18.0  # it got there through the encoder loop (16.3 deg as the hold began)
+    assert h.peak_temperature[0] < d.geometry.wire.a_f + s.ceiling_above_af  # measured 90.8 C
     assert ch.watchdog_limit_C is not None and ch.watchdog_peak_C is not None
     assert ch.watchdog_peak_C[0] < ch.watchdog_limit_C
     assert not h.breaches and not h.faults

@@ -499,15 +499,25 @@ class _AngleLoop:
         s, masks, holder = self.s, self.plan.masks, self.holder
         target = np.abs(self.plan.setpoint_deg)
         enc = np.degrees(s.encoder.read(np.asarray(self.plan.bank.angle))) * self.plan.sign
-        holding = np.all(holder.detector.a_found | ~masks, axis=1)
-        # anti-windup: correct eps_c only once the inner PD has reached its reference
+        # the inner PD sets every driven channel's duty (A confirmed, or already past its
+        # reference: under a heavy load A may never show)
+        holding = np.all(holder.holding | ~masks, axis=1)
+        err = enc - target
+        err = np.where(np.abs(err) <= s.deadband_deg, 0.0, err)
+        step = s.k_angle * err * s.outer_period
+        # Anti-windup by conditional integration: correct eps_c once the inner PD has reached
+        # its reference, or where the correction brings every driven channel's PD error
+        # towards zero (a step in eps_c moves the normalised error e = (V_d - V_f)/swing by
+        # -step, so towards zero where e has the step's sign). A PD held past its reference
+        # (its duty at the floor, the fraction frozen in the hysteresis window) otherwise never
+        # settles and the angle's error is never corrected.
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", RuntimeWarning)  # all-NaN before the first sample
             pd_err = np.nanmax(np.where(masks, np.abs(holder.error), np.nan), axis=1)
-        settled = holding & (np.nan_to_num(pd_err, nan=1.0) < s.settled_error)
-        err = enc - target
-        err = np.where(np.abs(err) <= s.deadband_deg, 0.0, err)
-        self.eps = np.clip(self.eps + np.where(settled, s.k_angle * err * s.outer_period, 0.0), 0.0, 1.0)
+        settled = np.nan_to_num(pd_err, nan=1.0) < s.settled_error
+        towards = np.all(~masks | (holder.error * step[:, None] > 0.0), axis=1)
+        correct = holding & (settled | towards)
+        self.eps = np.clip(self.eps + np.where(correct, step, 0.0), 0.0, 1.0)
         holder.set_eps_c(self.eps[:, None] * masks)  # eq. 9's set-point, one eps_c per ankle
         # overshoot: the fraction is frozen in the hysteresis window, so cool below it
         over = holding & (enc > target + s.overshoot_deg)

@@ -121,7 +121,9 @@ class PDHolder(Controller):
     * `set_eps_c(eps_c, amms=None)`: a new `eps_c` for all AMMs or only the AMMs `amms`
       (indices or a boolean mask); `V_d` follows from eq. 9;
     * `set_v_desired(v_d, amms=None)`: the reference voltage directly; `eps_c` follows;
-    * `eps_c_per_amm()` / `v_desired_per_amm()`: the mean over each AMM's held channels.
+    * `eps_c_per_amm()` / `v_desired_per_amm()`: the mean over each AMM's held channels;
+    * `holding`: the channels whose duty the PD sets, `(n_amms, channels)` (point A confirmed,
+      or already past the reference); the others heat at `heat_duty`.
 
     In `set_eps_c`/`set_v_desired` a scalar applies to every selected channel, a 1-D array
     holds one value per selected AMM, and a 2-D array `(selected AMMs, channels)` one value per
@@ -299,6 +301,7 @@ class PDHolder(Controller):
         self._vd = np.broadcast_to(self.v_max_cal - eps * (self.v_max_cal - self.v_min_cal), shape).copy()
         self._eps = eps
         self.error = np.full(shape, np.nan)
+        self.holding = np.zeros(shape, dtype=bool)
 
     def _group_mean(self, a: NDArray[np.float64]) -> NDArray[np.float64]:
         """Mean over the driven channels of each SDS, broadcast back to the channels."""
@@ -324,6 +327,7 @@ class PDHolder(Controller):
         if self.channels_per_sds is not None:
             started = self._group_mean(started.astype(float)) >= 0.5
         holding = (started | (e <= 0)) & np.isfinite(e)
+        self.holding = holding & self.mask
         u = np.where(holding, np.clip(u, self._probe, 1.0), self.heat_duty)
         return np.where(self.mask, u, 0.0)
 
