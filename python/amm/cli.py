@@ -26,13 +26,12 @@ from .montecarlo import cli as mc_cli
 #: What `amm reproduce` and `amm reproduce --quick` cost (user + sys of `/usr/bin/time -v`,
 #: beyond-the-paper sweep included) on the machine named by `MEASURED_ON`; CPU seconds, because
 #: wall time depends on the machine's load (load average 5 to 9 on its 2 cores while measured).
-#: The quick run is measured outright: 98.8 s (95.6 user + 3.2 sys, 6 min of wall time), with
-#: `built_holding`'s two unloaded 2 s holds. The full run is measured in two parts: every other
-#: experiment 470.6 s (457.6 user + 13.1 sys, 17 min of wall time), `built_holding` alone 450 s
-#: of process CPU (the unloaded variant's two 10 s holds about 50 s, the loaded design's search
-#: 30 s and its 10 s hold under 0.3 N m about 370 s).
-REPRODUCE_CPU_S = 920
-QUICK_CPU_S = 100
+#: Both measured outright (load average 4 to 6): the quick run 74.1 s (69.4 user + 4.7 sys, 2 min
+#: of wall time, with `built_holding`'s two unloaded 2 s holds), the full run 503.1 s (484.7 user
+#: + 18.5 sys, 9.5 min of wall time; the loaded design's 10 s hold under 0.3 N m with its
+#: settling and cooling 47 s).
+REPRODUCE_CPU_S = 505
+QUICK_CPU_S = 75
 MEASURED_ON = "a 2-core x86-64 (Intel Xeon, AVX-512, 2026-12-18)"
 FULL_RUN_COST = f"about {REPRODUCE_CPU_S} s of CPU"
 QUICK_RUN_COST = f"about {QUICK_CPU_S} s of CPU"

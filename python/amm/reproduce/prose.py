@@ -854,7 +854,7 @@ def built_hold_text(bh: Mapping[str, Any], bare: Any | None = None, quick: bool 
             "",
             f"**The loaded design variant, not the paper's build** ({ld['channels']} x {ld['sds']} per "
             f"side, simulated on the heaviest load{'s' if len(ld['bare_cases']) > 1 else ''} only: each "
-            f"case of this {2 * ld['wires_per_side']}-wire ankle costs about 370 s of CPU (measured) for "
+            f"case of this {2 * ld['wires_per_side']}-wire ankle costs about 47 s of CPU (measured) for "
             "the paper's hold on the core's scalar path): "
             f"{lh.hold.hold_s:g} s after {lh.hold.settle_s:g} s of heating and settling; "
             f"{lheld} of {lh.hold.setpoint_deg.size} within {tol}. "

@@ -67,10 +67,9 @@ HOLD_NOISE_V = matrix_ex.ADC_NOISE_V
 #: design that takes the paper's loads holds the heaviest (`BUILT_LOADED_CASES`: +20 deg under
 #: 0.3 N m, the case that sizes it) as long: the heating and settling before the hold (the cast
 #: hold's `CAST_SETTLE_S`) and the cooling after it, s. Ours, from the measured cost (a `brinson`
-#: ankle in the cast runs the core's scalar path, one call per 1 ms PWM period): the two 16-wire
-#: unloaded cases together 3.8 ms of CPU per period (50 s for the paper's hold), one 224-wire
-#: loaded case 28 ms (about 370 s), so each further loaded case would add about 370 s to the full
-#: run's `REPRODUCE_CPU_S` (docs/experiments.md).
+#: ankle in the cast runs the core's scalar path, one call per 1 ms PWM period): one 224-wire
+#: loaded case 3.4 ms of CPU per period (47 s with its settling and cooling), so each further
+#: loaded case would add about 47 s to the full run's `REPRODUCE_CPU_S` (docs/experiments.md).
 BUILT_LOADED_CASES = 1
 BUILT_SETTLE_S = cast_sds.CAST_SETTLE_S
 BUILT_COOL_S = 1.0
