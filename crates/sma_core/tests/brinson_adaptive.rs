@@ -29,23 +29,7 @@ fn brinson(s: BankSpec) -> Bank {
 }
 
 fn averaged(bank: &mut Bank, duration: f64, amps: f64, duty: f64, method: Method) {
-    let (lv, du) = ([amps], [duty]);
-    let d = Drive {
-        kind: DriveKind::Current,
-        level: Broadcast {
-            data: &lv,
-            rows: 1,
-            cols: 1,
-        },
-        duty: Broadcast {
-            data: &du,
-            rows: 1,
-            cols: 1,
-        },
-        resolved_period: None,
-    };
-    bank.advance(duration, &d, method, &AtomicBool::new(false))
-        .unwrap();
+    drive_at(bank, duration, DriveKind::Current, amps, duty, method);
     assert_eq!(bank.status().unwrap(), vec![0]);
 }
 

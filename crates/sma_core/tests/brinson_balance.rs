@@ -96,28 +96,7 @@ fn every_step_ends_in_balance_with_the_spring() {
             assert!((0.5 + 500.0 * x - f).abs() < 1e-9, "{f} at {x}");
         };
         let step = |bank: &mut Bank, volts: f64, duty: f64, dt: f64| {
-            let (lv, du) = ([volts], [duty]);
-            let drive = Drive {
-                kind: DriveKind::Voltage,
-                level: Broadcast {
-                    data: &lv,
-                    rows: 1,
-                    cols: 1,
-                },
-                duty: Broadcast {
-                    data: &du,
-                    rows: 1,
-                    cols: 1,
-                },
-                resolved_period: None,
-            };
-            bank.advance(
-                dt,
-                &drive,
-                rk4(dt),
-                &std::sync::atomic::AtomicBool::new(false),
-            )
-            .unwrap();
+            drive_at(bank, dt, DriveKind::Voltage, volts, duty, rk4(dt));
             assert_eq!(bank.status().unwrap(), vec![0]);
             check(bank);
             let xi = bank.wire_var(wv::XI).unwrap();

@@ -24,8 +24,21 @@ pub fn spec(n_systems: usize, channels: usize, load: Load) -> BankSpec {
 
 /// One call on a one-system bank whose single level (A or V) drives every channel at full duty.
 pub fn drive(bank: &mut Bank, duration: f64, kind: DriveKind, level: f64, method: Method) {
+    drive_at(bank, duration, kind, level, 1.0, method);
+}
+
+/// One call on a one-system bank whose single level (A or V) drives every channel at `duty`
+/// (cycle-averaged PWM).
+pub fn drive_at(
+    bank: &mut Bank,
+    duration: f64,
+    kind: DriveKind,
+    level: f64,
+    duty: f64,
+    method: Method,
+) {
     let lv = [level];
-    let du = [1.0];
+    let du = [duty];
     let drive = Drive {
         kind,
         level: Broadcast {
