@@ -27,10 +27,9 @@ from .montecarlo import cli as mc_cli
 #: beyond-the-paper sweep included) on the machine named by `MEASURED_ON`; CPU seconds, because
 #: wall time depends on the machine's load (load average 5 to 9 on its 2 cores while measured).
 #: Both measured outright (load average 4 to 6): the quick run 74.1 s (69.4 user + 4.7 sys, 2 min
-#: of wall time, with `built_holding`'s two unloaded 2 s holds), the full run 503.1 s (484.7 user
-#: + 18.5 sys, 9.5 min of wall time; the loaded design's 10 s hold under 0.3 N m with its
-#: settling and cooling 47 s).
-REPRODUCE_CPU_S = 505
+#: of wall time, with `built_holding`'s two unloaded 2 s holds), the full run 557.7 s (538.5 user
+#: + 19.2 sys, 9 min of wall time; with the loaded design's four 10 s holds).
+REPRODUCE_CPU_S = 560
 QUICK_CPU_S = 75
 MEASURED_ON = "a 2-core x86-64 (Intel Xeon, AVX-512, 2026-12-18)"
 FULL_RUN_COST = f"about {REPRODUCE_CPU_S} s of CPU"

@@ -812,10 +812,17 @@ def cast_hold_text(ch: Any, bare: Any | None = None) -> str:
 STILL_DEG = 0.05
 
 
+def _loaded_scope(cases: Sequence[int], bare: Any | None) -> str:
+    """Which of the bare holds' cases the loaded design holds, in words."""
+    if bare is not None and len(cases) == len(bare.setpoint_deg):
+        return "every case of the bare holds"
+    return f"the heaviest load{'s' if len(cases) > 1 else ''} only"
+
+
 def built_hold_text(bh: Mapping[str, Any], bare: Any | None = None, quick: bool = False) -> str:
     """Fig. 13 and 15 on the actuator as built (`built_holding`): the paper's build's reach, the
     design variant that reaches the set-points, its holds beside the bare ones and, in the full
-    run, the design that takes the paper's loads holding the heaviest."""
+    run, the design that takes the paper's loads holding them."""
     pb, d, ch = bh["paper_build"], bh["design"], bh["hold"]
     h = ch.hold
     sm = ch.summary()
@@ -853,7 +860,7 @@ def built_hold_text(bh: Mapping[str, Any], bare: Any | None = None, quick: bool 
         loaded_block = [
             "",
             f"**The loaded design variant, not the paper's build** ({ld['channels']} x {ld['sds']} per "
-            f"side, simulated on the heaviest load{'s' if len(ld['bare_cases']) > 1 else ''} only: each "
+            f"side, simulated on {_loaded_scope(ld['bare_cases'], bare)}: each "
             f"case of this {2 * ld['wires_per_side']}-wire ankle costs about 47 s of CPU (measured) for "
             "the paper's hold on the core's scalar path): "
             f"{lh.hold.hold_s:g} s after {lh.hold.settle_s:g} s of heating and settling; "

@@ -80,8 +80,8 @@ REGISTRY: tuple[Experiment, ...] = (
         figures=("built_fig13_holding", "built_fig15_holding_temperature"),
         needs=("holding",),
         summary="Fig. 13, 15 on the actuator as built: the paper's build's reach, the holds of a design "
-        "variant that reaches the +-20 deg set-points and of the one that takes the paper's loads (its "
-        "heaviest; not under --quick)",
+        "variant that reaches the +-20 deg set-points and of the one that takes the paper's loads (not "
+        "under --quick)",
     ),
 )
 #: The experiments by name.

@@ -64,13 +64,13 @@ HOLD_NOISE_V = matrix_ex.ADC_NOISE_V
 #: The hold of Fig. 13 run as built (`built_holding`): the design variant that reaches the
 #: unloaded set-points holds every unloaded case of the bare `holding` (+20 and -20 deg at 0 N m)
 #: for the bare holds' length (the paper's `HOLD_S`, 2 s under `--quick`), and in the full run the
-#: design that takes the paper's loads holds the heaviest (`BUILT_LOADED_CASES`: +20 deg under
-#: 0.3 N m, the case that sizes it) as long: the heating and settling before the hold (the cast
-#: hold's `CAST_SETTLE_S`) and the cooling after it, s. Ours, from the measured cost (a `brinson`
-#: ankle in the cast runs the core's scalar path, one call per 1 ms PWM period): one 224-wire
-#: loaded case 3.4 ms of CPU per period (47 s with its settling and cooling), so each further
-#: loaded case would add about 47 s to the full run's `REPRODUCE_CPU_S` (docs/experiments.md).
-BUILT_LOADED_CASES = 1
+#: design that takes the paper's loads holds its `BUILT_LOADED_CASES` heaviest (all four: +20 deg
+#: under 0.3, 0.15 and 0 N m, -20 deg at 0 N m) as long: the heating and settling before the hold
+#: (the cast hold's `CAST_SETTLE_S`) and the cooling after it, s. Ours, from the measured cost (a
+#: `brinson` ankle in the cast runs the core's scalar path, one call per 1 ms PWM period): the
+#: heaviest 224-wire case alone 47 s of CPU with its settling and cooling; `amm reproduce --only
+#: built_holding` (with the bare `holding` it needs) 204.8 s with all four (docs/experiments.md).
+BUILT_LOADED_CASES = 4
 BUILT_SETTLE_S = cast_sds.CAST_SETTLE_S
 BUILT_COOL_S = 1.0
 
