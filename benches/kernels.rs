@@ -17,6 +17,11 @@ fn sds_bank(n_systems: usize) -> Bank {
 }
 
 fn sds_bank_with(n_systems: usize, constitutive: Constitutive) -> Bank {
+    sds_bank_loaded(n_systems, constitutive, 0.0)
+}
+
+/// The SDS against its 500 N/m bias spring with `preload`, N.
+fn sds_bank_loaded(n_systems: usize, constitutive: Constitutive, preload: f64) -> Bank {
     Bank::new(BankSpec {
         n_systems,
         topology: Topology::new(1, 1, 8, 1).expect("topology"),
@@ -24,7 +29,7 @@ fn sds_bank_with(n_systems: usize, constitutive: Constitutive) -> Bank {
         overrides: vec![],
         load: Load::Spring {
             stiffness: 500.0,
-            preload: 0.0,
+            preload,
         },
         load_scale: vec![],
         silicone_stiffness: 0.0,
@@ -82,8 +87,9 @@ fn rk4(c: &mut Criterion) {
     dispatch::force(dispatch::detected()).expect("detected level");
 }
 
-/// Bare `liang_rogers` (lanes) against bare `brinson` (its scalar implicit step) on the same
-/// heating, in wire-steps per second.
+/// Bare `liang_rogers` (lanes) against bare `brinson` (its implicit step, in lane groups and
+/// one system at a time) on the same heating against the paper's bias spring (0.5 N preload),
+/// in wire-steps per second.
 fn constitutive(c: &mut Criterion) {
     let mut group = c.benchmark_group("rk4_sds8_heating_constitutive");
     let (dt, steps, n) = (1e-4, 100, 64usize);
@@ -97,7 +103,7 @@ fn constitutive(c: &mut Criterion) {
     ];
     for (name, law) in laws {
         group.bench_function(name, |b| {
-            let template = sds_bank_with(n, law);
+            let template = sds_bank_loaded(n, law, 0.5);
             b.iter_batched(
                 || template.clone(),
                 |mut bank| heat(&mut bank, dt * steps as f64, Method::Rk4 { dt }),
@@ -105,6 +111,18 @@ fn constitutive(c: &mut Criterion) {
             );
         });
     }
+    // The same brinson heating with every system on its own (the scalar path).
+    dispatch::use_lanes(false);
+    group.bench_function("brinson_one_system_at_a_time", |b| {
+        let brinson = Constitutive::Brinson(sma_core::BrinsonSetup::default());
+        let template = sds_bank_loaded(n, brinson, 0.5);
+        b.iter_batched(
+            || template.clone(),
+            |mut bank| heat(&mut bank, dt * steps as f64, Method::Rk4 { dt }),
+            criterion::BatchSize::LargeInput,
+        );
+    });
+    dispatch::use_lanes(true);
     group.finish();
 }
 

@@ -3,6 +3,7 @@
 //! sheathed ones through `sheathed`'s coupling around it), alone otherwise. The group size and
 //! instruction set are [`crate::dispatch`]'s choice.
 
+use super::brinson::lanes::BrinsonLaneWork;
 use super::sheathed::SheathLaneWork;
 use super::Block;
 use crate::bank::Broadcast;
@@ -73,6 +74,17 @@ pub(super) fn advance_block(call: &Call, first: usize, block: &mut Block) {
         flag_out_of_range(block, call.shared.topo.wires());
         return;
     }
+    if lanes_on && super::brinson::lanes::eligible(call, block) {
+        if let Method::Rk4 { dt } = method {
+            dispatch::run(BrinsonTask {
+                call,
+                first,
+                block,
+                dt,
+            });
+            return;
+        }
+    }
     match method {
         // Here the call shares one partition: lane groups in lock-step.
         Method::Rk4 { dt } if plain && lanes_on => {
@@ -135,6 +147,26 @@ impl LaneTask for SheathTask<'_, '_> {
         let mut groups = Sheathed::<L> {
             dt: self.dt,
             work: SheathLaneWork::new(&self.call.shared.topo),
+        };
+        advance_groups::<N, _>(self.call, self.first, self.block, &mut groups);
+    }
+}
+
+/// Brinson lane groups through `brinson::lanes`, at the chosen instruction set.
+struct BrinsonTask<'a, 'b> {
+    call: &'a Call<'b>,
+    first: usize,
+    block: &'a mut Block,
+    dt: f64,
+}
+
+impl LaneTask for BrinsonTask<'_, '_> {
+    type Output = ();
+    #[inline(always)]
+    fn run_lanes<const N: usize, L: LaneVec<N>>(self) {
+        let mut groups = BrinsonGroups::<L> {
+            dt: self.dt,
+            work: BrinsonLaneWork::<L>::new(&self.call.shared.topo),
         };
         advance_groups::<N, _>(self.call, self.first, self.block, &mut groups);
     }
@@ -275,6 +307,37 @@ impl<const N: usize, L: LaneVec<N>> LaneGroups<N> for Sheathed<L> {
         _: &mut AloneWork,
     ) -> bool {
         super::sheathed::integrate_lane_group::<N, L>(
+            call,
+            first,
+            block,
+            s,
+            self.dt,
+            &mut self.work,
+        );
+        true
+    }
+}
+
+/// Brinson lane groups through `brinson::lanes`.
+struct BrinsonGroups<L> {
+    dt: f64,
+    work: BrinsonLaneWork<L>,
+}
+
+impl<const N: usize, L: LaneVec<N>> LaneGroups<N> for BrinsonGroups<L> {
+    #[inline(always)]
+    fn run_group(
+        &mut self,
+        call: &Call,
+        first: usize,
+        block: &mut Block,
+        s: usize,
+        _: &mut AloneWork,
+    ) -> bool {
+        if call.run.cancel.load(Ordering::Relaxed) {
+            return false;
+        }
+        super::brinson::lanes::integrate_lane_group::<N, L>(
             call,
             first,
             block,

@@ -29,6 +29,7 @@
 //! (no lanes); a sheath couples to it as to the rate form (`sheathed`).
 
 mod adaptive;
+pub(super) mod lanes;
 mod step;
 
 use super::spec::{BankSpec, BrinsonSetup};

@@ -22,13 +22,15 @@
 //! it); the wire's own step keeps its order.
 //!
 //! Steps 1 and 3 are written once over [`Real`]: for one system (`f64`, any method, either
-//! law) and for a lane group of `N` systems (fixed-step RK4, averaged PWM, no joint or
-//! prescribed load, Liang-Rogers), whose cells sit side by side on the lanes and whose wires
-//! take step 2 in the lane kernel ([`integrate_lane_group`]). The held step and its unit
+//! law) and for a lane group of `N` systems (fixed-step RK4, averaged PWM; Liang-Rogers without a
+//! joint or prescribed load, or brinson on a chain-wise load), whose cells sit side by side on
+//! the lanes and whose wires take step 2 in the lane kernel ([`integrate_lane_group`]):
+//! Liang-Rogers's RK4 lanes, or the brinson lane groups (`brinson::lanes`). The held step and its unit
 //! response share one factorisation of the shells' matrices. Every system gets the same bits
 //! in a lane group, alone, at any instruction set and on any thread.
 
 use super::advance::{record, Call, OuterSurface};
+use super::brinson::lanes::{self as brinson_lanes, BrinsonLaneWork, GroupSystems};
 use super::Block;
 use crate::bank::spec::BankSpec;
 use crate::error::Result;
@@ -356,17 +358,22 @@ fn integrate_intervals(
     record(block, i, out);
 }
 
-/// Whether a call on a sheathed block runs its lane groups through the lane kernel (the lanes
-/// not switched off, fixed-step RK4, averaged PWM, no joint or prescribed load, the Liang-Rogers
-/// law): its step if so.
+/// Whether a call on a sheathed block runs its lane groups through the lane kernels (the lanes
+/// not switched off, fixed-step RK4, averaged PWM, no prescribed temperature; the Liang-Rogers
+/// law without a joint or prescribed load, or the brinson law on a load its lane groups take):
+/// its step if so.
 pub(super) fn lane_step(call: &Call, block: &Block) -> Option<f64> {
+    let wires_in_lanes = if block.brinson.is_empty() {
+        lanes::eligible(call.shared.load, call.drive.resolved_period.is_some())
+    } else {
+        brinson_lanes::eligible_load(call.shared.load) && call.drive.resolved_period.is_none()
+    };
     match call.run.method {
         Method::Rk4 { dt }
             if crate::dispatch::lanes_enabled()
                 && !block.cells.is_empty()
-                && block.brinson.is_empty()
                 && call.temperature.is_none()
-                && lanes::eligible(call.shared.load, call.drive.resolved_period.is_some()) =>
+                && wires_in_lanes =>
         {
             Some(dt)
         }
@@ -377,6 +384,7 @@ pub(super) fn lane_step(call: &Call, block: &Block) -> Option<f64> {
 /// Work of the sheathed lane groups of a block, reused across groups.
 pub(super) struct SheathLaneWork<L> {
     lanes: LaneWork<L>,
+    brinson: BrinsonLaneWork<L>,
     work: Work,
     cells: Vec<SheathCellOf<L>>,
     shells: Vec<L>,
@@ -391,6 +399,7 @@ impl<L: Real> SheathLaneWork<L> {
     pub(super) fn new(topo: &Topology) -> Self {
         SheathLaneWork {
             lanes: LaneWork::new(topo),
+            brinson: BrinsonLaneWork::new(topo),
             work: Work::new(topo),
             cells: Vec::new(),
             shells: Vec::new(),
@@ -426,6 +435,7 @@ pub(super) fn integrate_lane_group<const N: usize, L: LaneVec<N>>(
     let ns = m - 1;
     let SheathLaneWork {
         lanes: kernel,
+        brinson,
         work,
         cells,
         shells,
@@ -505,50 +515,95 @@ pub(super) fn integrate_lane_group<const N: usize, L: LaneVec<N>>(
                 (c.h0, c.h2, c.ambient) = (h0.lane(l), 0.0, t_eff.lane(l));
             }
         }
-        // Step 2: the wires' RK4 step in the lane kernel.
-        let ys = &mut block.state.y.as_mut_slice()[s * n_y..(s + N) * n_y];
-        let ds = &mut block.state.disc.as_mut_slice()[s * n_d..(s + N) * n_d];
-        let (mut ys, mut ds) = (ys.chunks_exact_mut(n_y), ds.chunks_exact_mut(n_d));
-        let mut sys: [LaneSys; N] = std::array::from_fn(|l| LaneSys {
-            consts: &consts[l * w..(l + 1) * w],
-            load_scale: block.load_scale[s + l],
-            y: ys.next().unwrap(),
-            disc: ds.next().unwrap(),
-            level: &level[l * nc..(l + 1) * nc],
-            duty: &duty[l * nc..(l + 1) * nc],
-        });
-        let res = lanes::integrate_lanes(&call.shared, &mut sys, t_a, t_b, dt, kernel, cancel);
-        for (l, r) in res.into_iter().enumerate() {
-            match r {
-                Lane::Done(o) => steps[l] += o.steps,
-                Lane::Left { time, steps: taken } => {
-                    // Alone from where it left, with the interval's loss law.
-                    let i = s + l;
-                    let ctx = system_ctx(call, &consts[l * w..(l + 1) * w], block.load_scale[i]);
-                    let sd = lane_drive(
-                        &level[l * nc..(l + 1) * nc],
-                        &duty[l * nc..(l + 1) * nc],
-                        t0,
-                    );
-                    let st = &mut block.state;
-                    let (mut y, mut d) = (st.y.column_mut(i), st.disc.column_mut(i));
-                    let job = Job {
-                        y: y.as_mut_slice(),
-                        disc: d.as_mut_slice(),
-                        last_h: &mut st.last_h[i],
-                        from: time,
-                        to: t_b,
+        if !block.brinson.is_empty() {
+            // Step 2: the wires' implicit step in the brinson lane groups.
+            let st = &mut block.state;
+            let mut ys = st.y.as_mut_slice()[s * n_y..(s + N) * n_y].chunks_exact_mut(n_y);
+            let mut ds = st.disc.as_mut_slice()[s * n_d..(s + N) * n_d].chunks_exact_mut(n_d);
+            let mut phs = st.phases[s * w..(s + N) * w].chunks_exact_mut(w);
+            let group = GroupSystems {
+                consts: std::array::from_fn(|l| &consts[l * w..(l + 1) * w]),
+                load_scale: std::array::from_fn(|l| block.load_scale[s + l]),
+                laws: std::array::from_fn(|l| &block.brinson[(s + l) * w..(s + l + 1) * w]),
+                y: std::array::from_fn(|_| ys.next().unwrap()),
+                disc: std::array::from_fn(|_| ds.next().unwrap()),
+                phases: std::array::from_fn(|_| phs.next().unwrap()),
+            };
+            let drives: [SysDrive; N] = std::array::from_fn(|l| {
+                lane_drive(
+                    &level[l * nc..(l + 1) * nc],
+                    &duty[l * nc..(l + 1) * nc],
+                    t0,
+                )
+            });
+            let res = brinson_lanes::integrate_group(
+                &call.shared,
+                group,
+                &drives,
+                (t_a, t_b),
+                dt,
+                cancel,
+                brinson,
+            );
+            for (l, o) in res.into_iter().enumerate() {
+                steps[l] += o.steps;
+                if o.status != Status::Ok {
+                    // Frozen here, its failed step's heat with the wire's counter.
+                    running[l] = false;
+                    let out = Outcome {
+                        steps: steps[l],
+                        ..o
                     };
-                    let o = integrate_system(&ctx, job, &sd, &call.run, work);
-                    steps[l] += taken + o.steps;
-                    if o.status != Status::Ok {
-                        // Frozen here, its failed step's heat with the wire's counter.
-                        running[l] = false;
-                        let out = Outcome {
-                            steps: steps[l],
-                            ..o
+                    record(block, s + l, out);
+                }
+            }
+        } else {
+            // Step 2: the wires' RK4 step in the lane kernel.
+            let ys = &mut block.state.y.as_mut_slice()[s * n_y..(s + N) * n_y];
+            let ds = &mut block.state.disc.as_mut_slice()[s * n_d..(s + N) * n_d];
+            let (mut ys, mut ds) = (ys.chunks_exact_mut(n_y), ds.chunks_exact_mut(n_d));
+            let mut sys: [LaneSys; N] = std::array::from_fn(|l| LaneSys {
+                consts: &consts[l * w..(l + 1) * w],
+                load_scale: block.load_scale[s + l],
+                y: ys.next().unwrap(),
+                disc: ds.next().unwrap(),
+                level: &level[l * nc..(l + 1) * nc],
+                duty: &duty[l * nc..(l + 1) * nc],
+            });
+            let res = lanes::integrate_lanes(&call.shared, &mut sys, t_a, t_b, dt, kernel, cancel);
+            for (l, r) in res.into_iter().enumerate() {
+                match r {
+                    Lane::Done(o) => steps[l] += o.steps,
+                    Lane::Left { time, steps: taken } => {
+                        // Alone from where it left, with the interval's loss law.
+                        let i = s + l;
+                        let ctx =
+                            system_ctx(call, &consts[l * w..(l + 1) * w], block.load_scale[i]);
+                        let sd = lane_drive(
+                            &level[l * nc..(l + 1) * nc],
+                            &duty[l * nc..(l + 1) * nc],
+                            t0,
+                        );
+                        let st = &mut block.state;
+                        let (mut y, mut d) = (st.y.column_mut(i), st.disc.column_mut(i));
+                        let job = Job {
+                            y: y.as_mut_slice(),
+                            disc: d.as_mut_slice(),
+                            last_h: &mut st.last_h[i],
+                            from: time,
+                            to: t_b,
                         };
-                        record(block, i, out);
+                        let o = integrate_system(&ctx, job, &sd, &call.run, work);
+                        steps[l] += taken + o.steps;
+                        if o.status != Status::Ok {
+                            // Frozen here, its failed step's heat with the wire's counter.
+                            running[l] = false;
+                            let out = Outcome {
+                                steps: steps[l],
+                                ..o
+                            };
+                            record(block, i, out);
+                        }
                     }
                 }
             }

@@ -37,13 +37,17 @@
 //! Popov and Lagoudas 2007); the blend is this module's choice that keeps the fractions
 //! continuous in the stress.
 //!
-//! Scalar `f64` kernels, allocation-free; the branch choices are a few comparisons per call.
+//! Allocation-free; the evaluation of the branches is written once over the crate's number type
+//! (`kernel`), for one wire or a wire of each system of a lane group.
 //!
 //! Longer than the house's 600 lines: the three branches, the stress- and strain-driven
 //! evaluations and the installation share the private angle helpers and the memory rules, which
 //! belong in one place. Tests: `tests/physics_brinson.rs`.
 
+mod kernel;
+
 use crate::error::{Result, SmaError};
+pub(crate) use kernel::{LawOf, PhasesOf, StateOf, StressEquationOf};
 use std::f64::consts::PI;
 
 /// How the Young's modulus mixes with the martensite fraction.
@@ -255,6 +259,8 @@ pub struct BrinsonLaw {
     a_a: f64,
     a_m: f64,
     band: f64,
+    /// The same constants for the evaluation written over [`crate::num::Real`] (`kernel`).
+    k: kernel::LawOf<f64>,
 }
 
 fn positive(name: &str, v: f64) -> Result<()> {
@@ -313,12 +319,15 @@ impl BrinsonLaw {
                 format!("finite and > detwin_start_stress = {ss}"),
             ));
         }
-        Ok(BrinsonLaw {
+        let mut law = BrinsonLaw {
             p,
             a_a: PI / (p.a_f - p.a_s),
             a_m: PI / (p.m_s - p.m_f),
             band: sf - ss,
-        })
+            k: Default::default(),
+        };
+        law.k = kernel::LawOf::of(&law);
+        Ok(law)
     }
 
     /// The parameters.
@@ -326,25 +335,21 @@ impl BrinsonLaw {
         &self.p
     }
 
+    /// The constants of the evaluation written over the crate's number type.
+    pub(crate) fn kernel(&self) -> &LawOf<f64> {
+        &self.k
+    }
+
     /// Young's modulus at martensite fraction `xi`, Pa.
     #[inline]
     pub fn modulus(&self, xi: f64) -> f64 {
-        match self.p.modulus {
-            ModulusRule::Linear => self.p.e_a + xi * (self.p.e_m - self.p.e_a),
-            ModulusRule::Reuss => 1.0 / (xi / self.p.e_m + (1.0 - xi) / self.p.e_a),
-        }
+        self.k.modulus(xi)
     }
 
     /// `dE/dxi`, Pa.
     #[inline]
     pub fn modulus_slope(&self, xi: f64) -> f64 {
-        match self.p.modulus {
-            ModulusRule::Linear => self.p.e_m - self.p.e_a,
-            ModulusRule::Reuss => {
-                let e = self.modulus(xi);
-                -e * e * (1.0 / self.p.e_m - 1.0 / self.p.e_a)
-            }
-        }
+        self.k.modulus_slope(xi)
     }
 
     /// Stress of a state, Pa: `E(xi) (eps - eps_L xi_S) + Theta (T - T_ref)`.
@@ -360,38 +365,19 @@ impl BrinsonLaw {
             + self.p.eps_l * xi_s
     }
 
-    /// Reverse-branch angle `phi` (unclamped) and its derivatives in T and sigma. Tension only
-    /// enters the kinetics (a wire cannot push).
     #[inline]
     fn phi(&self, t: f64, sigma: f64) -> f64 {
-        self.a_a * (t - self.p.a_s - sigma.max(0.0) / self.p.c_a)
+        self.k.phi(t, sigma)
     }
 
     #[inline]
     fn theta_angle(&self, t: f64, sigma: f64) -> f64 {
-        let shift = self.p.c_m * (t - self.p.m_s).max(0.0);
-        PI * (self.p.detwin_finish_stress + shift - sigma.max(0.0)) / self.band
+        self.k.theta_angle(t, sigma)
     }
 
     #[inline]
     fn psi(&self, t: f64) -> f64 {
-        self.a_m * (t - self.p.m_f)
-    }
-
-    /// Detwinned share of martensite formed on cooling below `M_s`, and its stress derivative.
-    #[inline]
-    fn detwinned_share(&self, sigma: f64) -> (f64, f64) {
-        let u = (sigma - self.p.detwin_start_stress) / self.band;
-        if u <= 0.0 {
-            (0.0, 0.0)
-        } else if u >= 1.0 {
-            (1.0, 0.0)
-        } else {
-            (
-                0.5 * (1.0 - (PI * u).cos()),
-                0.5 * PI * (PI * u).sin() / self.band,
-            )
-        }
+        self.k.psi(t)
     }
 
     /// A state with the given fractions, every branch anchored at `(T, sigma)`.
@@ -493,165 +479,16 @@ impl BrinsonLaw {
     /// The phase fractions a state would have at `(T, sigma)` (the stress-driven evaluation),
     /// without changing the state. The fractions are continuous in `(T, sigma)` and monotone in
     /// `sigma` at fixed `T` (non-decreasing `xi_S` and `xi`).
+    ///
+    /// The first branch that moves is taken: reverse (`phi` beyond its frontier, with martensite
+    /// to recover), else detwinning and stress-induced martensite (`theta` below its frontier;
+    /// below `M_s` with the thermal branch past its frontier too, the thermal branch then
+    /// transforms its share of the austenite the detwinning left, measured from its frontier, so
+    /// that the fractions stay continuous in the stress and reach 1 below `M_f`), else thermal
+    /// martensite from austenite below `M_s`, else frozen. Evaluated by `kernel`, the code the
+    /// bank's lanes run.
     pub fn phases(&self, s: &BrinsonState, t: f64, sigma: f64) -> Phases {
-        let frozen = Phases {
-            xi_s: s.xi_s,
-            xi_t: s.xi_t,
-            mechanism: Mechanism::None,
-            dxi_s_dsigma: 0.0,
-            dxi_t_dsigma: 0.0,
-            dxi_s_dt: 0.0,
-            dxi_t_dt: 0.0,
-        };
-        let xi_now = s.xi_s + s.xi_t;
-        // Reverse: phi beyond its frontier.
-        let phi_raw = self.phi(t, sigma);
-        let phi = phi_raw.clamp(0.0, PI);
-        let b = &s.reverse;
-        if phi > b.front && xi_now > 0.0 {
-            let xi_r = b.xi_s + b.xi_t;
-            let norm = 1.0 + b.angle.cos();
-            if xi_r > 0.0 && norm > 1e-14 {
-                let g = (1.0 + phi.cos()) / norm; // xi / xi_r
-                let inside = phi_raw > 0.0 && phi_raw < PI;
-                let dg = if inside { -phi.sin() / norm } else { 0.0 };
-                let dphi_dt = self.a_a;
-                let dphi_ds = if sigma > 0.0 {
-                    -self.a_a / self.p.c_a
-                } else {
-                    0.0
-                };
-                return Phases {
-                    xi_s: (b.xi_s * g).min(s.xi_s),
-                    xi_t: (b.xi_t * g).min(s.xi_t),
-                    mechanism: Mechanism::Reverse,
-                    dxi_s_dsigma: b.xi_s * dg * dphi_ds,
-                    dxi_t_dsigma: b.xi_t * dg * dphi_ds,
-                    dxi_s_dt: b.xi_s * dg * dphi_dt,
-                    dxi_t_dt: b.xi_t * dg * dphi_dt,
-                };
-            }
-        }
-        // Detwinning (and stress-induced martensite from austenite): theta below its frontier.
-        let th_raw = self.theta_angle(t, sigma);
-        let th = th_raw.clamp(0.0, PI);
-        let b = &s.detwin;
-        if th < b.front && s.xi_s < 1.0 {
-            let norm = 1.0 - b.angle.cos();
-            if norm > 1e-14 && b.xi_s < 1.0 {
-                let h = (1.0 - th.cos()) / norm; // (1 - xi_S)/(1 - xi_Sr)
-                let xi_s = (1.0 - (1.0 - b.xi_s) * h).max(s.xi_s);
-                let t_share = b.xi_t / (1.0 - b.xi_s);
-                let inside = th_raw > 0.0 && th_raw < PI;
-                let dh = if inside { th.sin() / norm } else { 0.0 };
-                let dth_ds = if sigma > 0.0 { -PI / self.band } else { 0.0 };
-                let dth_dt = if t > self.p.m_s {
-                    PI * self.p.c_m / self.band
-                } else {
-                    0.0
-                };
-                let dxs = -(1.0 - b.xi_s) * dh; // d xi_S / d theta
-                let detwinned = Phases {
-                    xi_s,
-                    xi_t: (t_share * (1.0 - xi_s)).min(s.xi_t),
-                    mechanism: Mechanism::Detwin,
-                    dxi_s_dsigma: dxs * dth_ds,
-                    dxi_t_dsigma: -t_share * dxs * dth_ds,
-                    dxi_s_dt: dxs * dth_dt,
-                    dxi_t_dt: -t_share * dxs * dth_dt,
-                };
-                return self.with_thermal_after_detwin(s, detwinned, t, sigma);
-            }
-        }
-        // Thermal martensite from austenite below M_s.
-        let psi_raw = self.psi(t);
-        let psi = psi_raw.clamp(0.0, PI);
-        let b = &s.thermal;
-        let aus_now = 1.0 - xi_now;
-        if psi < b.front && aus_now > 0.0 {
-            let aus_r = 1.0 - b.xi_s - b.xi_t;
-            let norm = 1.0 - b.angle.cos();
-            if aus_r > 0.0 && norm > 1e-14 {
-                let aus = (aus_r * (1.0 - psi.cos()) / norm).min(aus_now);
-                let formed = aus_now - aus;
-                let inside = psi_raw > 0.0 && psi_raw < PI;
-                let dformed_dt = if inside {
-                    -aus_r * psi.sin() / norm * self.a_m
-                } else {
-                    0.0
-                };
-                let (w, dw) = self.detwinned_share(sigma.max(0.0));
-                let dw = if sigma > 0.0 { dw } else { 0.0 };
-                return Phases {
-                    xi_s: s.xi_s + formed * w,
-                    xi_t: s.xi_t + formed * (1.0 - w),
-                    mechanism: Mechanism::Thermal,
-                    dxi_s_dsigma: formed * dw,
-                    dxi_t_dsigma: -formed * dw,
-                    dxi_s_dt: dformed_dt * w,
-                    dxi_t_dt: dformed_dt * (1.0 - w),
-                };
-            }
-        }
-        frozen
-    }
-
-    /// The share of the austenite the thermal branch transforms past its frontier and its
-    /// temperature derivative, `(1 - c, -dc/dT)` with `c = (1 - cos psi)/(1 - cos psi_front)`
-    /// the austenite kept, or `None` where it does not move.
-    fn thermal_beyond(&self, s: &BrinsonState, t: f64) -> Option<(f64, f64)> {
-        let psi_raw = self.psi(t);
-        let psi = psi_raw.clamp(0.0, PI);
-        let norm = 1.0 - s.thermal.front.cos();
-        if !(psi < s.thermal.front && norm > 1e-14) {
-            return None;
-        }
-        let inside = psi_raw > 0.0 && psi_raw < PI;
-        let dc = if inside {
-            psi.sin() * self.a_m / norm
-        } else {
-            0.0
-        };
-        Some((1.0 - (1.0 - psi.cos()) / norm, -dc))
-    }
-
-    /// Cooling below `M_s` under a stress inside the detwinning band, once stress-induced
-    /// martensite put the detwinning frontier at that stress: both forward branches are past their
-    /// frontiers. The thermal branch then transforms its share of the austenite the detwinning
-    /// left, measured from its frontier (equal to its anchored form while no other branch moved),
-    /// so that the fractions stay continuous in the stress and reach 1 below `M_f`. (Taking
-    /// the detwinning alone left the thermal martensite out and stalled the wire with austenite
-    /// below `M_f`.)
-    fn with_thermal_after_detwin(
-        &self,
-        s: &BrinsonState,
-        ph: Phases,
-        t: f64,
-        sigma: f64,
-    ) -> Phases {
-        let Some((gone, dgone_dt)) = self.thermal_beyond(s, t) else {
-            return ph;
-        };
-        let aus = (1.0 - ph.xi_s - ph.xi_t).max(0.0);
-        if aus <= 0.0 {
-            return ph;
-        }
-        let formed = aus * gone;
-        let (w, dw) = self.detwinned_share(sigma.max(0.0));
-        let dw = if sigma > 0.0 { dw } else { 0.0 };
-        let daus_ds = -(ph.dxi_s_dsigma + ph.dxi_t_dsigma);
-        let daus_dt = -(ph.dxi_s_dt + ph.dxi_t_dt);
-        let dformed_ds = gone * daus_ds;
-        let dformed_dt = gone * daus_dt + aus * dgone_dt;
-        Phases {
-            xi_s: ph.xi_s + formed * w,
-            xi_t: ph.xi_t + formed * (1.0 - w),
-            mechanism: Mechanism::Detwin,
-            dxi_s_dsigma: ph.dxi_s_dsigma + dformed_ds * w + formed * dw,
-            dxi_t_dsigma: ph.dxi_t_dsigma + dformed_ds * (1.0 - w) - formed * dw,
-            dxi_s_dt: ph.dxi_s_dt + dformed_dt * w,
-            dxi_t_dt: ph.dxi_t_dt + dformed_dt * (1.0 - w),
-        }
+        self.k.phases(&kernel::StateOf::of(s), t, sigma).lane(0)
     }
 
     /// How far `(T, sigma)` lies beyond the frontier of `mechanism`'s branch in `s`, rad, in
@@ -682,7 +519,7 @@ impl BrinsonLaw {
         let moved = ph.xi_s != s.xi_s || ph.xi_t != s.xi_t;
         let both_forward = ph.mechanism == Mechanism::Detwin
             && s.xi_s + s.xi_t < 1.0
-            && self.thermal_beyond(s, t).is_some();
+            && self.k.thermal_beyond(&kernel::StateOf::of(s), t).0;
         s.xi_s = ph.xi_s.clamp(0.0, 1.0);
         s.xi_t = ph.xi_t.clamp(0.0, 1.0 - s.xi_s);
         if !moved {
@@ -765,7 +602,7 @@ impl BrinsonLaw {
         let ph0 = self.phases(s, t, 0.0);
         let (r0, _) = f(&ph0, 0.0);
         if r0 >= 0.0 {
-            return Ok(self.response(s, g, ph0, 0.0, eps, true, r0, 0));
+            return Ok(self.response(s, g, ph0, 0.0, eps, th, true, r0, 0));
         }
         let (mut lo, mut hi) = (
             0.0,
@@ -803,7 +640,7 @@ impl BrinsonLaw {
                 0.5 * (lo + hi)
             };
         }
-        Ok(self.response(s, g, ph, sigma, eps, false, r, iterations))
+        Ok(self.response(s, g, ph, sigma, eps, th, false, r, iterations))
     }
 
     /// The stress equation `r = sigma - E(xi) (eps - eps_tr(xi)) - Theta (T - T_ref)` at phases
@@ -819,18 +656,9 @@ impl BrinsonLaw {
         th: f64,
         g: f64,
     ) -> (f64, f64, f64) {
-        let xi = ph.xi();
-        let e = self.modulus(xi);
-        let (strain, kept) = self.transformation_strain(s, ph, g);
-        let e_el = eps - strain;
-        let ep = self.modulus_slope(xi);
-        let dxi = ph.dxi_s_dsigma + ph.dxi_t_dsigma;
-        let r = sigma - e * e_el - th;
-        let dr = 1.0 - ep * e_el * dxi + e * self.p.eps_l * kept * ph.dxi_s_dsigma;
-        let dr_dt = -(ep * e_el * (ph.dxi_s_dt + ph.dxi_t_dt)
-            - e * self.p.eps_l * kept * ph.dxi_s_dt
-            + self.p.theta);
-        (r, dr, dr_dt)
+        let ph = kernel::PhasesOf::of(ph);
+        self.k
+            .residual(&kernel::StateOf::of(s), &ph, eps, sigma, th, g)
     }
 
     /// The stress equation of [`BrinsonLaw::solve_strain_with`] evaluated at a trial
@@ -845,26 +673,9 @@ impl BrinsonLaw {
         sigma: f64,
         unrecoverable: f64,
     ) -> StressEquation {
-        let phases = self.phases(s, t, sigma);
-        let th = self.p.theta * (t - self.p.t_ref);
-        let (residual, dr_dsigma, dr_dt) = self.residual(s, &phases, eps, sigma, th, unrecoverable);
-        StressEquation {
-            phases,
-            residual,
-            dr_dsigma,
-            dr_dt,
-            modulus: self.modulus(phases.xi()),
-        }
-    }
-
-    /// The strain the phases `ph` hold beside the elastic strain, from a state `s` with the
-    /// unrecoverable share `g`: `eps_L xi_S + eps_L g (xi_S,state - xi_S)+`, and the factor of
-    /// `eps_L d xi_S` in its rate (`1 - g` while detwinned martensite recovers, else 1).
-    #[inline]
-    fn transformation_strain(&self, s: &BrinsonState, ph: &Phases, g: f64) -> (f64, f64) {
-        let recovered = (s.xi_s - ph.xi_s).max(0.0);
-        let kept = if recovered > 0.0 { 1.0 - g } else { 1.0 };
-        (self.p.eps_l * ph.xi_s + self.p.eps_l * g * recovered, kept)
+        self.k
+            .stress_equation(&kernel::StateOf::of(s), eps, t, sigma, unrecoverable)
+            .lane(0)
     }
 
     #[allow(clippy::too_many_arguments)]
@@ -875,24 +686,17 @@ impl BrinsonLaw {
         ph: Phases,
         sigma: f64,
         eps: f64,
+        th: f64,
         slack: bool,
         residual: f64,
         iterations: u32,
     ) -> StrainResponse {
-        let xi = ph.xi();
-        let e = self.modulus(xi);
         let (dsigma_deps, dsigma_dt) = if slack {
             (0.0, 0.0)
         } else {
-            let (strain, kept) = self.transformation_strain(s, &ph, g);
-            let e_el = eps - strain;
-            let ep = self.modulus_slope(xi);
-            let d = 1.0 - ep * e_el * (ph.dxi_s_dsigma + ph.dxi_t_dsigma)
-                + e * self.p.eps_l * kept * ph.dxi_s_dsigma;
-            let num_t = ep * e_el * (ph.dxi_s_dt + ph.dxi_t_dt)
-                - e * self.p.eps_l * kept * ph.dxi_s_dt
-                + self.p.theta;
-            (e / d, num_t / d)
+            // Along the branch, `dr = dr/d sigma d sigma + dr/d eps d eps + dr/dT dT = 0`.
+            let (_, dr, dr_dt) = self.residual(s, &ph, eps, sigma, th, g);
+            (self.modulus(ph.xi()) / dr, -dr_dt / dr)
         };
         StrainResponse {
             sigma,

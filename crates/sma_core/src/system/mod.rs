@@ -32,7 +32,7 @@ pub use electrical::resistance;
 pub(crate) use electrical::{channel_currents, thermal};
 pub use project::joint_pretension;
 pub(crate) use project::{project, project_quiet};
-pub(crate) use rhs::{rhs, rhs_core, READ_PER_WIRE};
+pub(crate) use rhs::{rhs, rhs_core, sin_band, sin_quarter, READ_PER_WIRE};
 
 use crate::load::Load;
 use crate::num::Real;

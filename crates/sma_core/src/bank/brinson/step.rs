@@ -3,7 +3,7 @@
 //! load, each a monotone root (or, where it converges, all of them at once: `newton`); then the
 //! state written and the phases committed.
 
-mod newton;
+pub(super) mod newton;
 
 use super::BrinsonWire;
 use crate::integrate::SysDrive;
@@ -89,9 +89,10 @@ pub(super) struct System<'a> {
     sc: Scratch,
     /// Half the step in progress, s (the weight of the end point's loss).
     half: f64,
-    /// Work of [`System::chain_newton`]: the wires and SDSs of one chain.
-    newton_wires: Vec<newton::NewtonWire>,
-    newton_sds: Vec<newton::NewtonSds>,
+    /// Work of [`System::chain_newton`] on one chain: its wires' inputs and the iteration.
+    newton_wires: Vec<newton::WireIn<f64>>,
+    newton_steps: Vec<newton::StepIn<f64>>,
+    newton: newton::ChainIter<f64>,
 }
 
 impl<'a> System<'a> {
@@ -139,13 +140,14 @@ impl<'a> System<'a> {
             sc: Scratch::new(topo),
             half: 0.0,
             newton_wires: vec![Default::default(); topo.sds_per_chain * topo.wires_per_sds()],
-            newton_sds: vec![Default::default(); topo.sds_per_chain],
+            newton_steps: vec![Default::default(); topo.sds_per_chain * topo.wires_per_sds()],
+            newton: newton::ChainIter::new(topo.sds_per_chain, topo.wires_per_sds()),
         }
     }
 
     /// One step over `span`; writes the state only if the step is finite (returns false
     /// otherwise, leaving `y`, `disc` and `phases` as they were).
-    #[allow(clippy::too_many_arguments, clippy::needless_range_loop)] // wire w of 6 arrays
+    #[allow(clippy::too_many_arguments)]
     pub(super) fn step(
         &mut self,
         y: &mut [f64],
@@ -156,12 +158,35 @@ impl<'a> System<'a> {
         held: Option<&[f64]>,
         span: (f64, f64),
     ) -> bool {
+        self.begin(y, drive, factor, held, span);
+        for pass in 0..2 {
+            self.heat_of_pass();
+            if !self.balance(span.1, phases, pass) {
+                return false;
+            }
+            if pass == 0 && self.end_power_unchanged(drive, factor) {
+                // The end's power is the start's (no current): the first pass was the step.
+                break;
+            }
+        }
+        self.finish(y, disc, phases)
+    }
+
+    /// The step's start from state `y`: the wires' start values, Joule power and loss, the
+    /// SDSs, chains and joint as they stand.
+    #[allow(clippy::needless_range_loop)] // wire w of 4 arrays
+    pub(super) fn begin(
+        &mut self,
+        y: &[f64],
+        drive: &SysDrive,
+        factor: &[f64],
+        held: Option<&[f64]>,
+        span: (f64, f64),
+    ) {
         let ctx = self.ctx;
         let topo = ctx.topo;
-        let nw = topo.wires();
         let (so, co) = (topo.sds_offset(), topo.chain_offset());
-        let hh = 0.5 * (span.1 - span.0);
-        self.half = hh;
+        self.half = 0.5 * (span.1 - span.0);
         let sd = StepDrive {
             level: &drive.level,
             factor,
@@ -169,7 +194,7 @@ impl<'a> System<'a> {
             front_tolerance: 0.0,
         };
         thermal(ctx, y, &sd, &mut self.sc);
-        for w in 0..nw {
+        for w in 0..topo.wires() {
             self.p0[w] = self.sc.w[w].power;
             self.l0[w] = self.sc.w[w].loss;
             self.p1[w] = self.p0[w];
@@ -194,42 +219,64 @@ impl<'a> System<'a> {
             let tau = joint_torque(j, ctx.load_scale, &self.force, theta, omega);
             self.joint_start = [theta, omega, tau];
         }
-        for pass in 0..2 {
-            for w in 0..nw {
-                self.start[w].q = hh * (self.p0[w] + self.p1[w] - self.l0[w]);
-            }
-            if let Load::Joint(j) = ctx.load {
-                if !self.joint(j, span.1, phases, pass) {
-                    return false;
-                }
-            } else {
-                for ch in 0..topo.chains {
-                    if !self.chain(ch, span.1, phases, 0.0) {
-                        return false;
-                    }
-                }
-            }
-            if pass == 0 {
-                // The Joule power at the step's end, from the first pass's state.
-                for w in 0..nw {
-                    let (c, e) = (&ctx.consts[w], &self.evals[w]);
-                    let b = w * wv::N;
-                    self.trial[b + wv::T] = e.t;
-                    self.trial[b + wv::XI] = e.phases.xi();
-                    self.trial[b + wv::EPS] = c.eps_r + (e.length - c.length) / c.length;
-                }
-                thermal(ctx, &self.trial, &sd, &mut self.sc);
-                let mut same = true;
-                for w in 0..nw {
-                    self.p1[w] = self.sc.w[w].power;
-                    same &= self.p1[w] == self.p0[w];
-                }
-                if same {
-                    // The end's power is the start's (no current): the first pass was the step.
-                    break;
-                }
-            }
+    }
+
+    /// Every wire's heat of the step without its end point's loss, from the powers at both
+    /// ends as they stand.
+    pub(super) fn heat_of_pass(&mut self) {
+        let hh = self.half;
+        for w in 0..self.start.len() {
+            self.start[w].q = hh * (self.p0[w] + self.p1[w] - self.l0[w]);
         }
+    }
+
+    /// Every chain (or the joint) in balance at the step's end `t`; false if not finite.
+    pub(super) fn balance(&mut self, t: f64, phases: &[BrinsonState], pass: usize) -> bool {
+        if let Load::Joint(j) = self.ctx.load {
+            return self.joint(j, t, phases, pass);
+        }
+        (0..self.ctx.topo.chains).all(|ch| self.chain(ch, t, phases, 0.0))
+    }
+
+    /// The Joule power at the step's end from the balance just found, into `p1`: whether it is
+    /// the start's (no current), so that the pass was the step.
+    pub(super) fn end_power_unchanged(&mut self, drive: &SysDrive, factor: &[f64]) -> bool {
+        let ctx = self.ctx;
+        let sd = StepDrive {
+            level: &drive.level,
+            factor,
+            load_rate: 0.0,
+            front_tolerance: 0.0,
+        };
+        for (w, (c, e)) in ctx.consts.iter().zip(&self.evals).enumerate() {
+            let b = w * wv::N;
+            self.trial[b + wv::T] = e.t;
+            self.trial[b + wv::XI] = e.phases.xi();
+            self.trial[b + wv::EPS] = c.eps_r + (e.length - c.length) / c.length;
+        }
+        thermal(ctx, &self.trial, &sd, &mut self.sc);
+        let mut same = true;
+        for w in 0..ctx.topo.wires() {
+            self.p1[w] = self.sc.w[w].power;
+            same &= self.p1[w] == self.p0[w];
+        }
+        same
+    }
+
+    /// Write the step's end into `y`, `disc` and `phases` if it is finite (false otherwise,
+    /// leaving them as they were).
+    #[allow(clippy::needless_range_loop)] // wire w of 6 arrays
+    pub(super) fn finish(
+        &mut self,
+        y: &mut [f64],
+        disc: &mut [f64],
+        phases: &mut [BrinsonState],
+    ) -> bool {
+        let ctx = self.ctx;
+        let topo = ctx.topo;
+        let nw = topo.wires();
+        let (so, co, jo) = (topo.sds_offset(), topo.chain_offset(), topo.joint_offset());
+        let hh = self.half;
         let finite = self
             .evals
             .iter()
@@ -448,6 +495,17 @@ impl<'a> System<'a> {
             self.force[ch] = f;
             return true;
         }
+        self.chain_nested(ch, t, phases, geo)
+    }
+
+    /// [`System::chain`] by the nested roots alone (where the joint Newton did not converge).
+    pub(super) fn chain_nested(
+        &mut self,
+        ch: usize,
+        t: f64,
+        phases: &[BrinsonState],
+        geo: f64,
+    ) -> bool {
         let load = self.ctx.load;
         let scale = self.ctx.load_scale;
         let f0 = self.force[ch].max(0.0);

@@ -1,0 +1,154 @@
+//! `brinson` systems in lane groups: at every instruction set, on 1 and 2 threads, every system
+//! of a bank gets the bits it gets in a bank of its own (never in a lane group), and the lane
+//! path is the one a bank takes (the scalar path, `use_lanes(false)`, gives the same bits).
+//! The scenarios move every branch: heating recovers the martensite (reverse), cooling under
+//! load forms it again (thermal and detwinning), with per-system wire diameters, loads and
+//! drives, several SDSs in series with several wires each, silicone, and a spring that lets the
+//! unheated channel's wires go slack. One test, because it switches the process's instruction
+//! set.
+mod common;
+use common::*;
+use sma_core::dispatch::{self, SimdLevel};
+use sma_core::topology::wv;
+use sma_core::*;
+use std::sync::atomic::AtomicBool;
+
+/// 11 systems: lane groups of 2 x 2 (SSE2), 4 or 8 take the first of them; the rest go alone.
+const N: usize = 11;
+
+/// The loads the lanes take.
+fn loads() -> [Load; 3] {
+    [
+        Load::Constant { force: 3.0 },
+        Load::Spring {
+            stiffness: 400.0,
+            preload: 0.5,
+        },
+        Load::Tabulated {
+            x: vec![0.0, 2e-3, 5e-3],
+            force: vec![2.0, 3.0, 5.0],
+        },
+    ]
+}
+
+/// Systems `which` as one bank: 2 SDSs of 2 channels of 2 strands, scattered diameters and
+/// load scales, silicone.
+fn bank(which: &[usize], load: &Load) -> Bank {
+    let mut sp = spec(which.len(), 2, load.clone());
+    sp.topology = Topology::new(1, 2, 2, 2).unwrap();
+    sp.silicone_stiffness = 30.0;
+    sp.load_scale = which.iter().map(|&s| 0.8 + 0.05 * s as f64).collect();
+    let w = sp.topology.wires();
+    let d = sp.params.get(P::Diameter);
+    sp.overrides = vec![(
+        P::Diameter as usize,
+        which
+            .iter()
+            .flat_map(|&s| (0..w).map(move |i| d * (1.0 + 0.01 * ((s * 7 + i * 3) % 5) as f64)))
+            .collect(),
+    )];
+    sp.constitutive = Constitutive::Brinson(BrinsonSetup::default());
+    Bank::new(sp).unwrap()
+}
+
+/// Heat (each channel at its own current and duty), cool, heat through, cool: every state
+/// value and readout of every system, as bits.
+fn run(which: &[usize], load: &Load, threads: usize) -> Vec<Vec<u64>> {
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .unwrap();
+    let mut bank = bank(which, load);
+    let n = which.len();
+    for (gain, dur) in [(1.0, 0.25), (0.0, 0.4), (1.3, 0.3), (0.0, 0.6)] {
+        let lv: Vec<f64> = which
+            .iter()
+            .flat_map(|&s| {
+                let a = gain * (0.55 + 0.02 * s as f64);
+                [a, 1.2 * a, 0.9 * a, 1.1 * a]
+            })
+            .collect();
+        let du: Vec<f64> = which
+            .iter()
+            .flat_map(|&s| [1.0, 0.7 + 0.02 * s as f64, 0.9, 1.0])
+            .collect();
+        let drive = Drive {
+            kind: DriveKind::Current,
+            level: Broadcast {
+                data: &lv,
+                rows: n,
+                cols: 4,
+            },
+            duty: Broadcast {
+                data: &du,
+                rows: n,
+                cols: 4,
+            },
+            resolved_period: None,
+        };
+        pool.install(|| bank.advance(dur, &drive, rk4(2e-4), &AtomicBool::new(false)))
+            .unwrap();
+    }
+    let w = bank.topology().wires();
+    let sds = bank.topology().sds();
+    (0..n)
+        .map(|s| {
+            let wires = |v: Vec<f64>| v[s * w..(s + 1) * w].to_vec();
+            let mut out: Vec<u64> = (0..wv::N)
+                .flat_map(|v| wires(bank.wire_var(v).unwrap()))
+                .chain(wires(bank.peak_temperature().unwrap()))
+                .chain(wires(bank.branch().unwrap()))
+                .chain(wires(bank.detwinned_fraction().unwrap()))
+                .chain(wires(bank.twinned_fraction().unwrap()))
+                .chain(
+                    bank.sds_contraction().unwrap()[s * sds..(s + 1) * sds]
+                        .iter()
+                        .copied(),
+                )
+                .chain(bank.chain_force().unwrap()[s..s + 1].iter().copied())
+                .chain([bank.time().unwrap()[s]])
+                .map(f64::to_bits)
+                .collect();
+            out.push(bank.steps().unwrap().0[s]);
+            out.push(bank.status().unwrap()[s] as u64);
+            out
+        })
+        .collect()
+}
+
+#[test]
+fn brinson_lanes_give_the_bits_of_each_system_alone() {
+    let all: Vec<usize> = (0..N).collect();
+    let levels: Vec<SimdLevel> = SimdLevel::ALL
+        .into_iter()
+        .filter(|l| l.supported())
+        .collect();
+    for load in loads() {
+        let alone: Vec<Vec<u64>> = all.iter().map(|&s| run(&[s], &load, 1).remove(0)).collect();
+        assert_ne!(alone[0], alone[1], "the systems differ from each other");
+        // The scenario moves the wires through their bands: the first heating recovers about
+        // half of the martensite.
+        let mut b = bank(&[0], &load);
+        current(&mut b, 0.25, 0.7, rk4(2e-4));
+        let xi_hot = b.wire_var(wv::XI).unwrap();
+        assert!(xi_hot.iter().all(|&x| x < 0.8), "{load:?}: {xi_hot:?}");
+        for &l in &levels {
+            dispatch::force(l).unwrap();
+            for threads in [1, 2] {
+                let bits = run(&all, &load, threads);
+                for s in 0..N {
+                    assert_eq!(
+                        bits[s],
+                        alone[s],
+                        "{load:?}, {} lanes, {threads} threads: system {s} differs from it alone",
+                        l.name()
+                    );
+                }
+            }
+        }
+        dispatch::force(dispatch::detected()).unwrap();
+        dispatch::use_lanes(false);
+        assert_eq!(run(&all, &load, 1), alone, "{load:?}: the scalar path");
+        dispatch::use_lanes(true);
+    }
+}
