@@ -3,8 +3,8 @@
 //! path is the one a bank takes (the scalar path, `use_lanes(false)`, gives the same bits).
 //! The scenarios move every branch: heating recovers the martensite (reverse), cooling under
 //! load forms it again (thermal and detwinning), with per-system wire diameters, loads and
-//! drives, several SDSs in series with several wires each, silicone, and a spring that lets the
-//! unheated channel's wires go slack. One test, because it switches the process's instruction
+//! drives, several SDSs in series with several wires each, silicone, chain-wise loads and the
+//! ankle's joint (two antagonistic chains). One test, because it switches the process's instruction
 //! set.
 mod common;
 use common::*;
@@ -17,8 +17,18 @@ use std::sync::atomic::AtomicBool;
 const N: usize = 11;
 
 /// The loads the lanes take.
-fn loads() -> [Load; 3] {
+fn loads() -> [Load; 4] {
     [
+        Load::Joint(Joint {
+            moment_arm: 0.014,
+            inertia: 1.7e-4,
+            damping: 0.02,
+            tendon_stiffness: 2e4,
+            tendon_preload: 0.5,
+            gravity_torque: 0.025,
+            load_torque: 0.01,
+            load_torque_slope: 0.0,
+        }),
         Load::Constant { force: 3.0 },
         Load::Spring {
             stiffness: 400.0,
@@ -31,11 +41,11 @@ fn loads() -> [Load; 3] {
     ]
 }
 
-/// Systems `which` as one bank: 2 SDSs of 2 channels of 2 strands, scattered diameters and
-/// load scales, silicone.
+/// Systems `which` as one bank: per chain 2 SDSs of 2 channels of 2 strands, scattered
+/// diameters and load scales, silicone.
 fn bank(which: &[usize], load: &Load) -> Bank {
     let mut sp = spec(which.len(), 2, load.clone());
-    sp.topology = Topology::new(1, 2, 2, 2).unwrap();
+    sp.topology = Topology::new(load.chains(), 2, 2, 2).unwrap();
     sp.silicone_stiffness = 30.0;
     sp.load_scale = which.iter().map(|&s| 0.8 + 0.05 * s as f64).collect();
     let w = sp.topology.wires();
@@ -51,8 +61,8 @@ fn bank(which: &[usize], load: &Load) -> Bank {
     Bank::new(sp).unwrap()
 }
 
-/// Heat (each channel at its own current and duty), cool, heat through, cool: every state
-/// value and readout of every system, as bits.
+/// Heat (each channel at its own current and duty; on a joint the second chain less), cool,
+/// heat through, cool: every state value and readout of every system, as bits.
 fn run(which: &[usize], load: &Load, threads: usize) -> Vec<Vec<u64>> {
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
@@ -60,29 +70,33 @@ fn run(which: &[usize], load: &Load, threads: usize) -> Vec<Vec<u64>> {
         .unwrap();
     let mut bank = bank(which, load);
     let n = which.len();
+    let channels = bank.topology().channels();
+    let share = [1.0, 1.2, 0.9, 1.1, 0.3, 0.4, 0.35, 0.3];
     for (gain, dur) in [(1.0, 0.25), (0.0, 0.4), (1.3, 0.3), (0.0, 0.6)] {
         let lv: Vec<f64> = which
             .iter()
             .flat_map(|&s| {
                 let a = gain * (0.55 + 0.02 * s as f64);
-                [a, 1.2 * a, 0.9 * a, 1.1 * a]
+                share[..channels].iter().map(move |k| k * a)
             })
             .collect();
         let du: Vec<f64> = which
             .iter()
-            .flat_map(|&s| [1.0, 0.7 + 0.02 * s as f64, 0.9, 1.0])
+            .flat_map(|&s| {
+                (0..channels).map(move |c| [1.0, 0.7 + 0.02 * s as f64, 0.9, 1.0][c % 4])
+            })
             .collect();
         let drive = Drive {
             kind: DriveKind::Current,
             level: Broadcast {
                 data: &lv,
                 rows: n,
-                cols: 4,
+                cols: channels,
             },
             duty: Broadcast {
                 data: &du,
                 rows: n,
-                cols: 4,
+                cols: channels,
             },
             resolved_period: None,
         };
@@ -90,7 +104,7 @@ fn run(which: &[usize], load: &Load, threads: usize) -> Vec<Vec<u64>> {
             .unwrap();
     }
     let w = bank.topology().wires();
-    let sds = bank.topology().sds();
+    let (sds, chains) = (bank.topology().sds(), bank.topology().chains);
     (0..n)
         .map(|s| {
             let wires = |v: Vec<f64>| v[s * w..(s + 1) * w].to_vec();
@@ -105,7 +119,11 @@ fn run(which: &[usize], load: &Load, threads: usize) -> Vec<Vec<u64>> {
                         .iter()
                         .copied(),
                 )
-                .chain(bank.chain_force().unwrap()[s..s + 1].iter().copied())
+                .chain(
+                    bank.chain_force().unwrap()[s * chains..(s + 1) * chains]
+                        .iter()
+                        .copied(),
+                )
                 .chain([bank.time().unwrap()[s]])
                 .map(f64::to_bits)
                 .collect();
@@ -126,12 +144,15 @@ fn brinson_lanes_give_the_bits_of_each_system_alone() {
     for load in loads() {
         let alone: Vec<Vec<u64>> = all.iter().map(|&s| run(&[s], &load, 1).remove(0)).collect();
         assert_ne!(alone[0], alone[1], "the systems differ from each other");
-        // The scenario moves the wires through their bands: the first heating recovers about
-        // half of the martensite.
+        // The scenario moves the wires through their bands: the first heating recovers some of
+        // the martensite (about half under the chain-wise loads, a seventh on the joint).
         let mut b = bank(&[0], &load);
         current(&mut b, 0.25, 0.7, rk4(2e-4));
         let xi_hot = b.wire_var(wv::XI).unwrap();
-        assert!(xi_hot.iter().all(|&x| x < 0.8), "{load:?}: {xi_hot:?}");
+        assert!(
+            xi_hot[..8].iter().all(|&x| x < 0.95),
+            "{load:?}: {xi_hot:?}"
+        );
         for &l in &levels {
             dispatch::force(l).unwrap();
             for threads in [1, 2] {

@@ -35,11 +35,12 @@ pub(in crate::bank) fn eligible(call: &Call, block: &Block) -> bool {
         && eligible_load(call.shared.load)
 }
 
-/// Whether the lane groups take a load: the chain-wise ones (a constant, a spring, a table).
+/// Whether the lane groups take a load: a constant, a spring, a table or a joint (a blocked
+/// or prescribed chain has no joint Newton to share).
 pub(in crate::bank) fn eligible_load(load: &Load) -> bool {
     matches!(
         load,
-        Load::Constant { .. } | Load::Spring { .. } | Load::Tabulated { .. }
+        Load::Constant { .. } | Load::Spring { .. } | Load::Tabulated { .. } | Load::Joint(_)
     )
 }
 
@@ -49,6 +50,7 @@ pub(in crate::bank) struct BrinsonLaneWork<L> {
     /// Every wire's constants (the group's), and one chain's wires at the step.
     wires: Vec<newton::WireIn<L>>,
     steps: Vec<newton::StepIn<L>>,
+    x0: Vec<L>,
 }
 
 impl<L: crate::num::Real> BrinsonLaneWork<L> {
@@ -58,6 +60,7 @@ impl<L: crate::num::Real> BrinsonLaneWork<L> {
             iter: newton::ChainIter::new(m, wps),
             wires: Vec::with_capacity(topo.wires()),
             steps: vec![Default::default(); m * wps],
+            x0: Vec::with_capacity(m),
         }
     }
 }
@@ -137,8 +140,6 @@ pub(in crate::bank) fn integrate_group<const N: usize, L: LaneVec<N>>(
 ) -> [Outcome; N] {
     let topo = shared.topo;
     let nc = topo.channels();
-    let (m, wps) = (topo.sds_per_chain, topo.wires_per_sds());
-    let per_chain = m * wps;
     let GroupSystems {
         consts,
         load_scale,
@@ -162,7 +163,6 @@ pub(in crate::bank) fn integrate_group<const N: usize, L: LaneVec<N>>(
         let ins: [_; N] = std::array::from_fn(|l| systems[l].newton_wire(w));
         lw.wires.push(newton::WireIn::gather(|l| ins[l]));
     }
-    let load = newton::ChainLoad::of(shared.load);
     let mut factor = vec![vec![0.0; nc]; N];
     let (t0, to) = span;
     let mut out = [Outcome {
@@ -194,60 +194,14 @@ pub(in crate::bank) fn integrate_group<const N: usize, L: LaneVec<N>>(
                 for l in (0..N).filter(|&l| pass_on[l]) {
                     systems[l].heat_of_pass();
                 }
-                for ch in 0..topo.chains {
-                    let converged = match load {
-                        Some(load) => {
-                            let w0 = ch * per_chain;
-                            for (i, step) in lw.steps.iter_mut().enumerate() {
-                                let ins: [_; N] = std::array::from_fn(|l| {
-                                    systems[l].newton_step(w0 + i, &phs[l][..])
-                                });
-                                *step = newton::StepIn::gather(|l| ins[l]);
-                            }
-                            let x0: Vec<L> = (0..m)
-                                .map(|k| L::from_fn(|l| systems[l].contraction(ch * m + k)))
-                                .collect();
-                            let chains: [_; N] =
-                                std::array::from_fn(|l| systems[l].newton_chain(ch, 0.0));
-                            let chain = newton::ChainIn::gather(&chains);
-                            let active = L::from_fn(|l| if pass_on[l] { 1.0 } else { 0.0 })
-                                .gt(L::splat(0.5));
-                            let (conv, f) = newton::iterate(
-                                &lw.wires[w0..w0 + per_chain],
-                                &lw.steps,
-                                &x0,
-                                &chain,
-                                load,
-                                shared.silicone_stiffness,
-                                wps,
-                                active,
-                                &mut lw.iter,
-                            );
-                            std::array::from_fn::<_, N, _>(|l| {
-                                L::mask_lane(conv, l).then(|| f.lane(l))
-                            })
-                        }
-                        None => [None; N],
-                    };
-                    for l in 0..N {
-                        if !pass_on[l] {
-                            continue;
-                        }
-                        let ok = match converged[l] {
-                            Some(f) => {
-                                systems[l].store_converged(ch, f, &lw.iter, l);
-                                true
-                            }
-                            None => systems[l].chain_nested(ch, t1, &phs[l][..], 0.0),
-                        };
-                        if !ok {
-                            // Not finite: the system stops where it was, as alone.
-                            (live[l], pass_on[l]) = (false, false);
-                            out[l].status = Status::NonFinite;
-                            out[l].time = t;
-                        }
-                    }
+                let balanced = balance(&mut systems, &phs, pass_on, pass, t1, lw);
+                for l in (0..N).filter(|&l| pass_on[l] && !balanced[l]) {
+                    // Not finite: the system stops where it was, as alone.
+                    live[l] = false;
+                    out[l].status = Status::NonFinite;
+                    out[l].time = t;
                 }
+                pass_on = std::array::from_fn(|l| pass_on[l] && balanced[l]);
                 if pass == 0 {
                     for l in 0..N {
                         if pass_on[l] && systems[l].end_power_unchanged(&drives[l], &factor[l]) {
@@ -286,4 +240,117 @@ pub(in crate::bank) fn integrate_group<const N: usize, L: LaneVec<N>>(
         out[l].time = end;
     }
     out
+}
+
+/// Chain `ch` of the systems `on` in balance at the step's end `t` (its tendon's far end moved
+/// by `geo` on a joint): the joint Newton on the lanes, the nested roots for each system where
+/// it does not converge. Which systems balanced (the others' balance is not finite).
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn balance_chain<const N: usize, L: LaneVec<N>>(
+    systems: &mut [System; N],
+    phs: &[&mut [BrinsonState]],
+    on: [bool; N],
+    ch: usize,
+    t: f64,
+    geo: [f64; N],
+    lw: &mut BrinsonLaneWork<L>,
+) -> [bool; N] {
+    let ctx = systems[0].ctx();
+    let topo = ctx.topo;
+    let (m, wps) = (topo.sds_per_chain, topo.wires_per_sds());
+    let per_chain = m * wps;
+    let converged: [Option<f64>; N] = match newton::ChainLoad::of(ctx.load) {
+        Some(load) => {
+            let w0 = ch * per_chain;
+            for (i, step) in lw.steps.iter_mut().enumerate() {
+                let ins: [_; N] = std::array::from_fn(|l| systems[l].newton_step(w0 + i, phs[l]));
+                *step = newton::StepIn::gather(|l| ins[l]);
+            }
+            lw.x0.clear();
+            lw.x0
+                .extend((0..m).map(|k| L::from_fn(|l| systems[l].contraction(ch * m + k))));
+            let chains: [_; N] = std::array::from_fn(|l| systems[l].newton_chain(ch, geo[l]));
+            let chain = newton::ChainIn::gather(&chains);
+            let active = L::from_fn(|l| if on[l] { 1.0 } else { 0.0 }).gt(L::splat(0.5));
+            let (conv, f) = newton::iterate(
+                &lw.wires[w0..w0 + per_chain],
+                &lw.steps,
+                &lw.x0,
+                &chain,
+                load,
+                ctx.silicone_stiffness,
+                wps,
+                active,
+                &mut lw.iter,
+            );
+            std::array::from_fn(|l| L::mask_lane(conv, l).then(|| f.lane(l)))
+        }
+        None => [None; N],
+    };
+    std::array::from_fn(|l| {
+        on[l]
+            && match converged[l] {
+                Some(f) => {
+                    systems[l].store_converged(ch, f, &lw.iter, l);
+                    true
+                }
+                None => systems[l].chain_nested(ch, t, phs[l], geo[l]),
+            }
+    })
+}
+
+/// Every chain (or the joint) of the systems `on` in balance at the step's end `t` (pass
+/// `pass`), as [`System::balance`] finds it for each. On a joint every system searches its own
+/// unknown ([`System::joint`]), with both chains of every system still searching balanced
+/// together at each round; chain-wise, one round. Which systems balanced (the others' balance
+/// is not finite). The chains go through one call of [`balance_chain`], so that the joint
+/// Newton is compiled once per instruction set.
+#[inline(always)]
+fn balance<const N: usize, L: LaneVec<N>>(
+    systems: &mut [System; N],
+    phs: &[&mut [BrinsonState]],
+    on: [bool; N],
+    pass: usize,
+    t: f64,
+    lw: &mut BrinsonLaneWork<L>,
+) -> [bool; N] {
+    let joint = match systems[0].ctx().load {
+        Load::Joint(j) => Some(j),
+        _ => None,
+    };
+    let chains = systems[0].ctx().topo.chains;
+    let mut searches: [_; N] = std::array::from_fn(|l| systems[l].joint_search(pass));
+    let mut searching = on;
+    let mut balanced = [false; N];
+    while searching.iter().any(|&s| s) {
+        let points: [_; N] = std::array::from_fn(|l| match joint {
+            Some(j) => systems[l].joint_point(j, searches[l].x()),
+            None => (0.0, 0.0, [0.0; 2]),
+        });
+        let mut chains_ok = searching;
+        for ch in 0..chains {
+            let geo = std::array::from_fn(|l| points[l].2[ch]);
+            chains_ok = balance_chain(systems, phs, chains_ok, ch, t, geo, lw);
+        }
+        let Some(j) = joint else {
+            return chains_ok;
+        };
+        for l in 0..N {
+            if !searching[l] {
+                continue;
+            }
+            let (theta, omega, _) = points[l];
+            let (v, d) = if chains_ok[l] {
+                systems[l].joint_residual(j, theta, omega)
+            } else {
+                (f64::NAN, f64::NAN)
+            };
+            if let Some(root) = searches[l].feed(v, d) {
+                searching[l] = false;
+                balanced[l] = chains_ok[l] && root.is_finite();
+            }
+        }
+    }
+    balanced
 }

@@ -581,56 +581,81 @@ impl System<'_> {
     /// trapezoidal rule is A-stable and books the joint's work exactly: the mean torque of each
     /// step times its turn is its change of kinetic energy. Into `joint_end`; false if not finite.
     fn joint(&mut self, j: &Joint, t: f64, phases: &[BrinsonState], pass: usize) -> bool {
-        let [theta0, omega0, tau0] = self.joint_start;
-        let h = 2.0 * self.half;
-        let scale = self.ctx.load_scale;
-        let (r, kt) = (j.moment_arm, j.tendon_stiffness);
-        let static_balance = h <= 0.0;
-        // The first pass from the start's rate (or angle), the second from the first's end.
+        let mut search = self.joint_search(pass);
+        loop {
+            let (theta, omega, geo) = self.joint_point(j, search.x());
+            let mut finite = true;
+            for (ch, &geo) in geo.iter().enumerate() {
+                if !self.chain(ch, t, phases, geo) {
+                    finite = false;
+                    break;
+                }
+            }
+            let (v, d) = if finite {
+                self.joint_residual(j, theta, omega)
+            } else {
+                (f64::NAN, f64::NAN)
+            };
+            if let Some(root) = search.feed(v, d) {
+                return finite && root.is_finite();
+            }
+        }
+    }
+
+    /// The joint's search of pass `pass` ([`System::joint`]): in the rate at the step's end,
+    /// or (a step of zero length, the installation) in the angle at rest; the first pass from
+    /// the start's rate (or angle), the second from the first's end.
+    pub(super) fn joint_search(&self, pass: usize) -> RootSearch {
+        let [theta0, omega0, _] = self.joint_start;
+        let static_balance = self.half <= 0.0;
         let guess = match (static_balance, pass) {
             (true, 0) => theta0,
             (true, _) => self.joint_end[0],
             (false, 0) => omega0,
             (false, _) => self.joint_end[1],
         };
-        let mut finite = true;
-        let root = increasing_root(
-            |u| {
-                let (theta, omega) = if static_balance {
-                    (u, 0.0)
-                } else {
-                    (theta0 + self.half * (omega0 + u), u)
-                };
-                for ch in 0..2 {
-                    let geo = if ch == 0 { r * theta } else { -r * theta };
-                    if !self.chain(ch, t, phases, geo) {
-                        finite = false;
-                        return (f64::NAN, f64::NAN);
-                    }
-                }
-                let tau = joint_torque(j, scale, &self.force, theta, omega);
-                // The tendons' joint stiffness r^2 k_t / (1 + k_t S) of each taut chain.
-                let tendons: f64 = (0..2)
-                    .filter(|&ch| self.force[ch] > 0.0)
-                    .map(|ch| r * r * kt / (1.0 + kt * self.compliance[ch]))
-                    .sum();
-                let stiffness =
-                    tendons - j.gravity_torque * theta.sin() + scale * j.load_torque_slope;
-                self.joint_end = [theta, omega];
-                if static_balance {
-                    (-tau, stiffness)
-                } else {
-                    (
-                        j.inertia * (omega - omega0) - self.half * (tau0 + tau),
-                        j.inertia + self.half * (j.damping + self.half * stiffness),
-                    )
-                }
-            },
-            guess,
-            if static_balance { 1e-3 } else { 1e-2 },
-            if static_balance { THETA_TOL } else { OMEGA_TOL },
-        );
-        finite && root.is_finite()
+        if static_balance {
+            RootSearch::new(guess, 1e-3, THETA_TOL)
+        } else {
+            RootSearch::new(guess, 1e-2, OMEGA_TOL)
+        }
+    }
+
+    /// The joint's angle and rate at the search's unknown `u`, and how far the angle moves each
+    /// chain's tendon end (m, towards the chain).
+    pub(super) fn joint_point(&self, j: &Joint, u: f64) -> (f64, f64, [f64; 2]) {
+        let [theta0, omega0, _] = self.joint_start;
+        let (theta, omega) = if self.half <= 0.0 {
+            (u, 0.0)
+        } else {
+            (theta0 + self.half * (omega0 + u), u)
+        };
+        let r = j.moment_arm;
+        (theta, omega, [r * theta, -r * theta])
+    }
+
+    /// The joint's equation at `(theta, omega)` with both chains in balance there, and its
+    /// slope in the search's unknown; the point into `joint_end`.
+    pub(super) fn joint_residual(&mut self, j: &Joint, theta: f64, omega: f64) -> (f64, f64) {
+        let [_, omega0, tau0] = self.joint_start;
+        let scale = self.ctx.load_scale;
+        let (r, kt) = (j.moment_arm, j.tendon_stiffness);
+        let tau = joint_torque(j, scale, &self.force, theta, omega);
+        // The tendons' joint stiffness r^2 k_t / (1 + k_t S) of each taut chain.
+        let tendons: f64 = (0..2)
+            .filter(|&ch| self.force[ch] > 0.0)
+            .map(|ch| r * r * kt / (1.0 + kt * self.compliance[ch]))
+            .sum();
+        let stiffness = tendons - j.gravity_torque * theta.sin() + scale * j.load_torque_slope;
+        self.joint_end = [theta, omega];
+        if self.half <= 0.0 {
+            (-tau, stiffness)
+        } else {
+            (
+                j.inertia * (omega - omega0) - self.half * (tau0 + tau),
+                j.inertia + self.half * (j.damping + self.half * stiffness),
+            )
+        }
     }
 }
 
@@ -674,80 +699,128 @@ fn loss(c: &WireConsts, t: f64) -> (f64, f64) {
 /// outside the bracket. Returns the last point evaluated, within `tol` of the root (so that
 /// whatever `f` records there is the solution); NaN if `f` is not finite.
 fn increasing_root(mut f: impl FnMut(f64) -> (f64, f64), x0: f64, scale: f64, tol: f64) -> f64 {
-    let (mut lo, mut hi) = (f64::NEG_INFINITY, f64::INFINITY);
-    // Values at the bracket's ends (Illinois-weighted) and the end the last point replaced.
-    let (mut v_lo, mut v_hi) = (f64::NAN, f64::NAN);
-    let mut last_low = None;
-    let mut x = x0;
-    let mut reach = scale;
-    let mut trust = true;
-    let mut confirming = false;
-    // The last Newton step taken, NaN if the last move was not one.
-    let mut newton = f64::NAN;
-    for _ in 0..MAX_ROOT_ITER {
-        let (v, d) = f(x);
+    let mut search = RootSearch::new(x0, scale, tol);
+    loop {
+        let (v, d) = f(search.x());
+        if let Some(root) = search.feed(v, d) {
+            return root;
+        }
+    }
+}
+
+/// [`increasing_root`] one evaluation at a time, so that several searches (a lane group's
+/// joints) can share their evaluations: [`RootSearch::x`] is where to evaluate next,
+/// [`RootSearch::feed`] takes the value and slope there.
+#[derive(Debug, Clone, Copy)]
+pub(super) struct RootSearch {
+    tol: f64,
+    /// The bracket so far and its ends' values (Illinois-weighted), and which end the last
+    /// point replaced.
+    lo: f64,
+    hi: f64,
+    v_lo: f64,
+    v_hi: f64,
+    last_low: Option<bool>,
+    x: f64,
+    reach: f64,
+    trust: bool,
+    confirming: bool,
+    /// The last Newton step taken, NaN if the last move was not one.
+    newton: f64,
+    evaluations: u32,
+}
+
+impl RootSearch {
+    pub(super) fn new(x0: f64, scale: f64, tol: f64) -> Self {
+        RootSearch {
+            tol,
+            lo: f64::NEG_INFINITY,
+            hi: f64::INFINITY,
+            v_lo: f64::NAN,
+            v_hi: f64::NAN,
+            last_low: None,
+            x: x0,
+            reach: scale,
+            trust: true,
+            confirming: false,
+            newton: f64::NAN,
+            evaluations: 0,
+        }
+    }
+
+    /// The point to evaluate next.
+    pub(super) fn x(&self) -> f64 {
+        self.x
+    }
+
+    /// The value `v` and slope `d` of the function at [`RootSearch::x`]: the root once found
+    /// (NaN if `v` is not finite), else `None` and the next point to evaluate.
+    pub(super) fn feed(&mut self, v: f64, d: f64) -> Option<f64> {
+        let tol = self.tol;
+        let x = self.x;
         if !v.is_finite() {
-            return f64::NAN;
+            return Some(f64::NAN);
         }
         if v == 0.0 {
-            return x;
+            return Some(x);
         }
         let low = v < 0.0;
         if low {
-            lo = x;
-            v_lo = v;
+            self.lo = x;
+            self.v_lo = v;
         } else {
-            hi = x;
-            v_hi = v;
+            self.hi = x;
+            self.v_hi = v;
         }
-        if last_low == Some(low) {
+        if self.last_low == Some(low) {
             if low {
-                v_hi *= 0.5;
+                self.v_hi *= 0.5;
             } else {
-                v_lo *= 0.5;
+                self.v_lo *= 0.5;
             }
         }
-        last_low = Some(low);
-        if hi - lo <= tol {
-            return x;
+        self.last_low = Some(low);
+        if self.hi - self.lo <= tol {
+            return Some(x);
         }
-        if confirming {
+        if self.confirming {
             // The confirming step did not close the bracket: the slope misled.
-            trust = false;
-            confirming = false;
+            self.trust = false;
+            self.confirming = false;
         }
         let dir = if v < 0.0 { 1.0 } else { -1.0 };
-        let mut step = if trust && d > 0.0 && d.is_finite() {
+        let mut step = if self.trust && d > 0.0 && d.is_finite() {
             -v / d
         } else {
             f64::NAN
         };
         if step.abs() <= 0.5 * tol {
-            if step.abs() <= 0.1 * newton.abs() && step.abs() <= 1e-3 * tol {
+            if step.abs() <= 0.1 * self.newton.abs() && step.abs() <= 1e-3 * tol {
                 // Quadratic convergence (a step a tenth of the last or less): the error at `x`
                 // is about this step, far below `tol` (a thousandth: room for a slope that jumps
                 // at a kink between `x` and the root, as at a branch's frontier). A misleading
                 // slope converges linearly, with steps that shrink by less, and is confirmed as
                 // below.
-                return x;
+                return Some(x);
             }
             // Half a tolerance beyond the Newton point: if it closes the bracket, the bracket
             // is at most `tol` wide and the root is found with this one evaluation.
             step += 0.5 * tol * dir;
-            confirming = true;
+            self.confirming = true;
         }
-        newton = f64::NAN;
+        self.newton = f64::NAN;
+        let (lo, hi) = (self.lo, self.hi);
         let bracketed = lo.is_finite() && hi.is_finite();
         let next = if bracketed {
             let n = x + step;
             if n > lo && n < hi {
-                if !confirming {
-                    newton = step;
+                if !self.confirming {
+                    self.newton = step;
                 }
                 n
             } else {
-                confirming = false;
-                let fp = (lo * v_hi - hi * v_lo) / (v_hi - v_lo);
+                self.confirming = false;
+                let fp = (lo * self.v_hi - hi * self.v_lo) / (self.v_hi - self.v_lo);
                 if fp > lo && fp < hi {
                     fp
                 } else {
@@ -756,18 +829,23 @@ fn increasing_root(mut f: impl FnMut(f64) -> (f64, f64), x0: f64, scale: f64, to
             }
         } else {
             // One side open: Newton within a growing reach, or a step of that reach.
+            let reach = self.reach;
             let s = if step.is_finite() {
-                if !confirming && step.abs() <= reach * 1e3 {
-                    newton = step;
+                if !self.confirming && step.abs() <= reach * 1e3 {
+                    self.newton = step;
                 }
                 step.clamp(-reach * 1e3, reach * 1e3)
             } else {
                 dir * reach
             };
-            reach *= 2.0;
+            self.reach *= 2.0;
             x + s
         };
-        x = next;
+        self.x = next;
+        self.evaluations += 1;
+        if self.evaluations >= MAX_ROOT_ITER {
+            return Some(self.x);
+        }
+        None
     }
-    x
 }

@@ -25,7 +25,7 @@ use crate::num::Real;
 use crate::physics::brinson::{
     BrinsonState, LawOf, PhasesOf, StateOf, StressEquationOf, STRESS_TOLERANCE,
 };
-use crate::system::{joint_pretension, K_FLOOR};
+use crate::system::{joint_pretension, SystemCtx, K_FLOOR};
 
 /// Iterations at most before the nested roots take over.
 const MAX_NEWTON: u32 = 12;
@@ -586,7 +586,12 @@ fn loss<R: Real>(w: &WireIn<R>, t: R) -> (R, R) {
     )
 }
 
-impl System<'_> {
+impl<'a> System<'a> {
+    /// The system's surroundings.
+    pub(in crate::bank::brinson) fn ctx(&self) -> &'a SystemCtx<'a> {
+        self.ctx
+    }
+
     /// What [`iterate`] reads of wire `w` that a call does not change.
     pub(in crate::bank::brinson) fn newton_wire(&self, w: usize) -> WireIn<f64> {
         let c = &self.ctx.consts[w];
