@@ -1,7 +1,8 @@
 //! One call on one block: systems go through the lane kernel a lane group at a time when they
 //! can (fixed-step RK4, averaged PWM, no joint or prescribed load or temperature, same time;
-//! sheathed ones through `sheathed`'s coupling around it), alone otherwise. The group size and
-//! instruction set are [`crate::dispatch`]'s choice.
+//! sheathed ones through `sheathed`'s coupling around it; `brinson` ones through
+//! `brinson::lanes`), alone otherwise. The group size and instruction set are
+//! [`crate::dispatch`]'s choice.
 
 use super::brinson::lanes::BrinsonLaneWork;
 use super::sheathed::SheathLaneWork;
