@@ -124,6 +124,22 @@ pub trait Real:
     }
 }
 
+/// `Default` for a struct of lane values, every field its default, `#[inline(always)]`: a derived
+/// `Default` is only `#[inline]`, and left out of line it would build vector registers outside
+/// the dispatched kernels' target-feature functions (`tests/test_simd_levels.py` checks the
+/// extension for that).
+macro_rules! lane_default {
+    ($t:ident { $($f:ident),* $(,)? }) => {
+        impl<R: Default> Default for $t<R> {
+            #[inline(always)]
+            fn default() -> Self {
+                $t { $($f: Default::default()),* }
+            }
+        }
+    };
+}
+pub(crate) use lane_default;
+
 /// The values of `N` systems of a lane group, one per lane: what the lane kernel needs beyond
 /// [`Real`] to move systems in and out of lanes.
 pub trait LaneVec<const N: usize>: Real {

@@ -5,8 +5,12 @@
 //! whose iteration does not converge (the nested roots) stay per system; a system gets in a
 //! lane the bits it gets alone, because the iteration is the same code at `f64`.
 //!
-//! Used for fixed steps in lock-step: averaged PWM, a chain-wise load (constant, spring,
-//! table), no prescribed temperature, bare or (for the wires' step of each coupling interval,
+//! On a joint every system keeps its own search for the joint's rate (a resumable root,
+//! `step::RootSearch`), and each round balances both chains of every system still searching
+//! on the lanes.
+//!
+//! Used for fixed steps in lock-step: averaged PWM, a constant, spring, table or joint load, no
+//! prescribed temperature, bare or (for the wires' step of each coupling interval,
 //! `bank::sheathed`) sheathed; everything else goes one system at a time
 //! (`super::integrate_alone`).
 
@@ -54,6 +58,8 @@ pub(in crate::bank) struct BrinsonLaneWork<L> {
 }
 
 impl<L: crate::num::Real> BrinsonLaneWork<L> {
+    // Inlined into the dispatched kernels: it builds lane values.
+    #[inline(always)]
     pub(in crate::bank) fn new(topo: &crate::topology::Topology) -> Self {
         let (m, wps) = (topo.sds_per_chain, topo.wires_per_sds());
         BrinsonLaneWork {
@@ -260,7 +266,11 @@ fn balance_chain<const N: usize, L: LaneVec<N>>(
     let topo = ctx.topo;
     let (m, wps) = (topo.sds_per_chain, topo.wires_per_sds());
     let per_chain = m * wps;
-    let converged: [Option<f64>; N] = match newton::ChainLoad::of(ctx.load) {
+    let chains: [_; N] = std::array::from_fn(|l| systems[l].newton_chain(ch, geo[l]));
+    // Without tension (the wires at rest) the iteration does not start: no gathers then.
+    let tense: [bool; N] = std::array::from_fn(|l| on[l] && chains[l].tense());
+    let load = newton::ChainLoad::of(ctx.load).filter(|_| tense.iter().any(|&t| t));
+    let converged: [Option<f64>; N] = match load {
         Some(load) => {
             let w0 = ch * per_chain;
             for (i, step) in lw.steps.iter_mut().enumerate() {
@@ -270,9 +280,8 @@ fn balance_chain<const N: usize, L: LaneVec<N>>(
             lw.x0.clear();
             lw.x0
                 .extend((0..m).map(|k| L::from_fn(|l| systems[l].contraction(ch * m + k))));
-            let chains: [_; N] = std::array::from_fn(|l| systems[l].newton_chain(ch, geo[l]));
             let chain = newton::ChainIn::gather(&chains);
-            let active = L::from_fn(|l| if on[l] { 1.0 } else { 0.0 }).gt(L::splat(0.5));
+            let active = L::from_fn(|l| if tense[l] { 1.0 } else { 0.0 }).gt(L::splat(0.5));
             let (conv, f) = newton::iterate(
                 &lw.wires[w0..w0 + per_chain],
                 &lw.steps,

@@ -10,7 +10,7 @@
 //! kernel ([`sin_band`]), not libm, so that every instruction set gives the same bits.
 
 use super::{Branch, BrinsonLaw, BrinsonState, Mechanism, ModulusRule, Phases, StressEquation};
-use crate::num::Real;
+use crate::num::{lane_default, Real};
 use crate::system::{sin_band, sin_quarter};
 use std::f64::consts::{FRAC_PI_2, PI};
 
@@ -47,7 +47,7 @@ impl Mechanism {
 }
 
 /// A law's constants, one law per lane.
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) struct LawOf<R> {
     e_a: R,
     e_m: R,
@@ -496,7 +496,7 @@ fn pick<R: Real>(
 }
 
 /// A branch's memory ([`Branch`]), one wire per lane.
-#[derive(Debug, Clone, Copy, Default)]
+#[derive(Debug, Clone, Copy)]
 pub(crate) struct BranchOf<R> {
     pub angle: R,
     pub xi_s: R,
@@ -530,7 +530,7 @@ impl<R: Real> BranchOf<R> {
 }
 
 /// A wire's phase state ([`BrinsonState`]), one wire per lane.
-#[derive(Debug, Clone, Copy, Default)]
+#[derive(Debug, Clone, Copy)]
 pub(crate) struct StateOf<R> {
     pub xi_s: R,
     pub xi_t: R,
@@ -590,7 +590,7 @@ impl<R: Real> StateOf<R> {
 
 /// Phase fractions and their derivatives ([`Phases`]), one wire per lane; the mechanism as a
 /// code (`CODE_*`).
-#[derive(Debug, Clone, Copy, Default)]
+#[derive(Debug, Clone, Copy)]
 pub(crate) struct PhasesOf<R> {
     pub xi_s: R,
     pub xi_t: R,
@@ -660,7 +660,7 @@ impl<R: Real> PhasesOf<R> {
 }
 
 /// The stress equation at a trial point ([`StressEquation`]), one wire per lane.
-#[derive(Debug, Clone, Copy, Default)]
+#[derive(Debug, Clone, Copy)]
 pub(crate) struct StressEquationOf<R> {
     pub phases: PhasesOf<R>,
     pub residual: R,
@@ -682,3 +682,51 @@ impl<R: Real> StressEquationOf<R> {
         }
     }
 }
+
+lane_default!(LawOf {
+    e_a,
+    e_m,
+    eps_l,
+    c_a,
+    c_m,
+    m_s,
+    m_f,
+    a_s,
+    s_s,
+    s_f,
+    theta,
+    t_ref,
+    a_a,
+    a_m,
+    band,
+    reuss
+});
+lane_default!(BranchOf {
+    angle,
+    xi_s,
+    xi_t,
+    front
+});
+lane_default!(StateOf {
+    xi_s,
+    xi_t,
+    reverse,
+    detwin,
+    thermal
+});
+lane_default!(PhasesOf {
+    xi_s,
+    xi_t,
+    mechanism,
+    dxi_s_dsigma,
+    dxi_t_dsigma,
+    dxi_s_dt,
+    dxi_t_dt
+});
+lane_default!(StressEquationOf {
+    phases,
+    residual,
+    dr_dsigma,
+    dr_dt,
+    modulus
+});

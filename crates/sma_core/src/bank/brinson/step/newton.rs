@@ -21,7 +21,7 @@
 
 use super::{Eval, System, F_TOL, T_TOL, X_TOL};
 use crate::load::Load;
-use crate::num::Real;
+use crate::num::{lane_default, Real};
 use crate::physics::brinson::{
     BrinsonState, LawOf, PhasesOf, StateOf, StressEquationOf, STRESS_TOLERANCE,
 };
@@ -31,7 +31,7 @@ use crate::system::{joint_pretension, SystemCtx, K_FLOOR};
 const MAX_NEWTON: u32 = 12;
 
 /// What the iteration reads of one wire that a call does not change: its law and constants.
-#[derive(Debug, Clone, Copy, Default)]
+#[derive(Debug, Clone, Copy)]
 pub(in crate::bank::brinson) struct WireIn<R> {
     pub law: LawOf<R>,
     pub length: R,
@@ -79,7 +79,7 @@ impl<R: Real> WireIn<R> {
 
 /// What the iteration reads of one wire at a step: its phase state, the step's start and the
 /// iteration's start.
-#[derive(Debug, Clone, Copy, Default)]
+#[derive(Debug, Clone, Copy)]
 pub(in crate::bank::brinson) struct StepIn<R> {
     pub state: StateOf<R>,
     /// The step's start: temperature, martensite fraction, heat without the end's loss,
@@ -165,8 +165,16 @@ impl<R: Real> ChainIn<R> {
     }
 }
 
+impl ChainIn<f64> {
+    /// Whether the chain has the tension [`iterate`] starts from (without, it does not try).
+    #[inline]
+    pub(in crate::bank::brinson) fn tense(&self) -> bool {
+        self.force > F_TOL
+    }
+}
+
 /// One wire in the iteration.
-#[derive(Debug, Clone, Copy, Default)]
+#[derive(Debug, Clone, Copy)]
 pub(in crate::bank::brinson) struct WireIter<R> {
     t: R,
     sigma: R,
@@ -184,7 +192,7 @@ pub(in crate::bank::brinson) struct WireIter<R> {
 
 /// One SDS in the iteration: its contraction, its force balance's residual `R` (with the wires'
 /// updates at `dx = 0`) and its stiffness `K`, so that `dx = -(dF + R)/K`.
-#[derive(Debug, Clone, Copy, Default)]
+#[derive(Debug, Clone, Copy)]
 pub(in crate::bank::brinson) struct SdsIter<R> {
     pub x: R,
     r: R,
@@ -192,7 +200,7 @@ pub(in crate::bank::brinson) struct SdsIter<R> {
 }
 
 /// A converged wire as the nested roots leave it ([`Eval`]), one wire per lane.
-#[derive(Debug, Clone, Copy, Default)]
+#[derive(Debug, Clone, Copy)]
 pub(in crate::bank::brinson) struct EvalOf<R> {
     t: R,
     sigma: R,
@@ -238,6 +246,8 @@ pub(in crate::bank::brinson) struct ChainIter<R> {
 }
 
 impl<R: Real> ChainIter<R> {
+    // Inlined into the dispatched kernels: it builds lane values.
+    #[inline(always)]
     pub(in crate::bank::brinson) fn new(sds: usize, wires_per_sds: usize) -> Self {
         ChainIter {
             wires: vec![WireIter::default(); sds * wires_per_sds],
@@ -716,3 +726,54 @@ impl<'a> System<'a> {
         self.force[ch] = f;
     }
 }
+
+lane_default!(WireIn {
+    law,
+    length,
+    austenite_length,
+    area,
+    heat_capacity,
+    latent_energy,
+    h0,
+    h2,
+    surface,
+    ambient,
+    eps_r
+});
+lane_default!(StepIn {
+    state,
+    t0,
+    xi0,
+    q,
+    held,
+    plastic,
+    unrecoverable,
+    t,
+    sigma
+});
+lane_default!(WireIter {
+    t,
+    sigma,
+    slack,
+    eq,
+    x,
+    eps,
+    a,
+    b,
+    c,
+    e
+});
+lane_default!(SdsIter { x, r, k });
+lane_default!(EvalOf {
+    t,
+    sigma,
+    phases,
+    slack,
+    stiffness,
+    length,
+    x,
+    eps,
+    dt_dx,
+    dsigma_deps,
+    dsigma_dt
+});
