@@ -11,18 +11,28 @@ squares slope of ns per wire-step against the shell count, in wall time and in C
 process's, over every thread: on a shared machine the steadier figure). The script measures whatever path
 each mode takes in the build it runs on (lane kernel or one system at a time).
 
-    python -m benches.modes [--systems 512] [--span 0.02] [--repeats 5] [--quick]
-                            [--json benches/modes.json] [--md benches/RESULTS_modes.md]
+The banks live in a worker process of this interpreter. With ``--lanes-off`` a second worker
+runs the same banks with ``AMM_LANES=off`` (the scalar path: the switch is read once per process),
+call for call after the first (the order alternating by repeat), so both paths advance the same
+states under the same load; the tables add its wire-steps per CPU-second, the ratio of the paths
+(per repeat, median and spread) and whether both ended on the same bits.
+
+    python -m benches.modes [--systems 512] [--span 0.02] [--repeats 5] [--quick] [--lanes-off]
+                            [--only SUBSTRING ...] [--json benches/modes.json]
+                            [--md benches/RESULTS_modes.md]
 """
 
 from __future__ import annotations
 
 import argparse
 import datetime
+import hashlib
 import json
 import os
+import shlex
+import subprocess
+import sys
 import time
-from collections.abc import Callable
 from pathlib import Path
 
 import amm
@@ -34,6 +44,7 @@ N_WIRES = 8
 DT = 1e-4
 SHELLS = (2, 4, 8, 16)
 HERE = Path(__file__).resolve().parent
+BARE = "liang_rogers, RK4, averaged PWM"
 
 
 def _joint() -> amm.Load:
@@ -52,17 +63,19 @@ def modes() -> dict[str, tuple[dict, dict]]:
     """Every mode: (bank options, advance options)."""
     rk4 = {"method": "rk4", "dt": DT}
     spring = {"load": amm.Load.bias_spring(500.0)}
+    brinson = {"constitutive": "brinson"}
     out: dict[str, tuple[dict, dict]] = {
-        "liang_rogers, RK4, averaged PWM": (spring, rk4),
+        BARE: (spring, rk4),
         "liang_rogers, adaptive DP5 (rtol = atol = 1e-6)": (
             spring, {"method": "adaptive", "rtol": 1e-6, "atol": 1e-6}),
         "liang_rogers, RK4, resolved PWM (1 ms period)": (
             spring, {**rk4, "pwm": "resolved", "pwm_period": 1e-3}),
         "liang_rogers, RK4, joint (the ankle, 2 x 8 wires)": ({"load": _joint()}, rk4),
         "liang_rogers, RK4, prescribed displacement": ({"load": _prescribed()}, rk4),
-        "brinson, RK4": ({**spring, "constitutive": "brinson"}, rk4),
+        "brinson, RK4": ({**spring, **brinson}, rk4),
         "brinson, RK4, sheath 8 shells": (
-            {**spring, "constitutive": "brinson", "sheath": amm.Sheath.ecoflex_00_30(shells=8)}, rk4),
+            {**spring, **brinson, "sheath": amm.Sheath.ecoflex_00_30(shells=8)}, rk4),
+        "brinson, RK4, joint (the ankle, 2 x 8 wires)": ({"load": _joint(), **brinson}, rk4),
     }
     for s in SHELLS:
         out[f"liang_rogers, RK4, sheath {s} shells"] = (
@@ -70,6 +83,17 @@ def modes() -> dict[str, tuple[dict, dict]]:
     out["liang_rogers, RK4, sheath (default shells)"] = (
         {**spring, "sheath": amm.Sheath.ecoflex_00_30()}, rk4)
     return out
+
+
+def selected(quick: bool, only: list[str] | None) -> list[str]:
+    """The modes to run: all, or (`quick`) without the costliest sheaths, or those whose name
+    contains one of `only` (bare liang_rogers always, the ratios' reference)."""
+    names = list(modes())
+    if quick:
+        names = [k for k in names if "16 shells" not in k and "default" not in k]
+    if only:
+        names = [k for k in names if k == BARE or any(s in k for s in only)]
+    return names
 
 
 def build(n: int, options: dict) -> amm.WireBank | str:
@@ -82,78 +106,163 @@ def build(n: int, options: dict) -> amm.WireBank | str:
     return bank
 
 
-def run(n: int, span: float, repeats: int, quick: bool) -> dict:
+def worker(n: int, span: float, names: list[str]) -> None:
+    """Build the banks, say which (and why not), then answer each line of stdin: `[mode, threads]`
+    with `[wall, cpu, wire-steps]` of one call, `"digest"` with a hash of every bank's state."""
     configs = modes()
-    if quick:
-        configs = {k: v for k, v in configs.items() if "16 shells" not in k and "default" not in k}
     banks: dict[str, amm.WireBank] = {}
     skipped: dict[str, str] = {}
-    for k, (bank_opts, _) in configs.items():
-        b = build(n, bank_opts)
+    for k in names:
+        b = build(n, configs[k][0])
         if isinstance(b, str):
             skipped[k] = b
         else:
             banks[k] = b
-    def call(bank: amm.WireBank, adv: dict, threads: int) -> Callable[[], object]:
-        return lambda: bank.advance(span, current=1.2, duty=0.3, threads=threads, **adv)
+    shape = {k: {"wires": int(b.temperature.shape[1]),
+                 "shells": int(b.sheath_temperature.shape[2]) if b.sheath_temperature.size else 0}
+             for k, b in banks.items()}
+    print(json.dumps({"banks": shape, "skipped": skipped}), flush=True)
+    for line in sys.stdin:
+        ask = json.loads(line)
+        if ask == "digest":
+            digest = {}
+            for k, b in banks.items():
+                h = hashlib.sha256()
+                for q in (b.temperature, b.martensite_fraction, b.contraction):
+                    h.update(np.ascontiguousarray(q).tobytes())
+                digest[k] = h.hexdigest()
+            print(json.dumps(digest), flush=True)
+            continue
+        k, threads = ask
+        bank = banks[k]
+        t0, c0 = time.perf_counter(), time.process_time()
+        bank.advance(span, current=1.2, duty=0.3, threads=threads, **configs[k][1])
+        wall, cpu = time.perf_counter() - t0, time.process_time() - c0
+        print(json.dumps([wall, cpu, float(np.sum(bank.steps)) * bank.temperature.shape[1]]), flush=True)
 
-    jobs = {f"{k}|{t}": call(b, configs[k][1], t) for t in (1, 2) for k, b in banks.items()}
-    for fn in jobs.values():  # one untimed call each
-        fn()
-    walls: dict[str, list[float]] = {k: [] for k in jobs}
-    cpus: dict[str, list[float]] = {k: [] for k in jobs}
-    work: dict[str, list[float]] = {k: [] for k in jobs}
-    with Progress(repeats * len(jobs), desc="modes", unit="calls") as bar:
-        for _ in range(repeats):
-            for k, fn in jobs.items():
-                t0, c0 = time.perf_counter(), time.process_time()
-                fn()
-                walls[k].append(time.perf_counter() - t0)
-                cpus[k].append(time.process_time() - c0)
-                b = banks[k.split("|")[0]]
-                work[k].append(float(np.sum(b.steps)) * b.temperature.shape[1])
-                bar.update(1)
+
+class Worker:
+    """The banks in a process of their own; `lanes=False` sets `AMM_LANES=off` for it, `None`
+    leaves the environment as it is."""
+
+    def __init__(self, n: int, span: float, names: list[str], lanes: bool | None) -> None:
+        env = dict(os.environ)
+        if lanes is not None:
+            env.pop("AMM_LANES", None)
+            if not lanes:
+                env["AMM_LANES"] = "off"
+        cmd = [sys.executable, str(Path(__file__).resolve()), "--worker", "--systems", str(n),
+               "--span", repr(span), "--names", json.dumps(names)]
+        self.proc = subprocess.Popen(cmd, text=True, stdin=subprocess.PIPE, stdout=subprocess.PIPE, env=env)
+        self.info = json.loads(self._read())
+
+    def _read(self) -> str:
+        assert self.proc.stdout is not None
+        line = self.proc.stdout.readline()
+        if not line:
+            raise SystemExit(f"the modes worker stopped (exit {self.proc.wait()})")
+        return line
+
+    def ask(self, what: object) -> object:
+        assert self.proc.stdin is not None
+        self.proc.stdin.write(json.dumps(what) + "\n")
+        self.proc.stdin.flush()
+        return json.loads(self._read())
+
+    def close(self) -> None:
+        if self.proc.stdin is not None:
+            self.proc.stdin.close()
+        self.proc.wait(timeout=60)
+
+
+def rows_of(times: dict[str, list[list[float]]], shape: dict, n: int, span: float) -> dict[str, dict]:
+    """Per mode and thread count: wall rate median (min-max), wire-s/s, CPU ns per wire-step and
+    wire-steps per CPU-second."""
     rows: dict[str, dict] = {}
-    for k in banks:
-        b = banks[k]
-        row: dict = {"wires": int(b.temperature.shape[1]),
-                     "shells": int(b.sheath_temperature.shape[2]) if b.sheath_temperature.size else 0}
+    for k, s in shape.items():
+        row: dict = dict(s)
         for t in (1, 2):
-            w = np.asarray(walls[f"{k}|{t}"])
-            r = np.asarray(work[f"{k}|{t}"]) / w
-            c = np.asarray(cpus[f"{k}|{t}"]) / np.asarray(work[f"{k}|{t}"])
+            wall, cpu, work = np.asarray(times[f"{k}|{t}"]).T
+            r = work / wall
             row[f"{t}T"] = {"median": float(np.median(r)), "min": float(r.min()), "max": float(r.max()),
-                            "wire_s_per_s": n * row["wires"] * span / float(np.median(w)),
-                            "cpu_ns_per_wire_step": 1e9 * float(np.median(c))}
+                            "wire_s_per_s": n * s["wires"] * span / float(np.median(wall)),
+                            "cpu_ns_per_wire_step": 1e9 * float(np.median(cpu / work)),
+                            "wire_steps_per_cpu_s": float(np.median(work / cpu))}
         rows[k] = row
-    out: dict = {"modes": rows, "skipped": skipped}
+    return rows
+
+
+def sheath_cost(rows: dict[str, dict]) -> dict:
+    """The sheath's cost per shell: least squares of ns per wire-step against the shell count."""
+    out: dict = {}
     sheathed = [s for s in SHELLS if f"liang_rogers, RK4, sheath {s} shells" in rows]
-    if len(sheathed) >= 2:
-        for t in (1, 2):
-            cast = [rows[f"liang_rogers, RK4, sheath {s} shells"][f"{t}T"] for s in sheathed]
-            ns = [1e9 / r["median"] for r in cast]
-            slope, intercept = np.polyfit(sheathed, ns, 1)
-            cpu = [r["cpu_ns_per_wire_step"] for r in cast]
-            cpu_slope, cpu_intercept = np.polyfit(sheathed, cpu, 1)
-            bare = rows["liang_rogers, RK4, averaged PWM"][f"{t}T"]
-            out[f"sheath_{t}T"] = {"shells": sheathed, "ns_per_wire_step_per_shell": float(slope),
-                                   "ns_per_wire_step_at_0_shells": float(intercept),
-                                   "bare_ns_per_wire_step": 1e9 / bare["median"],
-                                   "cpu_ns_per_wire_step_per_shell": float(cpu_slope),
-                                   "cpu_ns_per_wire_step_at_0_shells": float(cpu_intercept),
-                                   "bare_cpu_ns_per_wire_step": bare["cpu_ns_per_wire_step"]}
+    if len(sheathed) < 2 or BARE not in rows:
+        return out
+    for t in (1, 2):
+        cast = [rows[f"liang_rogers, RK4, sheath {s} shells"][f"{t}T"] for s in sheathed]
+        ns = [1e9 / r["median"] for r in cast]
+        slope, intercept = np.polyfit(sheathed, ns, 1)
+        cpu = [r["cpu_ns_per_wire_step"] for r in cast]
+        cpu_slope, cpu_intercept = np.polyfit(sheathed, cpu, 1)
+        bare = rows[BARE][f"{t}T"]
+        out[f"sheath_{t}T"] = {"shells": sheathed, "ns_per_wire_step_per_shell": float(slope),
+                               "ns_per_wire_step_at_0_shells": float(intercept),
+                               "bare_ns_per_wire_step": 1e9 / bare["median"],
+                               "cpu_ns_per_wire_step_per_shell": float(cpu_slope),
+                               "cpu_ns_per_wire_step_at_0_shells": float(cpu_intercept),
+                               "bare_cpu_ns_per_wire_step": bare["cpu_ns_per_wire_step"]}
     return out
 
 
-HEADLINE = ("liang_rogers, RK4, averaged PWM", "brinson, RK4", "brinson, RK4, sheath 8 shells",
-            "liang_rogers, RK4, sheath 8 shells")
+def run(n: int, span: float, repeats: int, names: list[str], lanes_off: bool) -> dict:
+    paths = {"lanes": Worker(n, span, names, True if lanes_off else None)}
+    if lanes_off:
+        paths["scalar path"] = Worker(n, span, names, False)
+    shape = paths["lanes"].info["banks"]
+    jobs = [(k, t) for t in (1, 2) for k in shape]
+    for w in paths.values():  # one untimed call each
+        for job in jobs:
+            w.ask(job)
+    times: dict[str, dict[str, list]] = {p: {f"{k}|{t}": [] for k, t in jobs} for p in paths}
+    with Progress(repeats * len(jobs) * len(paths), desc="modes", unit="calls") as bar:
+        for r in range(repeats):
+            order = list(paths) if r % 2 == 0 else list(paths)[::-1]
+            for k, t in jobs:
+                for p in order:
+                    times[p][f"{k}|{t}"].append(paths[p].ask([k, t]))
+                    bar.update(1)
+    digests = {p: w.ask("digest") for p, w in paths.items()}
+    for w in paths.values():
+        w.close()
+    rows = rows_of(times["lanes"], shape, n, span)
+    out: dict = {"modes": rows, "skipped": paths["lanes"].info["skipped"], **sheath_cost(rows)}
+    if lanes_off:
+        out["scalar_path"] = {"modes": rows_of(times["scalar path"], shape, n, span)}
+        ratio = {}
+        for k in shape:
+            ratio[k] = {}
+            for t in (1, 2):
+                on, off = (np.asarray(times[p][f"{k}|{t}"]).T for p in ("lanes", "scalar path"))
+                # the two paths do the same work call for call: the ratio of rates is off's time / on's
+                for clock, i in (("cpu", 1), ("wall", 0)):
+                    q = off[i] / on[i]
+                    ratio[k][f"{t}T_{clock}"] = {"median": float(np.median(q)), "min": float(q.min()),
+                                                 "max": float(q.max())}
+        out["lanes_over_scalar"] = ratio
+        out["same_bits"] = {k: digests["lanes"][k] == digests["scalar path"][k] for k in shape}
+    return out
+
+
+HEADLINE = (BARE, "brinson, RK4", "brinson, RK4, sheath 8 shells",
+            "liang_rogers, RK4, sheath 8 shells", "liang_rogers, RK4, joint (the ankle, 2 x 8 wires)",
+            "brinson, RK4, joint (the ankle, 2 x 8 wires)")
 
 
 def headline(res: dict) -> list[str]:
-    """The laws bare and with the paper's 8-shell cast, against bare liang_rogers in the same run."""
+    """The laws bare, with the paper's 8-shell cast and on the joint, against bare liang_rogers in
+    the same run."""
     rows = res["modes"]
-    base = HEADLINE[0]
-    if base not in rows:
+    if BARE not in rows:
         return []
     lines = ["| mode | wire-steps/s, 1 thread | x bare liang_rogers | 2 threads | x bare liang_rogers "
              "| CPU ns per wire-step, 1 thread |",
@@ -162,9 +271,28 @@ def headline(res: dict) -> list[str]:
         if k not in rows:
             continue
         r = rows[k]
-        ratio = [r[f"{t}T"]["median"] / rows[base][f"{t}T"]["median"] for t in (1, 2)]
+        ratio = [r[f"{t}T"]["median"] / rows[BARE][f"{t}T"]["median"] for t in (1, 2)]
         lines.append(f"| {k} | {r['1T']['median']:.2e} | {ratio[0]:.3f} | {r['2T']['median']:.2e} | "
                      f"{ratio[1]:.3f} | {r['1T']['cpu_ns_per_wire_step']:.0f} |")
+    return lines
+
+
+def lanes_table(res: dict) -> list[str]:
+    """Lanes against the scalar path, per mode: CPU and wall rates, their ratio."""
+    on, off = res["modes"], res["scalar_path"]["modes"]
+    ratio, same = res["lanes_over_scalar"], res["same_bits"]
+    lines = ["| mode | wires | lanes, wire-steps/CPU-s (1 thread) | scalar path | lanes / scalar (min-max) "
+             "| lanes x bare liang_rogers lanes | wall, 1 thread: lanes / scalar | 2 threads | same bits |",
+             "|---|---:|---:|---:|---:|---:|---:|---:|---|"]
+    base = on[BARE]["1T"]["wire_steps_per_cpu_s"]
+    for k, r in on.items():
+        c = ratio[k]["1T_cpu"]
+        lines.append(
+            f"| {k} | {r['wires']} | {r['1T']['wire_steps_per_cpu_s']:.2e} | "
+            f"{off[k]['1T']['wire_steps_per_cpu_s']:.2e} | {c['median']:.2f}x ({c['min']:.2f}-{c['max']:.2f}) | "
+            f"{r['1T']['wire_steps_per_cpu_s'] / base:.3f} | {r['1T']['median']:.2e} / {off[k]['1T']['median']:.2e} "
+            f"({ratio[k]['1T_wall']['median']:.2f}x) | {r['2T']['median']:.2e} / {off[k]['2T']['median']:.2e} "
+            f"({ratio[k]['2T_wall']['median']:.2f}x) | {'yes' if same[k] else '**no**'} |")
     return lines
 
 
@@ -177,17 +305,30 @@ def markdown(res: dict) -> str:
     lines = [
         "# amm per mode",
         "",
-        f"`python -m benches.modes` ({m['date']} UTC) on **{m['cpu']}** ({m['cpus']} CPUs; lane level "
-        f"{m['simd_level']}), load average {m['load_average_start'][0]:.1f} at the start and "
+        f"`{('python -m benches.modes ' + m['args']).strip()}` ({m['date']} UTC) on **{m['cpu']}** ({m['cpus']} CPUs; "
+        f"lane level {m['simd_level']}), load average {m['load_average_start'][0]:.1f} at the start and "
         f"{m['load_average_end'][0]:.1f} at the end. {m['systems']} systems, {m['span_s']} s per call "
         f"(RK4 dt = {DT:g} s), {m['repeats']} interleaved repeats; wire-steps/s median (min-max), and "
         "simulated wire-seconds per wall-second at the median. On a shared machine only same-run "
         "ratios count; the kernel gives every process group a fair share, so 2 threads are faster "
         "than 1 only when a core is free.",
         "",
-        "The issue's three (and the Liang-Rogers law in the same cast), medians:",
+        "The issue's three (and the Liang-Rogers law in the same cast, both laws on the joint), medians:",
         "",
         *headline(res),
+    ]
+    if "scalar_path" in res:
+        lines += [
+            "",
+            "Through the lanes and on the scalar path (`AMM_LANES=off`, a worker process of its own, "
+            "its calls interleaved with the lanes' on the same states), medians over the repeats; "
+            "lanes / scalar is the per-repeat ratio of the two paths' CPU (or wall) time for the same "
+            "call; same bits: every bank's temperatures, martensite fractions and contractions "
+            "identical at the end:",
+            "",
+            *lanes_table(res),
+        ]
+    lines += [
         "",
         "Every mode:",
         "",
@@ -215,20 +356,31 @@ def markdown(res: dict) -> str:
 
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--worker", action="store_true", help=argparse.SUPPRESS)
+    ap.add_argument("--names", default="[]", help=argparse.SUPPRESS)
     ap.add_argument("--systems", type=int, default=512)
     ap.add_argument("--span", type=float, default=0.02, help="seconds per call")
     ap.add_argument("--repeats", type=int, default=5)
     ap.add_argument("--quick", action="store_true", help="fewer shell counts, for a smoke run")
+    ap.add_argument("--lanes-off", action="store_true",
+                    help="also run every mode on the scalar path (AMM_LANES=off), interleaved")
+    ap.add_argument("--only", nargs="*", default=None, metavar="SUBSTRING",
+                    help="only the modes whose name contains one of these (and bare liang_rogers)")
     ap.add_argument("--json", type=Path, default=HERE / "modes.json")
     ap.add_argument("--md", type=Path, default=HERE / "RESULTS_modes.md")
     args = ap.parse_args()
+    if args.worker:
+        worker(args.systems, args.span, json.loads(args.names))
+        return 0
     load0 = os.getloadavg()
-    res = run(args.systems, args.span, args.repeats, args.quick)
+    names = selected(args.quick, args.only)
+    res = run(args.systems, args.span, args.repeats, names, args.lanes_off)
     res["meta"] = {"cpu": cpu_model(), "cpus": os.cpu_count(),
                    "date": datetime.datetime.now(datetime.UTC).strftime("%Y-%m-%d %H:%M"),
                    "simd_level": os.environ.get("AMM_SIMD", "detected"), "systems": args.systems,
                    "span_s": args.span, "repeats": args.repeats, "load_average_start": load0,
-                   "load_average_end": os.getloadavg()}
+                   "load_average_end": os.getloadavg(),
+                   "args": shlex.join(sys.argv[1:])}
     text = markdown(res)
     print(text)
     args.json.write_text(json.dumps(res, indent=1))
