@@ -1,9 +1,11 @@
 """amm's rate per mode: wire-steps/s of every way a bank can advance, same run, interleaved.
 
 The paper's SDS (8 wires against a 500 N/m bias spring; the joint: the ankle's two chains of 8)
-held at 1.2 A and a cycle-averaged duty of 0.3 after 0.05 s of heating at that drive, so that
-the wires are transforming. Every mode runs in turn, repeatedly, at 1 and 2 threads (all under
-the same load of a shared machine); the tables give medians with the spread (min-max).
+held at 1.2 A and a cycle-averaged duty of 0.3 from 0.05 s of heating at that drive on: at 512
+systems and 5 repeats the wires heat from 43 C to A_s (71.5 C) over the first six calls of 0.02 s
+and transform in the later ones (martensite fraction 0.98 to 0.35). Every mode runs in turn,
+repeatedly, at 1 and 2 threads (all under the same load of a shared machine); the tables give
+medians with the spread (min-max).
 Wire-steps/s counts the accepted steps of the call times the wires (the adaptive solver's own
 steps; resolved PWM's steps end at the switch edges too); wire-s/s is simulated wire-seconds
 per wall-second, the figure to compare across modes. The sheath's cost per shell is the least
@@ -15,10 +17,12 @@ The banks live in a worker process of this interpreter. With ``--lanes-off`` a s
 runs the same banks with ``AMM_LANES=off`` (the scalar path: the switch is read once per process),
 call for call after the first (the order alternating by repeat), so both paths advance the same
 states under the same load; the tables add its wire-steps per CPU-second, the ratio of the paths
-(per repeat, median and spread) and whether both ended on the same bits.
+(per repeat, median and spread) and whether both ended on the same bits. The json keeps every
+timed call (wall, CPU seconds, wire-steps) in the order run: the calls advance the same banks, so
+the early repeats heat the wires towards A_s and the later ones find them transforming.
 
     python -m benches.modes [--systems 512] [--span 0.02] [--repeats 5] [--quick] [--lanes-off]
-                            [--only SUBSTRING ...] [--json benches/modes.json]
+                            [--warm 0.05] [--duty 0.3] [--only SUBSTRING ...] [--json benches/modes.json]
                             [--md benches/RESULTS_modes.md]
 """
 
@@ -96,24 +100,24 @@ def selected(quick: bool, only: list[str] | None) -> list[str]:
     return names
 
 
-def build(n: int, options: dict) -> amm.WireBank | str:
-    """A warm bank, or why the mode cannot run in this build."""
+def build(n: int, options: dict, warm: float, duty: float) -> amm.WireBank | str:
+    """A bank after `warm` s at the drive, or why the mode cannot run in this build."""
     try:
         bank = amm.WireBank(amm.WireParams.table_a1(), n, channels_per_sds=N_WIRES, **options)
-        bank.advance(0.05, current=1.2, duty=0.3, dt=DT)
+        bank.advance(warm, current=1.2, duty=duty, dt=DT)
     except (ValueError, amm.errors.ParameterError) as e:
         return str(e)
     return bank
 
 
-def worker(n: int, span: float, names: list[str]) -> None:
+def worker(n: int, span: float, names: list[str], warm: float, duty: float) -> None:
     """Build the banks, say which (and why not), then answer each line of stdin: `[mode, threads]`
     with `[wall, cpu, wire-steps]` of one call, `"digest"` with a hash of every bank's state."""
     configs = modes()
     banks: dict[str, amm.WireBank] = {}
     skipped: dict[str, str] = {}
     for k in names:
-        b = build(n, configs[k][0])
+        b = build(n, configs[k][0], warm, duty)
         if isinstance(b, str):
             skipped[k] = b
         else:
@@ -136,7 +140,7 @@ def worker(n: int, span: float, names: list[str]) -> None:
         k, threads = ask
         bank = banks[k]
         t0, c0 = time.perf_counter(), time.process_time()
-        bank.advance(span, current=1.2, duty=0.3, threads=threads, **configs[k][1])
+        bank.advance(span, current=1.2, duty=duty, threads=threads, **configs[k][1])
         wall, cpu = time.perf_counter() - t0, time.process_time() - c0
         print(json.dumps([wall, cpu, float(np.sum(bank.steps)) * bank.temperature.shape[1]]), flush=True)
 
@@ -145,14 +149,15 @@ class Worker:
     """The banks in a process of their own; `lanes=False` sets `AMM_LANES=off` for it, `None`
     leaves the environment as it is."""
 
-    def __init__(self, n: int, span: float, names: list[str], lanes: bool | None) -> None:
+    def __init__(self, n: int, span: float, names: list[str], lanes: bool | None, warm: float,
+                 duty: float) -> None:
         env = dict(os.environ)
         if lanes is not None:
             env.pop("AMM_LANES", None)
             if not lanes:
                 env["AMM_LANES"] = "off"
         cmd = [sys.executable, str(Path(__file__).resolve()), "--worker", "--systems", str(n),
-               "--span", repr(span), "--names", json.dumps(names)]
+               "--span", repr(span), "--names", json.dumps(names), "--warm", repr(warm), "--duty", repr(duty)]
         self.proc = subprocess.Popen(cmd, text=True, stdin=subprocess.PIPE, stdout=subprocess.PIPE, env=env)
         self.info = json.loads(self._read())
 
@@ -214,10 +219,11 @@ def sheath_cost(rows: dict[str, dict]) -> dict:
     return out
 
 
-def run(n: int, span: float, repeats: int, names: list[str], lanes_off: bool) -> dict:
-    paths = {"lanes": Worker(n, span, names, True if lanes_off else None)}
+def run(n: int, span: float, repeats: int, names: list[str], lanes_off: bool, warm: float = 0.05,
+        duty: float = 0.3) -> dict:
+    paths = {"lanes": Worker(n, span, names, True if lanes_off else None, warm, duty)}
     if lanes_off:
-        paths["scalar path"] = Worker(n, span, names, False)
+        paths["scalar path"] = Worker(n, span, names, False, warm, duty)
     shape = paths["lanes"].info["banks"]
     jobs = [(k, t) for t in (1, 2) for k in shape]
     for w in paths.values():  # one untimed call each
@@ -235,7 +241,8 @@ def run(n: int, span: float, repeats: int, names: list[str], lanes_off: bool) ->
     for w in paths.values():
         w.close()
     rows = rows_of(times["lanes"], shape, n, span)
-    out: dict = {"modes": rows, "skipped": paths["lanes"].info["skipped"], **sheath_cost(rows)}
+    out: dict = {"modes": rows, "skipped": paths["lanes"].info["skipped"], **sheath_cost(rows),
+                 "calls": times}
     if lanes_off:
         out["scalar_path"] = {"modes": rows_of(times["scalar path"], shape, n, span)}
         ratio = {}
@@ -287,12 +294,12 @@ def lanes_table(res: dict) -> list[str]:
     base = on[BARE]["1T"]["wire_steps_per_cpu_s"]
     for k, r in on.items():
         c = ratio[k]["1T_cpu"]
-        lines.append(
-            f"| {k} | {r['wires']} | {r['1T']['wire_steps_per_cpu_s']:.2e} | "
-            f"{off[k]['1T']['wire_steps_per_cpu_s']:.2e} | {c['median']:.2f}x ({c['min']:.2f}-{c['max']:.2f}) | "
-            f"{r['1T']['wire_steps_per_cpu_s'] / base:.3f} | {r['1T']['median']:.2e} / {off[k]['1T']['median']:.2e} "
-            f"({ratio[k]['1T_wall']['median']:.2f}x) | {r['2T']['median']:.2e} / {off[k]['2T']['median']:.2e} "
-            f"({ratio[k]['2T_wall']['median']:.2f}x) | {'yes' if same[k] else '**no**'} |")
+        cpu_on, cpu_off = r["1T"]["wire_steps_per_cpu_s"], off[k]["1T"]["wire_steps_per_cpu_s"]
+        wall = [f"{r[t]['median']:.2e} / {off[k][t]['median']:.2e} ({ratio[k][t + '_wall']['median']:.2f}x)"
+                for t in ("1T", "2T")]
+        lines.append(f"| {k} | {r['wires']} | {cpu_on:.2e} | {cpu_off:.2e} | {c['median']:.2f}x "
+                     f"({c['min']:.2f}-{c['max']:.2f}) | {cpu_on / base:.3f} | {wall[0]} | {wall[1]} | "
+                     f"{'yes' if same[k] else '**no**'} |")
     return lines
 
 
@@ -305,9 +312,11 @@ def markdown(res: dict) -> str:
     lines = [
         "# amm per mode",
         "",
-        f"`{('python -m benches.modes ' + m['args']).strip()}` ({m['date']} UTC) on **{m['cpu']}** ({m['cpus']} CPUs; "
+        f"`{('python -m benches.modes ' + m['args']).strip()}` ({m['date']} UTC) on **{m['cpu']}** "
+        f"({m['cpus']} CPUs; "
         f"lane level {m['simd_level']}), load average {m['load_average_start'][0]:.1f} at the start and "
-        f"{m['load_average_end'][0]:.1f} at the end. {m['systems']} systems, {m['span_s']} s per call "
+        f"{m['load_average_end'][0]:.1f} at the end. {m['systems']} systems at 1.2 A and a duty of "
+        f"{m['duty']:g} from {m['warm_s']:g} s at that drive on, {m['span_s']} s per call "
         f"(RK4 dt = {DT:g} s), {m['repeats']} interleaved repeats; wire-steps/s median (min-max), and "
         "simulated wire-seconds per wall-second at the median. On a shared machine only same-run "
         "ratios count; the kernel gives every process group a fair share, so 2 threads are faster "
@@ -361,6 +370,8 @@ def main() -> int:
     ap.add_argument("--systems", type=int, default=512)
     ap.add_argument("--span", type=float, default=0.02, help="seconds per call")
     ap.add_argument("--repeats", type=int, default=5)
+    ap.add_argument("--warm", type=float, default=0.05, help="seconds at the drive before the calls")
+    ap.add_argument("--duty", type=float, default=0.3, help="the drive's cycle-averaged duty at 1.2 A")
     ap.add_argument("--quick", action="store_true", help="fewer shell counts, for a smoke run")
     ap.add_argument("--lanes-off", action="store_true",
                     help="also run every mode on the scalar path (AMM_LANES=off), interleaved")
@@ -370,15 +381,16 @@ def main() -> int:
     ap.add_argument("--md", type=Path, default=HERE / "RESULTS_modes.md")
     args = ap.parse_args()
     if args.worker:
-        worker(args.systems, args.span, json.loads(args.names))
+        worker(args.systems, args.span, json.loads(args.names), args.warm, args.duty)
         return 0
     load0 = os.getloadavg()
     names = selected(args.quick, args.only)
-    res = run(args.systems, args.span, args.repeats, names, args.lanes_off)
+    res = run(args.systems, args.span, args.repeats, names, args.lanes_off, args.warm, args.duty)
     res["meta"] = {"cpu": cpu_model(), "cpus": os.cpu_count(),
                    "date": datetime.datetime.now(datetime.UTC).strftime("%Y-%m-%d %H:%M"),
                    "simd_level": os.environ.get("AMM_SIMD", "detected"), "systems": args.systems,
-                   "span_s": args.span, "repeats": args.repeats, "load_average_start": load0,
+                   "span_s": args.span, "repeats": args.repeats, "warm_s": args.warm, "duty": args.duty,
+                   "load_average_start": load0,
                    "load_average_end": os.getloadavg(),
                    "args": shlex.join(sys.argv[1:])}
     text = markdown(res)
