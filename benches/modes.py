@@ -1,9 +1,11 @@
 """amm's rate per mode: wire-steps/s of every way a bank can advance, same run, interleaved.
 
 The paper's SDS (8 wires against a 500 N/m bias spring; the joint: the ankle's two chains of 8)
-held at 1.2 A and a cycle-averaged duty of 0.3 from 0.05 s of heating at that drive on: at 512
-systems and 5 repeats the wires heat from 43 C to A_s (71.5 C) over the first six calls of 0.02 s
-and transform in the later ones (martensite fraction 0.98 to 0.35). Every mode runs in turn,
+held at 1.2 A and a cycle-averaged duty of 0.3 (`--duty`) from 0.05 s of heating at that drive
+(`--warm`) on: with the defaults (5 repeats of 0.02 s calls at 1 and 2 threads after one untimed
+call each) the bare wires heat from 43 C to A_s (71.5 C) over the first six calls and transform
+in the later ones (martensite fraction 0.98 to 0.35; a sheathed wire heats slower, to about
+50 C). Every mode runs in turn,
 repeatedly, at 1 and 2 threads (all under the same load of a shared machine); the tables give
 medians with the spread (min-max).
 Wire-steps/s counts the accepted steps of the call times the wires (the adaptive solver's own
