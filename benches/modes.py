@@ -24,7 +24,8 @@ timed call (wall, CPU seconds, wire-steps) in the order run: the calls advance t
 the early repeats heat the wires towards A_s and the later ones find them transforming.
 
     python -m benches.modes [--systems 512] [--span 0.02] [--repeats 5] [--quick] [--lanes-off]
-                            [--warm 0.05] [--duty 0.3] [--only SUBSTRING ...] [--json benches/modes.json]
+                            [--warm 0.05] [--duty 0.3] [--preload 0] [--only SUBSTRING ...]
+                            [--json benches/modes.json]
                             [--md benches/RESULTS_modes.md]
 """
 
@@ -65,10 +66,10 @@ def _prescribed() -> amm.Load:
     return amm.Load.prescribed(t, 0.5e-3 * np.sin(np.pi * t))
 
 
-def modes() -> dict[str, tuple[dict, dict]]:
-    """Every mode: (bank options, advance options)."""
+def modes(preload: float = 0.0) -> dict[str, tuple[dict, dict]]:
+    """Every mode: (bank options, advance options); `preload` (N) on the bias spring."""
     rk4 = {"method": "rk4", "dt": DT}
-    spring = {"load": amm.Load.bias_spring(500.0)}
+    spring = {"load": amm.Load.bias_spring(500.0, preload=preload)}
     brinson = {"constitutive": "brinson"}
     out: dict[str, tuple[dict, dict]] = {
         BARE: (spring, rk4),
@@ -112,10 +113,10 @@ def build(n: int, options: dict, warm: float, duty: float) -> amm.WireBank | str
     return bank
 
 
-def worker(n: int, span: float, names: list[str], warm: float, duty: float) -> None:
+def worker(n: int, span: float, names: list[str], warm: float, duty: float, preload: float) -> None:
     """Build the banks, say which (and why not), then answer each line of stdin: `[mode, threads]`
     with `[wall, cpu, wire-steps]` of one call, `"digest"` with a hash of every bank's state."""
-    configs = modes()
+    configs = modes(preload)
     banks: dict[str, amm.WireBank] = {}
     skipped: dict[str, str] = {}
     for k in names:
@@ -152,14 +153,15 @@ class Worker:
     leaves the environment as it is."""
 
     def __init__(self, n: int, span: float, names: list[str], lanes: bool | None, warm: float,
-                 duty: float) -> None:
+                 duty: float, preload: float) -> None:
         env = dict(os.environ)
         if lanes is not None:
             env.pop("AMM_LANES", None)
             if not lanes:
                 env["AMM_LANES"] = "off"
         cmd = [sys.executable, str(Path(__file__).resolve()), "--worker", "--systems", str(n),
-               "--span", repr(span), "--names", json.dumps(names), "--warm", repr(warm), "--duty", repr(duty)]
+               "--span", repr(span), "--names", json.dumps(names), "--warm", repr(warm), "--duty", repr(duty),
+               "--preload", repr(preload)]
         self.proc = subprocess.Popen(cmd, text=True, stdin=subprocess.PIPE, stdout=subprocess.PIPE, env=env)
         self.info = json.loads(self._read())
 
@@ -222,10 +224,10 @@ def sheath_cost(rows: dict[str, dict]) -> dict:
 
 
 def run(n: int, span: float, repeats: int, names: list[str], lanes_off: bool, warm: float = 0.05,
-        duty: float = 0.3) -> dict:
-    paths = {"lanes": Worker(n, span, names, True if lanes_off else None, warm, duty)}
+        duty: float = 0.3, preload: float = 0.0) -> dict:
+    paths = {"lanes": Worker(n, span, names, True if lanes_off else None, warm, duty, preload)}
     if lanes_off:
-        paths["scalar path"] = Worker(n, span, names, False, warm, duty)
+        paths["scalar path"] = Worker(n, span, names, False, warm, duty, preload)
     shape = paths["lanes"].info["banks"]
     jobs = [(k, t) for t in (1, 2) for k in shape]
     for w in paths.values():  # one untimed call each
@@ -317,7 +319,8 @@ def markdown(res: dict) -> str:
         f"`{('python -m benches.modes ' + m['args']).strip()}` ({m['date']} UTC) on **{m['cpu']}** "
         f"({m['cpus']} CPUs; "
         f"lane level {m['simd_level']}), load average {m['load_average_start'][0]:.1f} at the start and "
-        f"{m['load_average_end'][0]:.1f} at the end. {m['systems']} systems at 1.2 A and a duty of "
+        f"{m['load_average_end'][0]:.1f} at the end. {m['systems']} systems (the spring's preload "
+        f"{m.get('preload_n', 0.0):g} N) at 1.2 A and a duty of "
         f"{m['duty']:g} from {m['warm_s']:g} s at that drive on, {m['span_s']} s per call "
         f"(RK4 dt = {DT:g} s), {m['repeats']} interleaved repeats; wire-steps/s median (min-max), and "
         "simulated wire-seconds per wall-second at the median. On a shared machine only same-run "
@@ -374,6 +377,7 @@ def main() -> int:
     ap.add_argument("--repeats", type=int, default=5)
     ap.add_argument("--warm", type=float, default=0.05, help="seconds at the drive before the calls")
     ap.add_argument("--duty", type=float, default=0.3, help="the drive's cycle-averaged duty at 1.2 A")
+    ap.add_argument("--preload", type=float, default=0.0, help="the bias spring's preload, N")
     ap.add_argument("--quick", action="store_true", help="fewer shell counts, for a smoke run")
     ap.add_argument("--lanes-off", action="store_true",
                     help="also run every mode on the scalar path (AMM_LANES=off), interleaved")
@@ -383,15 +387,17 @@ def main() -> int:
     ap.add_argument("--md", type=Path, default=HERE / "RESULTS_modes.md")
     args = ap.parse_args()
     if args.worker:
-        worker(args.systems, args.span, json.loads(args.names), args.warm, args.duty)
+        worker(args.systems, args.span, json.loads(args.names), args.warm, args.duty, args.preload)
         return 0
     load0 = os.getloadavg()
     names = selected(args.quick, args.only)
-    res = run(args.systems, args.span, args.repeats, names, args.lanes_off, args.warm, args.duty)
+    res = run(args.systems, args.span, args.repeats, names, args.lanes_off, args.warm, args.duty,
+              args.preload)
     res["meta"] = {"cpu": cpu_model(), "cpus": os.cpu_count(),
                    "date": datetime.datetime.now(datetime.UTC).strftime("%Y-%m-%d %H:%M"),
                    "simd_level": os.environ.get("AMM_SIMD", "detected"), "systems": args.systems,
                    "span_s": args.span, "repeats": args.repeats, "warm_s": args.warm, "duty": args.duty,
+                   "preload_n": args.preload,
                    "load_average_start": load0,
                    "load_average_end": os.getloadavg(),
                    "args": shlex.join(sys.argv[1:])}
