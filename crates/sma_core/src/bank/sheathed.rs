@@ -23,9 +23,10 @@
 //!
 //! Steps 1 and 3 are written once over [`Real`]: for one system (`f64`, any method, either
 //! law) and for a lane group of `N` systems (fixed-step RK4, averaged PWM; Liang-Rogers without a
-//! joint or prescribed load, or brinson on a chain-wise load), whose cells sit side by side on
-//! the lanes and whose wires take step 2 in the lane kernel ([`integrate_lane_group`]):
-//! Liang-Rogers's RK4 lanes, or the brinson lane groups (`brinson::lanes`). The held step and its unit
+//! joint or prescribed load, or brinson without a blocked or prescribed one), whose cells sit
+//! side by side on the lanes and whose wires take step 2 in a lane kernel
+//! ([`integrate_lane_group`]): Liang-Rogers's RK4 lanes, or the brinson lane groups
+//! (`brinson::lanes`). The held step and its unit
 //! response share one factorisation of the shells' matrices. Every system gets the same bits
 //! in a lane group, alone, at any instruction set and on any thread.
 
