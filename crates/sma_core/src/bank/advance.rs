@@ -22,6 +22,8 @@ use crate::num::LaneVec;
 use crate::params::WireConsts;
 use crate::system::SystemCtx;
 use crate::topology::wv;
+use crate::topology::Topology;
+use std::marker::PhantomData;
 use std::sync::atomic::Ordering;
 
 /// What one call asks of every block.
@@ -77,99 +79,99 @@ pub(super) fn advance_block(call: &Call, first: usize, block: &mut Block) {
     }
     if lanes_on && super::brinson::lanes::eligible(call, block) {
         if let Method::Rk4 { dt } = method {
-            dispatch::run(BrinsonTask {
-                call,
-                first,
-                block,
-                dt,
-            });
+            dispatch::run(GroupsTask::<BrinsonKernel>::new(call, first, block, dt));
             return;
         }
     }
     match method {
         // Here the call shares one partition: lane groups in lock-step.
         Method::Rk4 { dt } if plain && lanes_on => {
-            dispatch::run(LockStepTask {
-                call,
-                first,
-                block,
-                dt,
-            });
+            dispatch::run(GroupsTask::<LockStepKernel>::new(call, first, block, dt));
         }
         // A sheathed block's lane groups run the coupling in `sheathed` around the lane kernel.
         _ => match super::sheathed::lane_step(call, block) {
-            Some(dt) => dispatch::run(SheathTask {
-                call,
-                first,
-                block,
-                dt,
-            }),
+            Some(dt) => dispatch::run(GroupsTask::<SheathKernel>::new(call, first, block, dt)),
             None => advance_groups(call, first, block, &mut NoLanes),
         },
     }
 }
 
-/// Lane groups in lock-step through `integrate::lanes`, at the chosen instruction set.
-struct LockStepTask<'a, 'b> {
+/// The lane kernel a block's lane groups run ([`LockStep`], [`Sheathed`] or [`BrinsonGroups`]),
+/// with its work for `N` lanes of type `L`.
+trait GroupKernel {
+    fn groups<const N: usize, L: LaneVec<N>>(topo: &Topology, dt: f64) -> impl LaneGroups<N>;
+}
+
+/// A block's lane groups through kernel `K` at the chosen instruction set: one task type per
+/// kernel, so that each kernel becomes its own function per instruction set.
+struct GroupsTask<'a, 'b, K> {
     call: &'a Call<'b>,
     first: usize,
     block: &'a mut Block,
     dt: f64,
+    kernel: PhantomData<K>,
 }
 
-impl LaneTask for LockStepTask<'_, '_> {
+impl<'a, 'b, K: GroupKernel> GroupsTask<'a, 'b, K> {
+    fn new(call: &'a Call<'b>, first: usize, block: &'a mut Block, dt: f64) -> Self {
+        GroupsTask {
+            call,
+            first,
+            block,
+            dt,
+            kernel: PhantomData,
+        }
+    }
+}
+
+impl<K: GroupKernel> LaneTask for GroupsTask<'_, '_, K> {
     type Output = ();
     #[inline(always)]
     fn run_lanes<const N: usize, L: LaneVec<N>>(self) {
-        let topo = self.call.shared.topo;
+        let mut groups = K::groups::<N, L>(&self.call.shared.topo, self.dt);
+        advance_groups::<N, _>(self.call, self.first, self.block, &mut groups);
+    }
+}
+
+/// Lane groups in lock-step through `integrate::lanes`.
+struct LockStepKernel;
+
+impl GroupKernel for LockStepKernel {
+    #[inline(always)]
+    fn groups<const N: usize, L: LaneVec<N>>(topo: &Topology, dt: f64) -> impl LaneGroups<N> {
         let nc = topo.channels();
-        let mut groups = LockStep::<N, L> {
-            dt: self.dt,
-            work: LaneWork::new(&topo),
+        LockStep::<N, L> {
+            dt,
+            work: LaneWork::new(topo),
             level: vec![0.0; N * nc],
             duty: vec![0.0; N * nc],
-        };
-        advance_groups(self.call, self.first, self.block, &mut groups);
+        }
     }
 }
 
-/// Sheathed lane groups through `sheathed`, at the chosen instruction set.
-struct SheathTask<'a, 'b> {
-    call: &'a Call<'b>,
-    first: usize,
-    block: &'a mut Block,
-    dt: f64,
-}
+/// Sheathed lane groups through `sheathed`.
+struct SheathKernel;
 
-impl LaneTask for SheathTask<'_, '_> {
-    type Output = ();
+impl GroupKernel for SheathKernel {
     #[inline(always)]
-    fn run_lanes<const N: usize, L: LaneVec<N>>(self) {
-        let mut groups = Sheathed::<L> {
-            dt: self.dt,
-            work: SheathLaneWork::new(&self.call.shared.topo),
-        };
-        advance_groups::<N, _>(self.call, self.first, self.block, &mut groups);
+    fn groups<const N: usize, L: LaneVec<N>>(topo: &Topology, dt: f64) -> impl LaneGroups<N> {
+        Sheathed::<L> {
+            dt,
+            work: SheathLaneWork::new(topo),
+        }
     }
 }
 
-/// Brinson lane groups through `brinson::lanes`, at the chosen instruction set.
-struct BrinsonTask<'a, 'b> {
-    call: &'a Call<'b>,
-    first: usize,
-    block: &'a mut Block,
-    dt: f64,
-}
+/// Brinson lane groups through `brinson::lanes`.
+struct BrinsonKernel;
 
-impl LaneTask for BrinsonTask<'_, '_> {
-    type Output = ();
+impl GroupKernel for BrinsonKernel {
     #[inline(always)]
-    fn run_lanes<const N: usize, L: LaneVec<N>>(self) {
-        let mut groups = BrinsonGroups::<L> {
-            dt: self.dt,
-            work: BrinsonLaneWork::<L>::new(&self.call.shared.topo),
-        };
-        advance_groups::<N, _>(self.call, self.first, self.block, &mut groups);
+    fn groups<const N: usize, L: LaneVec<N>>(topo: &Topology, dt: f64) -> impl LaneGroups<N> {
+        BrinsonGroups::<L> {
+            dt,
+            work: BrinsonLaneWork::<L>::new(topo),
+        }
     }
 }
 
