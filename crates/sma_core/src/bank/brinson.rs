@@ -38,8 +38,8 @@ use super::spec::{BankSpec, BrinsonSetup};
 use super::Block;
 use crate::error::{Result, SmaError};
 use crate::integrate::{
-    factors, next_break, tiny, Job, Method, Outcome, Run, Status, SysDrive, BREAKING_STRESS,
-    CANCEL_EVERY,
+    factors, next_break, step_ends, tiny, Job, Method, Outcome, Run, Status, SysDrive,
+    BREAKING_STRESS, CANCEL_EVERY,
 };
 use crate::params::{WireParams, P};
 use crate::physics::brinson::{BrinsonLaw, BrinsonParams, BrinsonState, ModulusRule};
@@ -248,14 +248,7 @@ pub(super) fn integrate(
     while to - t > tiny(to) {
         let tb = next_break(t, to, drive, breaks);
         factors(0.5 * (t + tb), drive, &mut factor);
-        let n = (((tb - t) / dt) * (1.0 - 1e-12)).ceil().max(1.0) as u64;
-        let seg = t;
-        for k in 1..=n {
-            let t1 = if k == n {
-                tb
-            } else {
-                seg + (tb - seg) * (k as f64 / n as f64)
-            };
+        for t1 in step_ends(t, tb, dt) {
             if let (Some(h), Some(r)) = (held.as_mut(), ramp) {
                 for ((hv, &rate), yw) in h.iter_mut().zip(r).zip(y.chunks_exact(wv::N)) {
                     *hv = yw[wv::T] + rate * (t1 - t);

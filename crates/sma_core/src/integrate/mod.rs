@@ -311,6 +311,19 @@ fn all_finite(y: &[f64]) -> bool {
     y.iter().fold(true, |ok, v| ok & v.is_finite())
 }
 
+/// The ends of the equal steps of at most `dt` (up to rounding) that cut `[t, tb]`, the last
+/// exactly `tb`: the fixed-step partition of an interval between breaks.
+pub(crate) fn step_ends(t: f64, tb: f64, dt: f64) -> impl Iterator<Item = f64> {
+    let n = (((tb - t) / dt) * (1.0 - 1e-12)).ceil().max(1.0) as u64;
+    (1..=n).map(move |k| {
+        if k == n {
+            tb
+        } else {
+            t + (tb - t) * (k as f64 / n as f64)
+        }
+    })
+}
+
 /// Steps between two looks at the cancel flag, at most.
 pub(crate) const CANCEL_EVERY: u64 = 512;
 /// State values advanced between two looks at the cancel flag, at most: a large system looks

@@ -19,7 +19,7 @@ use super::{Block, BrinsonWire};
 use crate::bank::advance::{record, Call};
 use crate::integrate::lanes::Shared;
 use crate::integrate::{
-    factors, next_break, tiny, Method, Outcome, Status, SysDrive, CANCEL_EVERY,
+    factors, next_break, step_ends, tiny, Method, Outcome, Status, SysDrive, CANCEL_EVERY,
 };
 use crate::load::Load;
 use crate::num::LaneVec;
@@ -184,14 +184,7 @@ pub(in crate::bank) fn integrate_group<const N: usize, L: LaneVec<N>>(
         for l in 0..N {
             factors(0.5 * (t + tb), &drives[l], &mut factor[l]);
         }
-        let n = (((tb - t) / dt) * (1.0 - 1e-12)).ceil().max(1.0) as u64;
-        let seg = t;
-        for k in 1..=n {
-            let t1 = if k == n {
-                tb
-            } else {
-                seg + (tb - seg) * (k as f64 / n as f64)
-            };
+        for t1 in step_ends(t, tb, dt) {
             let mut pass_on = live;
             for l in (0..N).filter(|&l| live[l]) {
                 systems[l].begin(ys[l], &drives[l], &factor[l], None, (t, t1));
