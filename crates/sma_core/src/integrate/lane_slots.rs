@@ -496,7 +496,11 @@ fn project_lanes<const N: usize, L: LaneVec<N>>(
         saved.push(disc[w * wd::N + wd::FRONT]);
         saved.push(disc[w * wd::N + wd::PEAK]);
     }
-    let event = project_quiet(ctx, y, disc);
+    let held_at = match sh.load {
+        crate::load::Load::Prescribed { t, x } => L::from_fn(|l| interp_hold(t, x, t_new[l]).0),
+        _ => L::splat(0.0),
+    };
+    let event = project_quiet(ctx, y, disc, held_at);
     let keep = mask_of::<N, L>(take);
     let (zero, pi) = (L::splat(0.0), L::splat(PI));
     let mut reached = L::mask(false);

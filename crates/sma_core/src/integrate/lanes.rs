@@ -325,7 +325,8 @@ pub fn integrate_lanes<const N: usize, L: LaneVec<N>>(
                 }
             }
             std::mem::swap(y, ynew);
-            let event = project_quiet(&ctx, y, disc);
+            // (Never a prescribed load here: a blocked chain takes load at 0.)
+            let event = project_quiet(&ctx, y, disc, L::splat(0.0));
             let events = if L::any(event) { N } else { 0 };
             for l in (0..events).filter(|&l| active[l] && L::mask_lane(event, l)) {
                 store_lane(l, y, ybuf);

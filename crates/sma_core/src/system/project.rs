@@ -354,9 +354,16 @@ pub fn joint_pretension(j: &crate::load::Joint, load_scale: f64, ch: usize) -> f
 /// (no chain or wire going slack or taking load, no SDS without a taut wire, no wire at a band
 /// end): then it only advances the active branch's frontier and the peak temperature, as
 /// [`project`] does. Returns the lanes where something else happens, which it leaves untouched for
-/// [`project`] on each. The state must be finite.
+/// [`project`] on each. The state must be finite. `held_at` is, per lane, the contraction at
+/// which a blocked or prescribed chain takes load at the step's end (0 when blocked; other
+/// loads do not read it).
 #[inline(always)] // inlined into each instruction set of crate::dispatch
-pub(crate) fn project_quiet<R: Real>(ctx: &SystemCtxOf<R>, y: &mut [R], disc: &mut [R]) -> R::Mask {
+pub(crate) fn project_quiet<R: Real>(
+    ctx: &SystemCtxOf<R>,
+    y: &mut [R],
+    disc: &mut [R],
+    held_at: R,
+) -> R::Mask {
     #[inline(always)]
     fn clamp<R: Real>(v: R, hi: f64) -> R {
         R::select(
@@ -400,19 +407,36 @@ pub(crate) fn project_quiet<R: Real>(ctx: &SystemCtxOf<R>, y: &mut [R], disc: &m
     let (yw_all, y_rest) = y.split_at_mut(nw * wv::N);
     let (dw_all, d_rest) = disc.split_at_mut(nw * wd::N);
     let mut event = R::mask(false);
-    // Chains: slack, or under a negative tension.
+    // Chains: what `project` does to them. A taut chain stays taut while its tension (the
+    // law's, or the state's for a held chain) is not negative. A slack chain stays slack while
+    // it carries nothing and the law's tension is negative, or while a held chain's contraction
+    // is short of where its load holds it (`held_at`): a slack antagonist stays quiet.
     let m = topo.sds_per_chain;
     let (y_sds, y_tail) = y_rest.split_at(topo.sds());
     for ch in 0..topo.chains {
-        event = R::or(event, y_tail[ch].lt(s(0.0)));
-        event = R::or(event, R::not(d_rest[ch].gt(s(0.5))));
+        let tension = y_tail[ch];
+        let taut = d_rest[ch].gt(s(0.5));
+        event = R::or(event, tension.lt(s(0.0)));
         let mut x = s(0.0);
         for &xs in &y_sds[ch * m..(ch + 1) * m] {
             x += xs;
         }
-        match ctx.load {
-            // Held by a state (taut and at a non-negative tension: the checks above).
-            Load::Blocked | Load::Prescribed { .. } => {}
+        // Whether a chain under a law's tension `f` stays as it is (a NaN tension leaves a slack
+        // chain slack and takes a taut one slack, as in `project`).
+        #[inline(always)]
+        fn law_stays<R: Real>(taut: R::Mask, tension: R, f: R) -> R::Mask {
+            let s = R::splat;
+            let holds = f.ge(s(0.0));
+            R::select_mask(
+                taut,
+                holds,
+                R::not(R::or(holds, tension.gt(s(0.0)))),
+            )
+        }
+        let stays = match ctx.load {
+            Load::Blocked | Load::Prescribed { .. } => {
+                R::select_mask(taut, R::mask(true), x.lt(held_at))
+            }
             Load::Joint(j) => {
                 // The tendon's tension, as `project` computes it.
                 let theta = y_tail[topo.chains];
@@ -422,16 +446,16 @@ pub(crate) fn project_quiet<R: Real>(ctx: &SystemCtxOf<R>, y: &mut [R], disc: &m
                     s(-j.moment_arm) * theta
                 };
                 let f0 = R::from_fn(|l| joint_pretension(j, ctx.load_scale.lane(l), ch));
-                let f = f0 + s(j.tendon_stiffness) * (x - xg);
-                event = R::or(event, R::not(f.ge(s(0.0))));
+                law_stays(taut, tension, f0 + s(j.tendon_stiffness) * (x - xg))
             }
             law => {
                 let f = law
                     .law_of(x, ctx.load_scale)
                     .map_or(s(f64::NAN), |(f, _)| f);
-                event = R::or(event, R::not(f.ge(s(0.0))));
+                law_stays(taut, tension, f)
             }
-        }
+        };
+        event = R::or(event, R::not(stays));
     }
     // Wires going slack or taking load; SDSs without a taut wire.
     let per_sds = ctx
@@ -515,4 +539,125 @@ pub(crate) fn project_quiet<R: Real>(ctx: &SystemCtxOf<R>, y: &mut [R], disc: &m
         dw[wd::PEAK] = R::select(quiet, dw[wd::PEAK].max(t), dw[wd::PEAK]);
     }
     event
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::load::Joint;
+    use crate::params::WireParams;
+    use crate::system::{anchor_coef, Circuit, DriveKind};
+    use crate::topology::Topology;
+
+    /// Cold, taut wires below their band (nothing for `project` to do to them), SDS contraction
+    /// `x_s`, each chain with the tension `tension` and the flag `taut`.
+    fn state(topo: &Topology, x_s: f64, tension: f64, taut: bool) -> (Vec<f64>, Vec<f64>) {
+        let mut y = vec![0.0; topo.n_state()];
+        let mut disc = vec![0.0; topo.n_disc()];
+        for w in 0..topo.wires() {
+            let (yw, dw) = (&mut y[w * wv::N..], &mut disc[w * wd::N..]);
+            yw[wv::T] = 30.0 + w as f64;
+            yw[wv::XI] = 1.0;
+            yw[wv::EPS] = 0.04;
+            yw[wv::SIG] = if taut { 2e6 } else { 0.0 };
+            dw[wd::TAUT] = 1.0;
+            dw[wd::XI_R] = 1.0;
+            dw[wd::COEF] = anchor_coef(false, 0.0, 1.0);
+            dw[wd::PEAK] = 25.0;
+        }
+        for s in 0..topo.sds() {
+            y[topo.sds_offset() + s] = x_s;
+        }
+        for ch in 0..topo.chains {
+            y[topo.chain_offset() + ch] = tension;
+            disc[topo.wires() * wd::N + ch] = if taut { 1.0 } else { 0.0 };
+        }
+        (y, disc)
+    }
+
+    /// Wherever `project_quiet` finds a system quiet, it leaves it with the bits `project` gives
+    /// it: for taut and slack chains under every kind of load, at tensions and contractions on
+    /// both sides of where the chain changes. And the slack chains that stay slack are quiet.
+    #[test]
+    fn a_quiet_chain_gets_the_bits_of_project() {
+        let p = WireParams::table_a1();
+        let joint = Load::Joint(Joint {
+            moment_arm: 0.01,
+            inertia: 2e-4,
+            damping: 5e-3,
+            tendon_stiffness: 2e4,
+            tendon_preload: 2.0,
+            gravity_torque: 0.02,
+            load_torque: 0.01,
+            load_torque_slope: 0.05,
+        });
+        let loads = [
+            Load::Spring {
+                stiffness: 500.0,
+                preload: -1.0,
+            },
+            Load::Constant { force: 0.0 },
+            Load::Tabulated {
+                x: vec![0.0, 1e-3, 3e-3],
+                force: vec![-2.0, 0.5, 6.0],
+            },
+            joint,
+            Load::Blocked,
+            Load::Prescribed {
+                t: vec![0.0, 1.0],
+                x: vec![0.0, 2e-3],
+            },
+        ];
+        let mut slack_quiet = vec![];
+        for load in &loads {
+            let topo = Topology::new(load.chains(), 1, 4, 1).unwrap();
+            let consts = vec![WireConsts::new(&p); topo.wires()];
+            let ctx = SystemCtx {
+                topo,
+                consts: &consts,
+                load,
+                load_scale: 1.0,
+                silicone_stiffness: 0.0,
+                circuit: Circuit {
+                    sampling_resistance: 1.0,
+                    lead_resistance: 0.0,
+                },
+                kind: DriveKind::Current,
+            };
+            for x_s in [-5e-4, -1e-4, 0.0, 1e-3, 2.5e-3] {
+                for tension in [-0.5, 0.0, 0.5, 3.0] {
+                    for taut in [false, true] {
+                        for t in [0.2, 0.6, 1.5] {
+                            let (mut y1, mut d1) = state(&topo, x_s, tension, taut);
+                            let (mut y2, mut d2) = (y1.clone(), d1.clone());
+                            project(&ctx, t, &mut y1, &mut d1);
+                            let held_at = match load {
+                                Load::Prescribed { t: ts, x: xs } => interp_hold(ts, xs, t).0,
+                                _ => 0.0,
+                            };
+                            if project_quiet(&ctx, &mut y2, &mut d2, held_at) {
+                                continue;
+                            }
+                            let case = format!("{load:?} x {x_s} F {tension} taut {taut} t {t}");
+                            let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+                            assert_eq!(bits(&y1), bits(&y2), "{case}");
+                            assert_eq!(bits(&d1), bits(&d2), "{case}");
+                            if !taut {
+                                slack_quiet.push(case);
+                            }
+                        }
+                    }
+                }
+            }
+        }
+        // Every load but the constant force (which takes up any slack) has slack chains that
+        // stay slack and quiet.
+        for load in loads.iter().filter(|l| !matches!(l, Load::Constant { .. })) {
+            let name = format!("{load:?}");
+            assert!(
+                slack_quiet.iter().any(|c| c.starts_with(&name)),
+                "{name}: no quiet slack chain"
+            );
+        }
+    }
 }
