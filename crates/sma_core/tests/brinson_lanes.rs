@@ -4,8 +4,10 @@
 //! The scenarios move every branch: heating recovers the martensite (reverse), cooling under
 //! load forms it again (thermal and detwinning), with per-system wire diameters, loads and
 //! drives, several SDSs in series with several wires each, silicone, chain-wise loads and the
-//! ankle's joint (two antagonistic chains). One test, because it switches the process's instruction
-//! set.
+//! ankle's joint (two antagonistic chains). The adaptive solver's lanes, whose systems each keep
+//! their own time, step and error control, give every system the scalar path's bits too, with
+//! averaged and resolved PWM, and when some systems exhaust their step budget. One test, because
+//! it switches the process's instruction set.
 mod common;
 use common::*;
 use sma_core::dispatch::{self, SimdLevel};
@@ -62,8 +64,32 @@ fn bank(which: &[usize], load: &Load) -> Bank {
 }
 
 /// Heat (each channel at its own current and duty; on a joint the second chain less), cool,
-/// heat through, cool: every state value and readout of every system, as bits.
+/// heat through, cool, with fixed steps of 0.2 ms: every state value and readout of every
+/// system, as bits.
 fn run(which: &[usize], load: &Load, threads: usize) -> Vec<Vec<u64>> {
+    run_with(which, load, threads, rk4(2e-4), None)
+}
+
+/// The adaptive solver at `rtol = atol = 1e-4` with a budget of `max_steps` attempts per call.
+fn adaptive(max_steps: u64) -> Method {
+    Method::Adaptive {
+        rtol: 1e-4,
+        atol: 1e-4,
+        max_steps,
+        h_min: 1e-12,
+        h_max: 1.0,
+    }
+}
+
+/// [`run`] with `method`, PWM resolved at `period` (or averaged); the rejected steps and the
+/// statuses go into the bits too.
+fn run_with(
+    which: &[usize],
+    load: &Load,
+    threads: usize,
+    method: Method,
+    period: Option<f64>,
+) -> Vec<Vec<u64>> {
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()
@@ -98,9 +124,9 @@ fn run(which: &[usize], load: &Load, threads: usize) -> Vec<Vec<u64>> {
                 rows: n,
                 cols: channels,
             },
-            resolved_period: None,
+            resolved_period: period,
         };
-        pool.install(|| bank.advance(dur, &drive, rk4(2e-4), &AtomicBool::new(false)))
+        pool.install(|| bank.advance(dur, &drive, method, &AtomicBool::new(false)))
             .unwrap();
     }
     let w = bank.topology().wires();
@@ -128,6 +154,7 @@ fn run(which: &[usize], load: &Load, threads: usize) -> Vec<Vec<u64>> {
                 .map(f64::to_bits)
                 .collect();
             out.push(bank.steps().unwrap().0[s]);
+            out.push(bank.steps().unwrap().1[s]);
             out.push(bank.status().unwrap()[s] as u64);
             out
         })
@@ -171,5 +198,55 @@ fn brinson_lanes_give_the_bits_of_each_system_alone() {
         dispatch::use_lanes(false);
         assert_eq!(run(&all, &load, 1), alone, "{load:?}: the scalar path");
         dispatch::use_lanes(true);
+    }    adaptive_lanes_give_the_scalar_bits(&levels);
+}
+
+/// The adaptive solver: at every instruction set and on 1 and 2 threads, each system gets in
+/// the lanes the scalar path's bits, step and rejection counts and status; the systems need
+/// different numbers of steps (lanes retire and are refilled at different passes).
+fn adaptive_lanes_give_the_scalar_bits(levels: &[SimdLevel]) {
+    let all: Vec<usize> = (0..N).collect();
+    let [joint, _, spring, table] = loads();
+    let cases = [
+        (spring.clone(), None, adaptive(1_000_000)),
+        (joint, Some(5e-3), adaptive(1_000_000)),
+        (table, None, adaptive(1_000_000)),
+        // A budget that some systems exhaust in some call and others not.
+        (spring, None, adaptive(60)),
+    ];
+    for (load, period, method) in cases {
+        dispatch::use_lanes(false);
+        let scalar = run_with(&all, &load, 1, method, period);
+        dispatch::use_lanes(true);
+        let (steps, status): (Vec<u64>, Vec<u64>) = scalar
+            .iter()
+            .map(|b| (b[b.len() - 3], b[b.len() - 1]))
+            .unzip();
+        assert!(
+            steps.iter().min() < steps.iter().max(),
+            "{load:?}: {steps:?}"
+        );
+        let failed = status.iter().filter(|&&s| s != 0).count();
+        match method {
+            Method::Adaptive { max_steps: 60, .. } => {
+                assert!(0 < failed && failed < N, "{load:?}: {status:?}")
+            }
+            _ => assert_eq!(failed, 0, "{load:?}: {status:?}"),
+        }
+        for &l in levels {
+            dispatch::force(l).unwrap();
+            for threads in [1, 2] {
+                let bits = run_with(&all, &load, threads, method, period);
+                for s in 0..N {
+                    assert_eq!(
+                        bits[s],
+                        scalar[s],
+                        "{load:?} {period:?} {method:?}, {} lanes, {threads} threads: system {s}",
+                        l.name()
+                    );
+                }
+            }
+        }
+        dispatch::force(dispatch::detected()).unwrap();
     }
 }

@@ -1,7 +1,7 @@
 //! One call on one block: systems go through the lane kernel a lane group at a time when they
 //! can (fixed-step RK4, averaged PWM, no joint or prescribed load or temperature, same time;
 //! sheathed ones through `sheathed`'s coupling around it; `brinson` ones through
-//! `brinson::lanes`), alone otherwise. The group size and instruction set are
+//! `brinson::lanes`, its adaptive calls on each lane's own time), alone otherwise. The group size and instruction set are
 //! [`crate::dispatch`]'s choice.
 
 use super::brinson::lanes::BrinsonLaneWork;
@@ -78,10 +78,16 @@ pub(super) fn advance_block(call: &Call, first: usize, block: &mut Block) {
         return;
     }
     if lanes_on && super::brinson::lanes::eligible(call, block) {
-        if let Method::Rk4 { dt } = method {
-            dispatch::run(GroupsTask::<BrinsonKernel>::new(call, first, block, dt));
-            return;
+        match method {
+            Method::Rk4 { dt } => {
+                dispatch::run(GroupsTask::<BrinsonKernel>::new(call, first, block, dt));
+            }
+            Method::Adaptive { .. } => {
+                dispatch::run(BrinsonOwnTime { call, first, block });
+                flag_out_of_range(block, call.shared.topo.wires());
+            }
         }
+        return;
     }
     match method {
         // Here the call shares one partition: lane groups in lock-step.
@@ -508,6 +514,24 @@ impl LaneTask for Dp5OwnTime<'_, '_, '_> {
         let (method, period, cancel) =
             (call.run.method, call.drive.resolved_period, call.run.cancel);
         lanes_dp5::integrate_lanes_dp5(&call.shared, jobs, method, period, &mut work, cancel, out);
+    }
+}
+
+/// A block's adaptive brinson call through lanes on their own time (`brinson::lanes`).
+struct BrinsonOwnTime<'a, 'b> {
+    call: &'a Call<'b>,
+    first: usize,
+    block: &'a mut Block,
+}
+
+impl LaneTask for BrinsonOwnTime<'_, '_> {
+    type Output = ();
+    #[inline(always)]
+    fn run_lanes<const N: usize, L: LaneVec<N>>(self) {
+        let mut work = BrinsonLaneWork::<L>::new(&self.call.shared.topo);
+        super::brinson::lanes::integrate_adaptive::<N, L>(
+            self.call, self.first, self.block, &mut work,
+        );
     }
 }
 

@@ -427,11 +427,7 @@ pub(crate) fn project_quiet<R: Real>(
         fn law_stays<R: Real>(taut: R::Mask, tension: R, f: R) -> R::Mask {
             let s = R::splat;
             let holds = f.ge(s(0.0));
-            R::select_mask(
-                taut,
-                holds,
-                R::not(R::or(holds, tension.gt(s(0.0)))),
-            )
+            R::select_mask(taut, holds, R::not(R::or(holds, tension.gt(s(0.0)))))
         }
         let stays = match ctx.load {
             Load::Blocked | Load::Prescribed { .. } => {
@@ -639,7 +635,8 @@ mod tests {
                                 continue;
                             }
                             let case = format!("{load:?} x {x_s} F {tension} taut {taut} t {t}");
-                            let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+                            let bits =
+                                |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
                             assert_eq!(bits(&y1), bits(&y2), "{case}");
                             assert_eq!(bits(&d1), bits(&d2), "{case}");
                             if !taut {

@@ -22,6 +22,7 @@ use crate::integrate::{
 use crate::physics::brinson::{BrinsonState, Mechanism};
 use crate::system::SystemCtx;
 use crate::topology::wv;
+use std::sync::atomic::AtomicBool;
 use std::sync::atomic::Ordering;
 
 /// Attempts at landing one step on a transformation's start before the step is taken as it is
@@ -45,160 +46,356 @@ pub(super) fn integrate(
     run: &Run,
     ramp: Option<&[f64]>,
 ) -> Outcome {
-    let Method::Adaptive {
-        rtol,
-        atol,
-        max_steps,
-        h_min,
-        h_max,
-    } = run.method
-    else {
-        unreachable!("the fixed step has its own driver")
-    };
-    let Job {
-        y,
-        disc,
-        last_h,
-        from,
-        to,
-    } = job;
-    let nw = ctx.topo.wires();
-    let scale = error_scale(nw, ctx.topo.n_state());
-    let mut out = Outcome {
-        status: Status::Ok,
-        steps: 0,
-        rejected: 0,
-        time: from,
-    };
-    let breaks = ctx.load.breakpoints();
-    let mut factor = vec![0.0; drive.level.len()];
     let mut sys = System::new(ctx, wires);
+    let mut control = Doubling::new(ctx, job, phases, run.method);
     let mut held = ramp.map(|r| vec![0.0; r.len()]);
-    let (mut y_whole, mut d_whole, mut p_whole) = (y.to_vec(), disc.to_vec(), phases.to_vec());
-    let (mut y_half, mut d_half, mut p_half) = (y.to_vec(), disc.to_vec(), phases.to_vec());
-    let mut h = if *last_h > 0.0 { *last_h } else { 1e-4 }.min(h_max);
-    let mut t = from;
-    let mut attempts: u64 = 0;
-    while to - t > tiny(to) {
-        let tb = next_break(t, to, drive, breaks);
-        factors(0.5 * (t + tb), drive, &mut factor);
-        let mut landings = 0;
-        while tb - t > tiny(tb) {
-            if attempts >= max_steps {
-                out.status = Status::StepBudget;
-                out.time = t;
-                return out;
+    let mut stepped = None;
+    while let Some(ask) = control.resume(stepped, wires, drive, run.cancel) {
+        let trial = control.trial(ask.trial);
+        // A held wire's temperature at the step's end, from the step's start.
+        let held = held.as_mut().zip(ramp).map(|(h, r)| {
+            for ((hv, &rate), yw) in h.iter_mut().zip(r).zip(trial.y.chunks_exact(wv::N)) {
+                *hv = yw[wv::T] + rate * ask.held_for;
             }
-            attempts += 1;
-            if attempts.is_multiple_of(CANCEL_EVERY) && run.cancel.load(Ordering::Relaxed) {
-                out.time = t;
-                return out;
-            }
-            // A step that would leave a sliver before the break takes it whole.
-            let hs = h.min(h_max);
-            let t1 = if t + 1.01 * hs >= tb { tb } else { t + hs };
-            let hs = t1 - t;
-            if (hs < h_min && t1 < tb) || hs <= tiny(t1) {
-                out.status = Status::StepTooSmall;
-                out.time = t;
-                return out;
-            }
-            let tm = 0.5 * (t + t1);
-            let mut held_at = |at: f64, from_y: &[f64]| -> Option<Vec<f64>> {
-                let (h, r) = (held.as_mut()?, ramp?);
-                for ((hv, &rate), yw) in h.iter_mut().zip(r).zip(from_y.chunks_exact(wv::N)) {
-                    *hv = yw[wv::T] + rate * at;
-                }
-                Some(h.clone())
-            };
-            // The whole step.
-            y_whole.copy_from_slice(y);
-            d_whole.copy_from_slice(disc);
-            p_whole.copy_from_slice(phases);
-            let hw = held_at(hs, y);
-            if !sys.step(
-                &mut y_whole,
-                &mut d_whole,
-                &mut p_whole,
-                drive,
-                &factor,
-                hw.as_deref(),
-                (t, t1),
-            ) {
-                out.rejected += 1;
-                h = 0.25 * hs;
-                continue;
-            }
-            // A transformation that starts inside the step: end the step just past its start.
-            if landings < LANDINGS {
-                let start = transformation_start(wires, phases, y, &p_whole, &y_whole);
-                if start > EARLY && start < LANDED && start * hs >= h_min {
-                    landings += 1;
-                    h = hs * (start + 1e-6);
-                    continue;
-                }
-            }
-            // Two halves.
-            y_half.copy_from_slice(y);
-            d_half.copy_from_slice(disc);
-            p_half.copy_from_slice(phases);
-            let hh = held_at(0.5 * hs, y);
-            let first = sys.step(
-                &mut y_half,
-                &mut d_half,
-                &mut p_half,
-                drive,
-                &factor,
-                hh.as_deref(),
-                (t, tm),
-            );
-            let y_mid = y_half.clone();
-            let hh = held_at(0.5 * hs, &y_mid);
-            if !(first
-                && sys.step(
-                    &mut y_half,
-                    &mut d_half,
-                    &mut p_half,
-                    drive,
-                    &factor,
-                    hh.as_deref(),
-                    (tm, t1),
-                ))
-            {
-                out.rejected += 1;
-                h = 0.25 * hs;
-                continue;
-            }
-            let err = y_half
-                .iter()
-                .zip(&y_whole)
-                .zip(&scale)
-                .filter(|(_, &s)| s > 0.0)
-                .map(|((&a, &b), &s)| (a - b).abs() / 3.0 / (atol * s + rtol * a.abs()))
-                .fold(0.0_f64, f64::max);
-            let grow = if err > 0.0 {
-                (0.9 * err.powf(-1.0 / 3.0)).clamp(0.2, 4.0)
-            } else {
-                4.0
-            };
-            if !err.is_finite() || err > 1.0 {
-                out.rejected += 1;
-                h = hs * grow.min(0.9);
-                continue;
-            }
-            y.copy_from_slice(&y_half);
-            disc.copy_from_slice(&d_half);
-            phases.copy_from_slice(&p_half);
-            t = t1;
-            out.steps += 1;
-            landings = 0;
-            // A step cut by a break or a landing does not shrink the next.
-            h = (hs * grow).max(if t1 == tb { h } else { 0.0 });
-            *last_h = h;
+            &h[..]
+        });
+        stepped = Some(sys.step(
+            trial.y,
+            trial.disc,
+            trial.phases,
+            drive,
+            trial.factor,
+            held,
+            ask.span,
+        ));
+    }
+    control.outcome()
+}
+
+/// Where one system's error-controlled integration stands: the control of [`integrate`] (the
+/// module's), resumable, so that a lane group can take the implicit steps of many systems at
+/// once. [`Doubling::resume`] says which step to take next, from which of its states and over
+/// which span; the caller takes it (as [`System::step`]) and hands back whether it was finite.
+pub(super) struct Doubling<'s> {
+    rtol: f64,
+    atol: f64,
+    max_steps: u64,
+    h_min: f64,
+    h_max: f64,
+    /// The error weights of the state's values.
+    scale: Vec<f64>,
+    breaks: &'s [f64],
+    /// The system's accepted state and where the solver's next step is kept.
+    y: &'s mut [f64],
+    disc: &'s mut [f64],
+    phases: &'s mut [BrinsonState],
+    last_h: &'s mut f64,
+    to: f64,
+    /// The whole step's and the two halves' trial states.
+    whole: TrialState,
+    half: TrialState,
+    /// Power factors of the current segment.
+    factor: Vec<f64>,
+    t: f64,
+    h: f64,
+    attempts: u64,
+    landings: u32,
+    /// The end of the current segment (the next break), once it is open.
+    segment_end: Option<f64>,
+    /// The attempt in progress: its step, its end and midpoint, and which of its steps is out.
+    hs: f64,
+    t1: f64,
+    tm: f64,
+    stage: Stage,
+    out: Outcome,
+}
+
+/// A trial state: values, discrete memory and phases.
+struct TrialState {
+    y: Vec<f64>,
+    disc: Vec<f64>,
+    phases: Vec<BrinsonState>,
+}
+
+impl TrialState {
+    fn of(y: &[f64], disc: &[f64], phases: &[BrinsonState]) -> Self {
+        TrialState {
+            y: y.to_vec(),
+            disc: disc.to_vec(),
+            phases: phases.to_vec(),
         }
     }
-    out.time = to;
-    out
+
+    fn set(&mut self, y: &[f64], disc: &[f64], phases: &[BrinsonState]) {
+        self.y.copy_from_slice(y);
+        self.disc.copy_from_slice(disc);
+        self.phases.copy_from_slice(phases);
+    }
+}
+
+/// Which step of an attempt is out.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Stage {
+    /// None: the next attempt is to be set up.
+    Between,
+    Whole,
+    FirstHalf,
+    SecondHalf,
+}
+
+/// Which trial state a step of [`Doubling`] advances.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(super) enum Trial {
+    Whole,
+    Half,
+}
+
+/// A step [`Doubling`] asks for: of which trial state, over which span, and how far a held
+/// wire's temperature moves in it (its ramp times this, s).
+#[derive(Debug, Clone, Copy)]
+pub(super) struct Ask {
+    pub trial: Trial,
+    pub span: (f64, f64),
+    pub held_for: f64,
+}
+
+/// A trial state to step and the power factors of its segment.
+pub(super) struct TrialMut<'a> {
+    pub y: &'a mut [f64],
+    pub disc: &'a mut [f64],
+    pub phases: &'a mut [BrinsonState],
+    pub factor: &'a [f64],
+}
+
+impl<'s> Doubling<'s> {
+    pub(super) fn new(
+        ctx: &SystemCtx<'s>,
+        job: Job<'s>,
+        phases: &'s mut [BrinsonState],
+        method: Method,
+    ) -> Self {
+        let Method::Adaptive {
+            rtol,
+            atol,
+            max_steps,
+            h_min,
+            h_max,
+        } = method
+        else {
+            unreachable!("the fixed step has its own driver")
+        };
+        let Job {
+            y,
+            disc,
+            last_h,
+            from,
+            to,
+        } = job;
+        let h = if *last_h > 0.0 { *last_h } else { 1e-4 }.min(h_max);
+        Doubling {
+            rtol,
+            atol,
+            max_steps,
+            h_min,
+            h_max,
+            scale: error_scale(ctx.topo.wires(), ctx.topo.n_state()),
+            breaks: ctx.load.breakpoints(),
+            whole: TrialState::of(y, disc, phases),
+            half: TrialState::of(y, disc, phases),
+            y,
+            disc,
+            phases,
+            last_h,
+            to,
+            factor: vec![0.0; ctx.topo.channels()],
+            t: from,
+            h,
+            attempts: 0,
+            landings: 0,
+            segment_end: None,
+            hs: 0.0,
+            t1: from,
+            tm: from,
+            stage: Stage::Between,
+            out: Outcome {
+                status: Status::Ok,
+                steps: 0,
+                rejected: 0,
+                time: from,
+            },
+        }
+    }
+
+    /// The trial state `which` and the segment's power factors.
+    pub(super) fn trial(&mut self, which: Trial) -> TrialMut<'_> {
+        let s = match which {
+            Trial::Whole => &mut self.whole,
+            Trial::Half => &mut self.half,
+        };
+        TrialMut {
+            y: &mut s.y,
+            disc: &mut s.disc,
+            phases: &mut s.phases,
+            factor: &self.factor,
+        }
+    }
+
+    /// The outcome so far (final once [`Doubling::resume`] returned `None`).
+    pub(super) fn outcome(&self) -> Outcome {
+        self.out
+    }
+
+    /// Take in whether the step asked for last was finite (`None` at the start), and ask for
+    /// the next; `None` once the system is done (its outcome is then final).
+    pub(super) fn resume(
+        &mut self,
+        stepped: Option<bool>,
+        wires: &[BrinsonWire],
+        drive: &SysDrive,
+        cancel: &AtomicBool,
+    ) -> Option<Ask> {
+        if let Some(ok) = stepped {
+            if let Some(ask) = self.took(ok, wires) {
+                return Some(ask);
+            }
+        }
+        loop {
+            let tb = match self.segment_end {
+                Some(tb) => tb,
+                None => {
+                    if self.to - self.t <= tiny(self.to) {
+                        self.out.time = self.to;
+                        return None;
+                    }
+                    let tb = next_break(self.t, self.to, drive, self.breaks);
+                    factors(0.5 * (self.t + tb), drive, &mut self.factor);
+                    self.landings = 0;
+                    self.segment_end = Some(tb);
+                    tb
+                }
+            };
+            if tb - self.t <= tiny(tb) {
+                self.segment_end = None;
+                continue;
+            }
+            if self.attempts >= self.max_steps {
+                self.out.status = Status::StepBudget;
+                self.out.time = self.t;
+                return None;
+            }
+            self.attempts += 1;
+            if self.attempts.is_multiple_of(CANCEL_EVERY) && cancel.load(Ordering::Relaxed) {
+                self.out.time = self.t;
+                return None;
+            }
+            // A step that would leave a sliver before the break takes it whole.
+            let t = self.t;
+            let hs = self.h.min(self.h_max);
+            let t1 = if t + 1.01 * hs >= tb { tb } else { t + hs };
+            let hs = t1 - t;
+            if (hs < self.h_min && t1 < tb) || hs <= tiny(t1) {
+                self.out.status = Status::StepTooSmall;
+                self.out.time = t;
+                return None;
+            }
+            (self.hs, self.t1, self.tm) = (hs, t1, 0.5 * (t + t1));
+            self.whole.set(self.y, self.disc, self.phases);
+            self.stage = Stage::Whole;
+            return Some(Ask {
+                trial: Trial::Whole,
+                span: (t, t1),
+                held_for: hs,
+            });
+        }
+    }
+
+    /// The step of the attempt in progress came back (finite or not): the attempt's next step,
+    /// or `None` once the attempt is over (accepted or rejected).
+    fn took(&mut self, ok: bool, wires: &[BrinsonWire]) -> Option<Ask> {
+        let (t, hs, t1, tm) = (self.t, self.hs, self.t1, self.tm);
+        let stage = std::mem::replace(&mut self.stage, Stage::Between);
+        if !ok {
+            self.out.rejected += 1;
+            self.h = 0.25 * hs;
+            return None;
+        }
+        match stage {
+            Stage::Whole => {
+                // A transformation that starts inside the step: end the step just past its
+                // start.
+                if self.landings < LANDINGS {
+                    let start = transformation_start(
+                        wires,
+                        self.phases,
+                        self.y,
+                        &self.whole.phases,
+                        &self.whole.y,
+                    );
+                    if start > EARLY && start < LANDED && start * hs >= self.h_min {
+                        self.landings += 1;
+                        self.h = hs * (start + 1e-6);
+                        return None;
+                    }
+                }
+                // Two halves.
+                self.half.set(self.y, self.disc, self.phases);
+                self.stage = Stage::FirstHalf;
+                Some(Ask {
+                    trial: Trial::Half,
+                    span: (t, tm),
+                    held_for: 0.5 * hs,
+                })
+            }
+            Stage::FirstHalf => {
+                self.stage = Stage::SecondHalf;
+                Some(Ask {
+                    trial: Trial::Half,
+                    span: (tm, t1),
+                    held_for: 0.5 * hs,
+                })
+            }
+            Stage::SecondHalf => {
+                self.judge(t1);
+                None
+            }
+            Stage::Between => unreachable!("no step was asked for"),
+        }
+    }
+
+    /// Both halves are in: keep them if their error is within the tolerance, and size the next
+    /// step.
+    fn judge(&mut self, t1: f64) {
+        let (hs, rtol, atol) = (self.hs, self.rtol, self.atol);
+        let err = self
+            .half
+            .y
+            .iter()
+            .zip(&self.whole.y)
+            .zip(&self.scale)
+            .filter(|(_, &s)| s > 0.0)
+            .map(|((&a, &b), &s)| (a - b).abs() / 3.0 / (atol * s + rtol * a.abs()))
+            .fold(0.0_f64, f64::max);
+        let grow = if err > 0.0 {
+            (0.9 * err.powf(-1.0 / 3.0)).clamp(0.2, 4.0)
+        } else {
+            4.0
+        };
+        if !err.is_finite() || err > 1.0 {
+            self.out.rejected += 1;
+            self.h = hs * grow.min(0.9);
+            return;
+        }
+        self.y.copy_from_slice(&self.half.y);
+        self.disc.copy_from_slice(&self.half.disc);
+        self.phases.copy_from_slice(&self.half.phases);
+        self.t = t1;
+        self.out.steps += 1;
+        self.landings = 0;
+        // A step cut by a break or a landing does not shrink the next.
+        let tb = self.segment_end.unwrap_or(f64::NAN);
+        self.h = (hs * grow).max(if t1 == tb { self.h } else { 0.0 });
+        *self.last_h = self.h;
+    }
 }
 
 /// The earliest fraction of a step at which a wire that was not transforming starts to (its

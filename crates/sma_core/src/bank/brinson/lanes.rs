@@ -11,15 +11,19 @@
 //!
 //! Used for fixed steps in lock-step: averaged PWM, a constant, spring, table or joint load, no
 //! prescribed temperature, bare or (for the wires' step of each coupling interval,
-//! `bank::sheathed`) sheathed; everything else goes one system at a time
-//! (`super::integrate_alone`).
+//! `bank::sheathed`) sheathed. The adaptive solver's bare calls under the same loads, with
+//! averaged or resolved PWM, run in lanes whose systems each keep their own time, step and
+//! error control (`integrate_adaptive`; a lane whose system is done takes the next).
+//! Everything else goes one system at a time (`super::integrate_alone`).
 
+use super::adaptive::{Ask, Doubling};
 use super::step::{newton, System};
 use super::{Block, BrinsonWire};
 use crate::bank::advance::{record, Call};
+use crate::bank::BlockState;
 use crate::integrate::lanes::Shared;
 use crate::integrate::{
-    factors, next_break, step_ends, tiny, Method, Outcome, Status, SysDrive, CANCEL_EVERY,
+    factors, next_break, step_ends, tiny, Job, Method, Outcome, Status, SysDrive, CANCEL_EVERY,
 };
 use crate::load::Load;
 use crate::num::LaneVec;
@@ -34,9 +38,13 @@ pub(in crate::bank) fn eligible(call: &Call, block: &Block) -> bool {
     !block.brinson.is_empty()
         && block.cells.is_empty()
         && call.temperature.is_none()
-        && call.drive.resolved_period.is_none()
-        && matches!(call.run.method, Method::Rk4 { .. })
         && eligible_load(call.shared.load)
+        && match call.run.method {
+            // Lock-step groups share one partition of the call.
+            Method::Rk4 { .. } => call.drive.resolved_period.is_none(),
+            // Each lane keeps its own time.
+            Method::Adaptive { .. } => true,
+        }
 }
 
 /// Whether the lane groups take a load: a constant, a spring, a table or a joint (a blocked
@@ -150,9 +158,9 @@ pub(in crate::bank) fn integrate_group<const N: usize, L: LaneVec<N>>(
         consts,
         load_scale,
         laws,
-        y: ys,
-        disc: ds,
-        phases: phs,
+        y: mut ys,
+        disc: mut ds,
+        phases: mut phs,
     } = group;
     let ctxs: [SystemCtx; N] = std::array::from_fn(|l| SystemCtx {
         topo,
@@ -178,6 +186,8 @@ pub(in crate::bank) fn integrate_group<const N: usize, L: LaneVec<N>>(
         time: t0,
     }; N];
     let mut live = [true; N];
+    // Phases the balance reads on a lane whose system stopped (its results are not used).
+    let rest = phs[0].to_vec();
     let (mut t, mut end, mut steps) = (t0, to, 0u64);
     'call: while to - t > tiny(to) {
         let tb = next_break(t, to, &drives[0], shared.load.breakpoints());
@@ -185,40 +195,27 @@ pub(in crate::bank) fn integrate_group<const N: usize, L: LaneVec<N>>(
             factors(0.5 * (t + tb), &drives[l], &mut factor[l]);
         }
         for t1 in step_ends(t, tb, dt) {
-            let mut pass_on = live;
-            for l in (0..N).filter(|&l| live[l]) {
-                systems[l].begin(ys[l], &drives[l], &factor[l], None, (t, t1));
-            }
-            for pass in 0..2 {
-                for l in (0..N).filter(|&l| pass_on[l]) {
-                    systems[l].heat_of_pass();
-                }
-                let balanced = balance(&mut systems, &phs, pass_on, pass, t1, lw);
-                for l in (0..N).filter(|&l| pass_on[l] && !balanced[l]) {
-                    // Not finite: the system stops where it was, as alone.
-                    live[l] = false;
-                    out[l].status = Status::NonFinite;
-                    out[l].time = t;
-                }
-                pass_on = std::array::from_fn(|l| pass_on[l] && balanced[l]);
-                if pass == 0 {
-                    for l in 0..N {
-                        if pass_on[l] && systems[l].end_power_unchanged(&drives[l], &factor[l]) {
-                            pass_on[l] = false;
-                        }
-                    }
-                }
-                if !pass_on.iter().any(|&p| p) {
-                    break;
-                }
-            }
+            let mut states = ys.iter_mut().zip(ds.iter_mut()).zip(phs.iter_mut());
+            let mut lanes: [Option<LaneStep>; N] = std::array::from_fn(|l| {
+                let ((y, disc), phases) = states.next().unwrap();
+                live[l].then(|| LaneStep {
+                    y,
+                    disc,
+                    phases,
+                    drive: &drives[l],
+                    factor: &factor[l],
+                    span: (t, t1),
+                })
+            });
+            let stepped = step_lanes(&mut systems, &mut lanes, &rest, lw);
             for l in 0..N {
                 if !live[l] {
                     continue;
                 }
-                if systems[l].finish(ys[l], ds[l], phs[l]) {
+                if stepped[l] {
                     out[l].steps += 1;
                 } else {
+                    // Not finite: the system stops where it was, as alone.
                     live[l] = false;
                     out[l].status = Status::NonFinite;
                     out[l].time = t;
@@ -241,17 +238,85 @@ pub(in crate::bank) fn integrate_group<const N: usize, L: LaneVec<N>>(
     out
 }
 
-/// Chain `ch` of the systems `on` in balance at the step's end `t` (its tendon's far end moved
+/// One system's implicit step in a lane: its state (stepped in place), drive, the power
+/// factors of its segment and the step's span.
+struct LaneStep<'a> {
+    pub y: &'a mut [f64],
+    pub disc: &'a mut [f64],
+    pub phases: &'a mut [BrinsonState],
+    pub drive: &'a SysDrive,
+    pub factor: &'a [f64],
+    pub span: (f64, f64),
+}
+
+/// One implicit step of the system in each lane that has one, each from its own state over
+/// its own span, as [`System::step`] takes it alone, with the chains' balance on the lanes
+/// ([`balance`]). Per lane, whether its step was finite (a system whose step was not keeps its
+/// state). `rest`: phases for the balance to read on the lanes without a step.
+#[inline(always)]
+fn step_lanes<const N: usize, L: LaneVec<N>>(
+    systems: &mut [System; N],
+    lanes: &mut [Option<LaneStep>; N],
+    rest: &[BrinsonState],
+    lw: &mut BrinsonLaneWork<L>,
+) -> [bool; N] {
+    let on: [bool; N] = std::array::from_fn(|l| lanes[l].is_some());
+    let ends: [f64; N] = std::array::from_fn(|l| lanes[l].as_ref().map_or(0.0, |s| s.span.1));
+    for (system, lane) in systems.iter_mut().zip(lanes.iter()) {
+        if let Some(s) = lane {
+            system.begin(s.y, s.drive, s.factor, None, s.span);
+        }
+    }
+    let mut finite = on;
+    {
+        let phs: [&[BrinsonState]; N] =
+            std::array::from_fn(|l| lanes[l].as_ref().map_or(rest, |s| &*s.phases));
+        let mut pass_on = on;
+        for pass in 0..2 {
+            for l in (0..N).filter(|&l| pass_on[l]) {
+                systems[l].heat_of_pass();
+            }
+            let balanced = balance(systems, &phs, pass_on, pass, ends, lw);
+            for l in (0..N).filter(|&l| pass_on[l] && !balanced[l]) {
+                finite[l] = false;
+            }
+            pass_on = std::array::from_fn(|l| pass_on[l] && balanced[l]);
+            if pass == 0 {
+                for (l, lane) in lanes.iter().enumerate() {
+                    if let Some(s) = lane.as_ref().filter(|_| pass_on[l]) {
+                        if systems[l].end_power_unchanged(s.drive, s.factor) {
+                            // The end's power is the start's (no current): the first pass was
+                            // the step.
+                            pass_on[l] = false;
+                        }
+                    }
+                }
+            }
+            if !pass_on.iter().any(|&p| p) {
+                break;
+            }
+        }
+    }
+    let mut stepped = [false; N];
+    for (l, lane) in lanes.iter_mut().enumerate() {
+        if let Some(s) = lane.as_mut().filter(|_| finite[l]) {
+            stepped[l] = systems[l].finish(s.y, s.disc, s.phases);
+        }
+    }
+    stepped
+}
+
+/// Chain `ch` of the systems `on` in balance at their steps' ends `t` (its tendon's far end moved
 /// by `geo` on a joint): the joint Newton on the lanes, the nested roots for each system where
 /// it does not converge. Which systems balanced (the others' balance is not finite).
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
 fn balance_chain<const N: usize, L: LaneVec<N>>(
     systems: &mut [System; N],
-    phs: &[&mut [BrinsonState]],
+    phs: &[&[BrinsonState]; N],
     on: [bool; N],
     ch: usize,
-    t: f64,
+    t: [f64; N],
     geo: [f64; N],
     lw: &mut BrinsonLaneWork<L>,
 ) -> [bool; N] {
@@ -297,12 +362,12 @@ fn balance_chain<const N: usize, L: LaneVec<N>>(
                     systems[l].store_converged(ch, f, &lw.iter, l);
                     true
                 }
-                None => systems[l].chain_nested(ch, t, phs[l], geo[l]),
+                None => systems[l].chain_nested(ch, t[l], phs[l], geo[l]),
             }
     })
 }
 
-/// Every chain (or the joint) of the systems `on` in balance at the step's end `t` (pass
+/// Every chain (or the joint) of the systems `on` in balance at their steps' ends `t` (pass
 /// `pass`), as [`System::balance`] finds it for each. On a joint every system searches its own
 /// unknown ([`System::joint`]), with both chains of every system still searching balanced
 /// together at each round; chain-wise, one round. Which systems balanced (the others' balance
@@ -311,10 +376,10 @@ fn balance_chain<const N: usize, L: LaneVec<N>>(
 #[inline(always)]
 fn balance<const N: usize, L: LaneVec<N>>(
     systems: &mut [System; N],
-    phs: &[&mut [BrinsonState]],
+    phs: &[&[BrinsonState]; N],
     on: [bool; N],
     pass: usize,
-    t: f64,
+    t: [f64; N],
     lw: &mut BrinsonLaneWork<L>,
 ) -> [bool; N] {
     let joint = match systems[0].ctx().load {
@@ -355,4 +420,177 @@ fn balance<const N: usize, L: LaneVec<N>>(
         }
     }
     balanced
+}
+
+/// The adaptive call of a block's brinson systems through lanes of `N` systems that each keep
+/// their own time and step: each lane's system has the error control it has alone
+/// ([`Doubling`]), the implicit steps the lanes ask for are taken together ([`step_lanes`]),
+/// and a lane whose system is done takes the next. Each system gets the bits it gets alone.
+#[inline(always)]
+pub(in crate::bank) fn integrate_adaptive<const N: usize, L: LaneVec<N>>(
+    call: &Call,
+    first: usize,
+    block: &mut Block,
+    lw: &mut BrinsonLaneWork<L>,
+) {
+    let topo = call.shared.topo;
+    let w = topo.wires();
+    let outcomes = {
+        let Block {
+            n,
+            consts,
+            load_scale,
+            brinson,
+            state,
+            ..
+        } = &mut *block;
+        let (ns, nd, nc) = (topo.n_state(), topo.n_disc(), topo.channels());
+        let BlockState {
+            y,
+            disc,
+            time,
+            last_h,
+            status,
+            steps,
+            rejected,
+            phases,
+            ..
+        } = state;
+        let ctxs: Vec<SystemCtx> = (0..*n)
+            .map(|s| SystemCtx {
+                topo,
+                consts: &consts[s * w..(s + 1) * w],
+                load: call.shared.load,
+                load_scale: load_scale[s],
+                silicone_stiffness: call.shared.silicone_stiffness,
+                circuit: call.shared.circuit,
+                kind: call.shared.kind,
+            })
+            .collect();
+        let laws = |s: usize| &brinson[s * w..(s + 1) * w];
+        // The running systems, in order: each one's state, step and drive.
+        let mut pending = Vec::new();
+        let mut drives = Vec::new();
+        let per_system = y
+            .as_mut_slice()
+            .chunks_exact_mut(ns)
+            .zip(disc.as_mut_slice().chunks_exact_mut(nd))
+            .zip(phases.chunks_exact_mut(w))
+            .zip(last_h.iter_mut())
+            .enumerate();
+        for (s, (((y, disc), phases), last_h)) in per_system {
+            if status[s] != Status::Ok as u8 {
+                // A failed system stays where it failed.
+                steps[s] = 0;
+                rejected[s] = 0;
+                continue;
+            }
+            let (from, to) = (time[s], time[s] + call.duration);
+            let job = Job {
+                y,
+                disc,
+                last_h,
+                from,
+                to,
+            };
+            pending.push(Some((s, job, phases)));
+            drives.push(SysDrive {
+                level: (0..nc)
+                    .map(|c| call.drive.level.get(first + s, c))
+                    .collect(),
+                duty: (0..nc).map(|c| call.drive.duty.get(first + s, c)).collect(),
+                resolved_period: call.drive.resolved_period,
+                t0: from,
+            });
+        }
+        let Some(Some((s0, _, phases0))) = pending.first() else {
+            return;
+        };
+        // Phases the balance reads on a lane without a step (its results are not used).
+        let rest = phases0.to_vec();
+        let s0 = *s0;
+        let mut systems: [System; N] = std::array::from_fn(|_| System::new(&ctxs[s0], laws(s0)));
+        let mut lanes: [Option<OwnTime>; N] = std::array::from_fn(|_| None);
+        let mut stepped: [Option<bool>; N] = [None; N];
+        let mut outcomes: Vec<(usize, Outcome)> = Vec::with_capacity(pending.len());
+        let mut next = 0;
+        let cancel = call.run.cancel;
+        loop {
+            let mut refilled = false;
+            for l in 0..N {
+                loop {
+                    if let Some(lane) = &mut lanes[l] {
+                        let drive = &drives[lane.job];
+                        let ask =
+                            lane.control
+                                .resume(stepped[l].take(), laws(lane.s), drive, cancel);
+                        if ask.is_some() {
+                            lane.ask = ask;
+                            break;
+                        }
+                        outcomes.push((lane.s, lane.control.outcome()));
+                        lanes[l] = None;
+                    }
+                    // As alone, no system starts once the cancel flag is up.
+                    if next == pending.len() || cancel.load(Ordering::Relaxed) {
+                        break;
+                    }
+                    let (s, job, phases) = pending[next].take().expect("each system once");
+                    systems[l] = System::new(&ctxs[s], laws(s));
+                    lanes[l] = Some(OwnTime {
+                        s,
+                        job: next,
+                        control: Doubling::new(&ctxs[s], job, phases, call.run.method),
+                        ask: None,
+                    });
+                    refilled = true;
+                    next += 1;
+                }
+            }
+            if lanes.iter().all(Option::is_none) {
+                break;
+            }
+            if refilled {
+                lw.wires.clear();
+                for wire in 0..w {
+                    let ins: [_; N] = std::array::from_fn(|l| systems[l].newton_wire(wire));
+                    lw.wires.push(newton::WireIn::gather(|l| ins[l]));
+                }
+            }
+            let mut lane_steps: [Option<LaneStep>; N] = {
+                let mut it = lanes.iter_mut();
+                std::array::from_fn(|_| {
+                    let lane = it.next().unwrap().as_mut()?;
+                    let ask = lane.ask.take()?;
+                    let trial = lane.control.trial(ask.trial);
+                    Some(LaneStep {
+                        y: trial.y,
+                        disc: trial.disc,
+                        phases: trial.phases,
+                        drive: &drives[lane.job],
+                        factor: trial.factor,
+                        span: ask.span,
+                    })
+                })
+            };
+            let on: [bool; N] = std::array::from_fn(|l| lane_steps[l].is_some());
+            let ok = step_lanes(&mut systems, &mut lane_steps, &rest, lw);
+            for l in (0..N).filter(|&l| on[l]) {
+                stepped[l] = Some(ok[l]);
+            }
+        }
+        outcomes
+    };
+    for (s, out) in outcomes {
+        record(block, s, out);
+    }
+}
+
+/// A lane's system on its own time: which system (of the block, and of the call's running
+/// ones), its error control, and the step it asks for.
+struct OwnTime<'s> {
+    s: usize,
+    job: usize,
+    control: Doubling<'s>,
+    ask: Option<Ask>,
 }
