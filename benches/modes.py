@@ -83,6 +83,11 @@ def modes(preload: float = 0.0) -> dict[str, tuple[dict, dict]]:
         "brinson, RK4, sheath 8 shells": (
             {**spring, **brinson, "sheath": amm.Sheath.ecoflex_00_30(shells=8)}, rk4),
         "brinson, RK4, joint (the ankle, 2 x 8 wires)": ({"load": _joint(), **brinson}, rk4),
+        "brinson, adaptive (rtol = atol = 1e-4)": (
+            {**spring, **brinson}, {"method": "adaptive", "rtol": 1e-4, "atol": 1e-4}),
+        "brinson, adaptive, resolved PWM (1 ms period)": (
+            {**spring, **brinson},
+            {"method": "adaptive", "rtol": 1e-4, "atol": 1e-4, "pwm": "resolved", "pwm_period": 1e-3}),
     }
     for s in SHELLS:
         out[f"liang_rogers, RK4, sheath {s} shells"] = (

@@ -198,7 +198,8 @@ fn brinson_lanes_give_the_bits_of_each_system_alone() {
         dispatch::use_lanes(false);
         assert_eq!(run(&all, &load, 1), alone, "{load:?}: the scalar path");
         dispatch::use_lanes(true);
-    }    adaptive_lanes_give_the_scalar_bits(&levels);
+    }
+    adaptive_lanes_give_the_scalar_bits(&levels);
 }
 
 /// The adaptive solver: at every instruction set and on 1 and 2 threads, each system gets in

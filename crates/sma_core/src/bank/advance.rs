@@ -83,8 +83,11 @@ pub(super) fn advance_block(call: &Call, first: usize, block: &mut Block) {
                 dispatch::run(GroupsTask::<BrinsonKernel>::new(call, first, block, dt));
             }
             Method::Adaptive { .. } => {
-                dispatch::run(BrinsonOwnTime { call, first, block });
-                flag_out_of_range(block, call.shared.topo.wires());
+                if dispatch::run(BrinsonOwnTime { call, first, block }) {
+                    flag_out_of_range(block, call.shared.topo.wires());
+                } else {
+                    advance_groups(call, first, block, &mut NoLanes);
+                }
             }
         }
         return;
@@ -525,13 +528,20 @@ struct BrinsonOwnTime<'a, 'b> {
 }
 
 impl LaneTask for BrinsonOwnTime<'_, '_> {
-    type Output = ();
+    /// Whether the lanes took the block.
+    type Output = bool;
     #[inline(always)]
-    fn run_lanes<const N: usize, L: LaneVec<N>>(self) {
+    fn run_lanes<const N: usize, L: LaneVec<N>>(self) -> bool {
+        let st = &self.block.state;
+        if st.status.iter().filter(|&&s| s == Status::Ok as u8).count() < N {
+            // Fewer systems than lanes: a lane group's step costs several systems' steps alone.
+            return false;
+        }
         let mut work = BrinsonLaneWork::<L>::new(&self.call.shared.topo);
         super::brinson::lanes::integrate_adaptive::<N, L>(
             self.call, self.first, self.block, &mut work,
         );
+        true
     }
 }
 
