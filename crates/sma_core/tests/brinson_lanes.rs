@@ -4,9 +4,9 @@
 //! The scenarios move every branch: heating recovers the martensite (reverse), cooling under
 //! load forms it again (thermal and detwinning), with per-system wire diameters, loads and
 //! drives, several SDSs in series with several wires each, silicone, chain-wise loads and the
-//! ankle's joint (two antagonistic chains). The adaptive solver's lanes, whose systems each keep
-//! their own time, step and error control, give every system the scalar path's bits too, with
-//! averaged and resolved PWM, and when some systems exhaust their step budget. One test, because
+//! ankle's joint (two antagonistic chains). The lanes whose systems each keep their own time and
+//! step (the adaptive solver with averaged and resolved PWM, fixed steps with resolved PWM) give
+//! every system the scalar path's bits too, also when some systems exhaust their step budget. One test, because
 //! it switches the process's instruction set.
 mod common;
 use common::*;
@@ -199,21 +199,25 @@ fn brinson_lanes_give_the_bits_of_each_system_alone() {
         assert_eq!(run(&all, &load, 1), alone, "{load:?}: the scalar path");
         dispatch::use_lanes(true);
     }
-    adaptive_lanes_give_the_scalar_bits(&levels);
+    own_time_lanes_give_the_scalar_bits(&levels);
 }
 
-/// The adaptive solver: at every instruction set and on 1 and 2 threads, each system gets in
-/// the lanes the scalar path's bits, step and rejection counts and status; the systems need
+/// Lanes on each system's own time: at every instruction set and on 1 and 2 threads, each
+/// system gets the scalar path's bits, step and rejection counts and status; the systems need
 /// different numbers of steps (lanes retire and are refilled at different passes).
-fn adaptive_lanes_give_the_scalar_bits(levels: &[SimdLevel]) {
+fn own_time_lanes_give_the_scalar_bits(levels: &[SimdLevel]) {
     let all: Vec<usize> = (0..N).collect();
     let [joint, _, spring, table] = loads();
+    let joint_again = || loads()[0].clone();
     let cases = [
         (spring.clone(), None, adaptive(1_000_000)),
         (joint, Some(5e-3), adaptive(1_000_000)),
         (table, None, adaptive(1_000_000)),
         // A budget that some systems exhaust in some call and others not.
-        (spring, None, adaptive(60)),
+        (spring.clone(), None, adaptive(60)),
+        // Fixed steps between each system's own PWM edges.
+        (spring, Some(2e-3), rk4(2e-4)),
+        (joint_again(), Some(5e-3), rk4(2e-4)),
     ];
     for (load, period, method) in cases {
         dispatch::use_lanes(false);

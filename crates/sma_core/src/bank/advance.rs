@@ -1,7 +1,8 @@
 //! One call on one block: systems go through the lane kernel a lane group at a time when they
 //! can (fixed-step RK4, averaged PWM, no joint or prescribed load or temperature, same time;
 //! sheathed ones through `sheathed`'s coupling around it; `brinson` ones through
-//! `brinson::lanes`, its adaptive calls on each lane's own time), alone otherwise. The group size and instruction set are
+//! `brinson::lanes`, on each lane's own time where the systems cannot share a partition),
+//! alone otherwise. The group size and instruction set are
 //! [`crate::dispatch`]'s choice.
 
 use super::brinson::lanes::BrinsonLaneWork;
@@ -79,10 +80,10 @@ pub(super) fn advance_block(call: &Call, first: usize, block: &mut Block) {
     }
     if lanes_on && super::brinson::lanes::eligible(call, block) {
         match method {
-            Method::Rk4 { dt } => {
+            Method::Rk4 { dt } if super::brinson::lanes::lock_step(call) => {
                 dispatch::run(GroupsTask::<BrinsonKernel>::new(call, first, block, dt));
             }
-            Method::Adaptive { .. } => {
+            _ => {
                 if dispatch::run(BrinsonOwnTime { call, first, block }) {
                     flag_out_of_range(block, call.shared.topo.wires());
                 } else {
@@ -520,7 +521,7 @@ impl LaneTask for Dp5OwnTime<'_, '_, '_> {
     }
 }
 
-/// A block's adaptive brinson call through lanes on their own time (`brinson::lanes`).
+/// A block's brinson call through lanes on their own time (`brinson::lanes`).
 struct BrinsonOwnTime<'a, 'b> {
     call: &'a Call<'b>,
     first: usize,
@@ -538,7 +539,7 @@ impl LaneTask for BrinsonOwnTime<'_, '_> {
             return false;
         }
         let mut work = BrinsonLaneWork::<L>::new(&self.call.shared.topo);
-        super::brinson::lanes::integrate_adaptive::<N, L>(
+        super::brinson::lanes::integrate_own_time::<N, L>(
             self.call, self.first, self.block, &mut work,
         );
         true

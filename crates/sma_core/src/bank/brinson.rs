@@ -31,21 +31,19 @@
 //! a time. A sheath couples to it as to the rate form (`sheathed`).
 
 mod adaptive;
+mod control;
 pub(super) mod lanes;
 mod step;
 
 use super::spec::{BankSpec, BrinsonSetup};
 use super::Block;
 use crate::error::{Result, SmaError};
-use crate::integrate::{
-    factors, next_break, step_ends, tiny, Job, Method, Outcome, Run, Status, SysDrive,
-    BREAKING_STRESS, CANCEL_EVERY,
-};
+use crate::integrate::{Job, Outcome, Run, SysDrive, BREAKING_STRESS};
 use crate::params::{WireParams, P};
 use crate::physics::brinson::{BrinsonLaw, BrinsonParams, BrinsonState, ModulusRule};
 use crate::system::{DriveKind, SystemCtx};
 use crate::topology::wv;
-use std::sync::atomic::Ordering;
+use control::{run_alone, MethodControl};
 use step::System;
 
 /// One wire's law and its stress-free austenite length `L_A`, m (fixed at installation).
@@ -225,50 +223,8 @@ pub(super) fn integrate(
     run: &Run,
     ramp: Option<&[f64]>,
 ) -> Outcome {
-    let dt = match run.method {
-        Method::Rk4 { dt } => dt,
-        Method::Adaptive { .. } => {
-            return adaptive::integrate(ctx, wires, phases, job, drive, run, ramp);
-        }
-    };
-    let Job {
-        y, disc, from, to, ..
-    } = job;
-    let mut out = Outcome {
-        status: Status::Ok,
-        steps: 0,
-        rejected: 0,
-        time: from,
-    };
-    let breaks = ctx.load.breakpoints();
-    let mut factor = vec![0.0; drive.level.len()];
-    let mut sys = System::new(ctx, wires);
-    let mut held = ramp.map(|r| vec![0.0; r.len()]);
-    let mut t = from;
-    while to - t > tiny(to) {
-        let tb = next_break(t, to, drive, breaks);
-        factors(0.5 * (t + tb), drive, &mut factor);
-        for t1 in step_ends(t, tb, dt) {
-            if let (Some(h), Some(r)) = (held.as_mut(), ramp) {
-                for ((hv, &rate), yw) in h.iter_mut().zip(r).zip(y.chunks_exact(wv::N)) {
-                    *hv = yw[wv::T] + rate * (t1 - t);
-                }
-            }
-            if !sys.step(y, disc, phases, drive, &factor, held.as_deref(), (t, t1)) {
-                out.status = Status::NonFinite;
-                out.time = t;
-                return out;
-            }
-            t = t1;
-            out.steps += 1;
-            if out.steps.is_multiple_of(CANCEL_EVERY) && run.cancel.load(Ordering::Relaxed) {
-                out.time = t;
-                return out;
-            }
-        }
-    }
-    out.time = to;
-    out
+    let control = MethodControl::new(ctx, job, phases, run.method);
+    run_alone(ctx, wires, control, drive, run, ramp)
 }
 
 /// [`integrate`] system `i` of `block` alone over `span` (the bank's scalar path) and record

@@ -313,15 +313,35 @@ fn all_finite(y: &[f64]) -> bool {
 
 /// The ends of the equal steps of at most `dt` (up to rounding) that cut `[t, tb]`, the last
 /// exactly `tb`: the fixed-step partition of an interval between breaks.
-pub(crate) fn step_ends(t: f64, tb: f64, dt: f64) -> impl Iterator<Item = f64> {
+pub(crate) fn step_ends(t: f64, tb: f64, dt: f64) -> StepEnds {
     let n = (((tb - t) / dt) * (1.0 - 1e-12)).ceil().max(1.0) as u64;
-    (1..=n).map(move |k| {
-        if k == n {
-            tb
-        } else {
-            t + (tb - t) * (k as f64 / n as f64)
+    StepEnds { t, tb, n, k: 0 }
+}
+
+/// The iterator of [`step_ends`] (a type of its own, so that a resumable control can keep it).
+#[derive(Debug, Clone)]
+pub(crate) struct StepEnds {
+    t: f64,
+    tb: f64,
+    n: u64,
+    k: u64,
+}
+
+impl Iterator for StepEnds {
+    type Item = f64;
+
+    fn next(&mut self) -> Option<f64> {
+        if self.k == self.n {
+            return None;
         }
-    })
+        self.k += 1;
+        let (k, n) = (self.k, self.n);
+        Some(if k == n {
+            self.tb
+        } else {
+            self.t + (self.tb - self.t) * (k as f64 / n as f64)
+        })
+    }
 }
 
 /// Steps between two looks at the cancel flag, at most.

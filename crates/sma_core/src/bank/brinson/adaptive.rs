@@ -5,7 +5,7 @@
 //! `atol * scale + rtol |y|` in the max norm over the error-controlled values (the weights of
 //! [`error_scale`]: temperatures, fractions, strains, stresses in MPa, contractions, tensions and
 //! the joint), and the next step is scaled by `0.9 err^(-1/3)` within [0.2, 4]; otherwise the
-//! step is repeated shorter. Per system, since each system is integrated alone.
+//! step is repeated shorter. Per system: in lanes too, each system keeps its own control.
 //!
 //! Events: steps end on the drive's PWM edges and the load's breakpoints, and a step in which a
 //! wire starts to transform (its branch's angle crosses its frontier) is cut to end just past the
@@ -13,17 +13,15 @@
 //! ([`BrinsonLaw::beyond_front`]): the kink of the transformation's start then falls on a step's
 //! end instead of inside a step, where it would cost the step its order.
 
-use super::step::System;
+use super::control::{Ask, Control, Trial, TrialMut};
 use super::BrinsonWire;
 use crate::integrate::{
-    error_scale, factors, next_break, tiny, Job, Method, Outcome, Run, Status, SysDrive,
-    CANCEL_EVERY,
+    error_scale, factors, next_break, tiny, Job, Method, Outcome, Status, SysDrive, CANCEL_EVERY,
 };
 use crate::physics::brinson::{BrinsonState, Mechanism};
 use crate::system::SystemCtx;
 use crate::topology::wv;
-use std::sync::atomic::AtomicBool;
-use std::sync::atomic::Ordering;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 /// Attempts at landing one step on a transformation's start before the step is taken as it is
 /// (the angle's interpolation is exact where it is linear in time; three secant-like passes
@@ -35,47 +33,8 @@ const LANDED: f64 = 0.95;
 /// step landed on it).
 const EARLY: f64 = 1e-3;
 
-/// One system over `job` with error-controlled steps (see the module). `ramp`: prescribed
-/// temperature rates per wire, K/s.
-pub(super) fn integrate(
-    ctx: &SystemCtx,
-    wires: &[BrinsonWire],
-    phases: &mut [BrinsonState],
-    job: Job,
-    drive: &SysDrive,
-    run: &Run,
-    ramp: Option<&[f64]>,
-) -> Outcome {
-    let mut sys = System::new(ctx, wires);
-    let mut control = Doubling::new(ctx, job, phases, run.method);
-    let mut held = ramp.map(|r| vec![0.0; r.len()]);
-    let mut stepped = None;
-    while let Some(ask) = control.resume(stepped, wires, drive, run.cancel) {
-        let trial = control.trial(ask.trial);
-        // A held wire's temperature at the step's end, from the step's start.
-        let held = held.as_mut().zip(ramp).map(|(h, r)| {
-            for ((hv, &rate), yw) in h.iter_mut().zip(r).zip(trial.y.chunks_exact(wv::N)) {
-                *hv = yw[wv::T] + rate * ask.held_for;
-            }
-            &h[..]
-        });
-        stepped = Some(sys.step(
-            trial.y,
-            trial.disc,
-            trial.phases,
-            drive,
-            trial.factor,
-            held,
-            ask.span,
-        ));
-    }
-    control.outcome()
-}
-
-/// Where one system's error-controlled integration stands: the control of [`integrate`] (the
-/// module's), resumable, so that a lane group can take the implicit steps of many systems at
-/// once. [`Doubling::resume`] says which step to take next, from which of its states and over
-/// which span; the caller takes it (as [`System::step`]) and hands back whether it was finite.
+/// Where one system's error-controlled integration stands (see the module), as a resumable
+/// [`Control`].
 pub(super) struct Doubling<'s> {
     rtol: f64,
     atol: f64,
@@ -143,30 +102,6 @@ enum Stage {
     SecondHalf,
 }
 
-/// Which trial state a step of [`Doubling`] advances.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub(super) enum Trial {
-    Whole,
-    Half,
-}
-
-/// A step [`Doubling`] asks for: of which trial state, over which span, and how far a held
-/// wire's temperature moves in it (its ramp times this, s).
-#[derive(Debug, Clone, Copy)]
-pub(super) struct Ask {
-    pub trial: Trial,
-    pub span: (f64, f64),
-    pub held_for: f64,
-}
-
-/// A trial state to step and the power factors of its segment.
-pub(super) struct TrialMut<'a> {
-    pub y: &'a mut [f64],
-    pub disc: &'a mut [f64],
-    pub phases: &'a mut [BrinsonState],
-    pub factor: &'a [f64],
-}
-
 impl<'s> Doubling<'s> {
     pub(super) fn new(
         ctx: &SystemCtx<'s>,
@@ -225,9 +160,10 @@ impl<'s> Doubling<'s> {
             },
         }
     }
+}
 
-    /// The trial state `which` and the segment's power factors.
-    pub(super) fn trial(&mut self, which: Trial) -> TrialMut<'_> {
+impl Control for Doubling<'_> {
+    fn trial(&mut self, which: Trial) -> TrialMut<'_> {
         let s = match which {
             Trial::Whole => &mut self.whole,
             Trial::Half => &mut self.half,
@@ -240,14 +176,11 @@ impl<'s> Doubling<'s> {
         }
     }
 
-    /// The outcome so far (final once [`Doubling::resume`] returned `None`).
-    pub(super) fn outcome(&self) -> Outcome {
+    fn outcome(&self) -> Outcome {
         self.out
     }
 
-    /// Take in whether the step asked for last was finite (`None` at the start), and ask for
-    /// the next; `None` once the system is done (its outcome is then final).
-    pub(super) fn resume(
+    fn resume(
         &mut self,
         stepped: Option<bool>,
         wires: &[BrinsonWire],
@@ -308,7 +241,9 @@ impl<'s> Doubling<'s> {
             });
         }
     }
+}
 
+impl Doubling<'_> {
     /// The step of the attempt in progress came back (finite or not): the attempt's next step,
     /// or `None` once the attempt is over (accepted or rejected).
     fn took(&mut self, ok: bool, wires: &[BrinsonWire]) -> Option<Ask> {

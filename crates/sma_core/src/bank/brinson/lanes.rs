@@ -11,12 +11,14 @@
 //!
 //! Used for fixed steps in lock-step: averaged PWM, a constant, spring, table or joint load, no
 //! prescribed temperature, bare or (for the wires' step of each coupling interval,
-//! `bank::sheathed`) sheathed. The adaptive solver's bare calls under the same loads, with
-//! averaged or resolved PWM, run in lanes whose systems each keep their own time, step and
-//! error control (`integrate_adaptive`; a lane whose system is done takes the next).
-//! Everything else goes one system at a time (`super::integrate_alone`).
+//! `bank::sheathed`) sheathed. The bare calls under the same loads that cannot share one
+//! partition (the adaptive solver; fixed steps with resolved PWM, whose edges follow each
+//! system's duties) run in lanes whose systems each keep their own time, step and control
+//! (`integrate_own_time`; a lane whose system is done takes the next), when a block holds a
+//! lane group's worth of running systems. Everything else goes one system at a time
+//! (`super::integrate_alone`).
 
-use super::adaptive::{Ask, Doubling};
+use super::control::{Ask, Control, MethodControl};
 use super::step::{newton, System};
 use super::{Block, BrinsonWire};
 use crate::bank::advance::{record, Call};
@@ -32,19 +34,19 @@ use crate::physics::brinson::BrinsonState;
 use crate::system::SystemCtx;
 use std::sync::atomic::{AtomicBool, Ordering};
 
-/// Whether a bare brinson call can go through the lane groups (see the module; a sheathed one
-/// goes through `sheathed`'s lane groups, which run these for the wires' step).
+/// Whether a bare brinson call can go through the lanes (see the module; a sheathed one goes
+/// through `sheathed`'s lane groups, which run these for the wires' step).
 pub(in crate::bank) fn eligible(call: &Call, block: &Block) -> bool {
     !block.brinson.is_empty()
         && block.cells.is_empty()
         && call.temperature.is_none()
         && eligible_load(call.shared.load)
-        && match call.run.method {
-            // Lock-step groups share one partition of the call.
-            Method::Rk4 { .. } => call.drive.resolved_period.is_none(),
-            // Each lane keeps its own time.
-            Method::Adaptive { .. } => true,
-        }
+}
+
+/// Whether the call's systems can share one partition of it (lock-step groups): fixed steps
+/// under averaged PWM; otherwise each lane keeps its own time ([`integrate_own_time`]).
+pub(in crate::bank) fn lock_step(call: &Call) -> bool {
+    matches!(call.run.method, Method::Rk4 { .. }) && call.drive.resolved_period.is_none()
 }
 
 /// Whether the lane groups take a load: a constant, a spring, a table or a joint (a blocked
@@ -422,12 +424,13 @@ fn balance<const N: usize, L: LaneVec<N>>(
     balanced
 }
 
-/// The adaptive call of a block's brinson systems through lanes of `N` systems that each keep
-/// their own time and step: each lane's system has the error control it has alone
-/// ([`Doubling`]), the implicit steps the lanes ask for are taken together ([`step_lanes`]),
-/// and a lane whose system is done takes the next. Each system gets the bits it gets alone.
+/// A call of a block's brinson systems through lanes of `N` systems that each keep their own
+/// time and step (the adaptive solver, or fixed steps between each system's own PWM edges):
+/// each lane's system has the control it has alone ([`MethodControl`]), the implicit steps the
+/// lanes ask for are taken together ([`step_lanes`]), and a lane whose system is done takes the
+/// next. Each system gets the bits it gets alone.
 #[inline(always)]
-pub(in crate::bank) fn integrate_adaptive<const N: usize, L: LaneVec<N>>(
+pub(in crate::bank) fn integrate_own_time<const N: usize, L: LaneVec<N>>(
     call: &Call,
     first: usize,
     block: &mut Block,
@@ -540,7 +543,7 @@ pub(in crate::bank) fn integrate_adaptive<const N: usize, L: LaneVec<N>>(
                     lanes[l] = Some(OwnTime {
                         s,
                         job: next,
-                        control: Doubling::new(&ctxs[s], job, phases, call.run.method),
+                        control: MethodControl::new(&ctxs[s], job, phases, call.run.method),
                         ask: None,
                     });
                     refilled = true;
@@ -591,6 +594,6 @@ pub(in crate::bank) fn integrate_adaptive<const N: usize, L: LaneVec<N>>(
 struct OwnTime<'s> {
     s: usize,
     job: usize,
-    control: Doubling<'s>,
+    control: MethodControl<'s>,
     ask: Option<Ask>,
 }
