@@ -79,6 +79,9 @@ def modes(preload: float = 0.0) -> dict[str, tuple[dict, dict]]:
             spring, {**rk4, "pwm": "resolved", "pwm_period": 1e-3}),
         "liang_rogers, RK4, joint (the ankle, 2 x 8 wires)": ({"load": _joint()}, rk4),
         "liang_rogers, RK4, prescribed displacement": ({"load": _prescribed()}, rk4),
+        # The spring engages after 1 mm of contraction: the chain is slack until then.
+        "liang_rogers, RK4, slack chain (spring preload -0.5 N)": (
+            {"load": amm.Load.bias_spring(500.0, preload=-0.5)}, rk4),
         "brinson, RK4": ({**spring, **brinson}, rk4),
         "brinson, RK4, sheath 8 shells": (
             {**spring, **brinson, "sheath": amm.Sheath.ecoflex_00_30(shells=8)}, rk4),

@@ -1,8 +1,9 @@
 """Every mode in the lanes gives the bits of the scalar path at every instruction set: the adaptive
 solver (each lane its own system, time and step; lanes that finish are refilled), and fixed-step
-RK4 with resolved PWM, a joint and a prescribed load (each lane at its own time). The scalar path
-is the environment variable ``AMM_LANES=off``; the level is ``AMM_SIMD`` (read once per process,
-so every run is its own process)."""
+RK4 with resolved PWM, a joint and a prescribed load (each lane at its own time); for
+``constitutive="brinson"`` too, whose adaptive and resolved-PWM calls run in lanes of their own.
+The scalar path is the environment variable ``AMM_LANES=off``; the level is ``AMM_SIMD`` (read
+once per process, so every run is its own process)."""
 
 from __future__ import annotations
 
@@ -28,9 +29,10 @@ loads = {
                             tendon_preload=2.0, gravity_torque=0.02, load_torque=0.01),
     "prescribed": amm.Load.prescribed([0.0, 0.2, 0.45, 0.7], [0.0, 1.5e-3, 2.5e-3, 0.5e-3]),
 }
-load, method, pwm = mode.split("-")
+law, load, method, pwm = mode.split("-") if mode.count("-") == 3 else ["liang_rogers", *mode.split("-")]
 bank = amm.WireBank(amm.WireParams.table_a1(), n, sds_per_chain=2, channels_per_sds=4,
-                    load=loads[load], load_scale=0.7 + 0.6 * ((np.arange(n) * 7) % n) / n)
+                    load=loads[load], load_scale=0.7 + 0.6 * ((np.arange(n) * 7) % n) / n,
+                    constitutive=law)
 channels = bank.channel_resistance.shape[1]
 i = np.arange(n * channels).reshape(n, channels)
 current = 0.7 + 0.5 * ((i * 5) % 11) / 11
@@ -50,7 +52,8 @@ print(digest, float(bank.martensite_fraction.min()), int(steps.min()), int(steps
 
 MODES = ("spring-adaptive-averaged", "spring-adaptive-resolved", "joint-adaptive-averaged",
          "prescribed-adaptive-resolved", "spring-rk4-resolved", "joint-rk4-averaged",
-         "joint-rk4-resolved", "prescribed-rk4-averaged")
+         "joint-rk4-resolved", "prescribed-rk4-averaged", "brinson-spring-adaptive-resolved",
+         "brinson-joint-adaptive-averaged", "brinson-joint-rk4-resolved")
 
 #: CPU flags (as /proc/cpuinfo names them) each level needs.
 LEVELS = {

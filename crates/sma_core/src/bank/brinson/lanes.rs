@@ -496,7 +496,7 @@ pub(in crate::bank) fn integrate_own_time<const N: usize, L: LaneVec<N>>(
                 from,
                 to,
             };
-            pending.push(Some((s, job, phases)));
+            pending.push((s, job, phases));
             drives.push(SysDrive {
                 level: (0..nc)
                     .map(|c| call.drive.level.get(first + s, c))
@@ -506,17 +506,17 @@ pub(in crate::bank) fn integrate_own_time<const N: usize, L: LaneVec<N>>(
                 t0: from,
             });
         }
-        let Some(Some((s0, _, phases0))) = pending.first() else {
+        let Some((s0, _, phases0)) = pending.first() else {
             return;
         };
         // Phases the balance reads on a lane without a step (its results are not used).
         let rest = phases0.to_vec();
         let s0 = *s0;
+        let mut outcomes: Vec<(usize, Outcome)> = Vec::with_capacity(pending.len());
+        let mut queue = pending.into_iter().enumerate();
         let mut systems: [System; N] = std::array::from_fn(|_| System::new(&ctxs[s0], laws(s0)));
         let mut lanes: [Option<OwnTime>; N] = std::array::from_fn(|_| None);
         let mut stepped: [Option<bool>; N] = [None; N];
-        let mut outcomes: Vec<(usize, Outcome)> = Vec::with_capacity(pending.len());
-        let mut next = 0;
         let cancel = call.run.cancel;
         loop {
             let mut refilled = false;
@@ -535,19 +535,20 @@ pub(in crate::bank) fn integrate_own_time<const N: usize, L: LaneVec<N>>(
                         lanes[l] = None;
                     }
                     // As alone, no system starts once the cancel flag is up.
-                    if next == pending.len() || cancel.load(Ordering::Relaxed) {
+                    if cancel.load(Ordering::Relaxed) {
                         break;
                     }
-                    let (s, job, phases) = pending[next].take().expect("each system once");
+                    let Some((k, (s, job, phases))) = queue.next() else {
+                        break;
+                    };
                     systems[l] = System::new(&ctxs[s], laws(s));
                     lanes[l] = Some(OwnTime {
                         s,
-                        job: next,
+                        job: k,
                         control: MethodControl::new(&ctxs[s], job, phases, call.run.method),
                         ask: None,
                     });
                     refilled = true;
-                    next += 1;
                 }
             }
             if lanes.iter().all(Option::is_none) {
