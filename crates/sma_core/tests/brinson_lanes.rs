@@ -203,8 +203,9 @@ fn brinson_lanes_give_the_bits_of_each_system_alone() {
 }
 
 /// Lanes on each system's own time: at every instruction set and on 1 and 2 threads, each
-/// system gets the scalar path's bits, step and rejection counts and status; the systems need
-/// different numbers of steps (lanes retire and are refilled at different passes).
+/// system gets the scalar path's bits, step and rejection counts and status; under the adaptive
+/// solver the systems need different numbers of steps (lanes retire and are refilled at
+/// different passes), under resolved PWM their steps end at their own edges.
 fn own_time_lanes_give_the_scalar_bits(levels: &[SimdLevel]) {
     let all: Vec<usize> = (0..N).collect();
     let [joint, _, spring, table] = loads();
@@ -227,10 +228,12 @@ fn own_time_lanes_give_the_scalar_bits(levels: &[SimdLevel]) {
             .iter()
             .map(|b| (b[b.len() - 3], b[b.len() - 1]))
             .unzip();
-        assert!(
-            steps.iter().min() < steps.iter().max(),
-            "{load:?}: {steps:?}"
-        );
+        if matches!(method, Method::Adaptive { .. }) {
+            assert!(
+                steps.iter().min() < steps.iter().max(),
+                "{load:?}: {steps:?}"
+            );
+        }
         let failed = status.iter().filter(|&&s| s != 0).count();
         match method {
             Method::Adaptive { max_steps: 60, .. } => {

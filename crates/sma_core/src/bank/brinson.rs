@@ -25,10 +25,12 @@
 //!
 //! The bank's state vector keeps its meaning: `XI` is `xi_S + xi_T`, `EPS` is
 //! `eps_r - (L0 - L)/L0` with `L` the wire's present length (so contraction and resistance
-//! read as in the Liang-Rogers mode), `SIG` the stress. Lane groups of systems take the step
-//! together (`lanes`: fixed step, averaged PWM, a constant, spring, table or joint load, bare or
-//! sheathed), each system the bits it gets alone; every other call runs this path one system at
-//! a time. A sheath couples to it as to the rate form (`sheathed`).
+//! read as in the Liang-Rogers mode), `SIG` the stress. Lanes of systems take the step
+//! together (`lanes`, under a constant, spring, table or joint load: lock-step groups for fixed
+//! steps with averaged PWM, bare or sheathed; lanes on each system's own time for the bare
+//! adaptive and resolved-PWM calls, each system under its resumable `control`), each system the
+//! bits it gets alone; every other call runs this path one system at a time. A sheath couples
+//! to it as to the rate form (`sheathed`).
 
 mod adaptive;
 mod control;
