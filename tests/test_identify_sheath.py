@@ -258,6 +258,7 @@ def test_ctrl_c_in_one_sheath_group_stops_them_all(monkeypatch: pytest.MonkeyPat
     replay = Replay(exp, ident.data.check_rig({**LOAD, "sheath": cast()}))
     bank = Replay.bank
     stopped_by_cancel = []
+    interrupted = threading.Event()
 
     class Interrupting:
         def __init__(self, inner, first: bool) -> None:
@@ -269,7 +270,12 @@ def test_ctrl_c_in_one_sheath_group_stops_them_all(monkeypatch: pytest.MonkeyPat
         def advance(self, *args, **kw):
             self.calls += 1
             if self.first and self.calls == 3:
+                interrupted.set()
                 raise KeyboardInterrupt
+            if not self.first and self.calls == 2:
+                # However the threads are scheduled (a loaded machine can hold the interrupting
+                # one back), the others cannot run to the end before the interrupt.
+                assert interrupted.wait(timeout=120), "the interrupting group never got to its call"
             stopped_by_cancel.append(self.calls)
             return self.inner.advance(*args, **kw)
 
@@ -282,4 +288,5 @@ def test_ctrl_c_in_one_sheath_group_stops_them_all(monkeypatch: pytest.MonkeyPat
     with pytest.raises(KeyboardInterrupt):
         simulate_population([replay], BASE, ["sheath.conductivity"], x, threads=2)
     assert threading.active_count() == before
-    assert len(stopped_by_cancel) < 2 * (exp.time.size - 1)  # the others did not run to the end
+    # The other group that was running stopped at its next sample, far from its end.
+    assert len(stopped_by_cancel) < exp.time.size - 1, stopped_by_cancel
