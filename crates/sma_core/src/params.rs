@@ -325,6 +325,20 @@ pub(crate) struct WireConstsOf<R> {
 pub(crate) type WireConsts = WireConstsOf<f64>;
 
 impl<R: Real> WireConstsOf<R> {
+    /// The cooling branch's band angle `psi = a_M (T - M_f) + b_M sigma`, rad (docs/model.md,
+    /// Liang-Rogers): 0 at the band's martensite end, pi at its start.
+    #[inline(always)] // inlined into each instruction set of crate::dispatch
+    pub(crate) fn psi(&self, t: R, sigma: R) -> R {
+        self.a_m * (t - self.m_f) + self.b_m * sigma
+    }
+
+    /// The heating branch's band angle `phi = a_A (T - A_s) + b_A sigma`, rad: 0 at the band's
+    /// start, pi at its austenite end.
+    #[inline(always)] // inlined into each instruction set of crate::dispatch
+    pub(crate) fn phi(&self, t: R, sigma: R) -> R {
+        self.a_a * (t - self.a_s) + self.b_a * sigma
+    }
+
     /// The constants of one wire of each of `N` systems, one per lane.
     pub(crate) fn from_lanes<const N: usize>(c: [&WireConsts; N]) -> Self
     where

@@ -49,15 +49,15 @@ pub(crate) fn band_entry_in_step<R: Real>(
             #[inline(always)]
             || {
                 let at = front.min(s(PI));
-                let psi0 = c.a_m * (y0[wv::T] - c.m_f) + c.b_m * y0[wv::SIG];
-                let psi1 = c.a_m * (y1[wv::T] - c.m_f) + c.b_m * y1[wv::SIG];
+                let psi0 = c.psi(y0[wv::T], y0[wv::SIG]);
+                let psi1 = c.psi(y1[wv::T], y1[wv::SIG]);
                 (psi0 - at, psi1 - at)
             },
             #[inline(always)]
             || {
                 let at = front.max(s(0.0));
-                let phi0 = c.a_a * (y0[wv::T] - c.a_s) + c.b_a * y0[wv::SIG];
-                let phi1 = c.a_a * (y1[wv::T] - c.a_s) + c.b_a * y1[wv::SIG];
+                let phi0 = c.phi(y0[wv::T], y0[wv::SIG]);
+                let phi1 = c.phi(y1[wv::T], y1[wv::SIG]);
                 (at - phi0, at - phi1)
             },
         );

@@ -218,12 +218,12 @@ fn meet_frontier(ctx: &SystemCtx, w: usize, y: &[f64], disc: &mut [f64], gap: f6
         &mut disc[w * wd::N..(w + 1) * wd::N],
     );
     if dw[wd::BRANCH] > 0.5 {
-        let psi = c.a_m * (yw[wv::T] - c.m_f) + c.b_m * yw[wv::SIG];
+        let psi = c.psi(yw[wv::T], yw[wv::SIG]);
         if psi > dw[wd::FRONT] && psi - dw[wd::FRONT] <= gap {
             dw[wd::FRONT] = psi;
         }
     } else {
-        let phi = c.a_a * (yw[wv::T] - c.a_s) + c.b_a * yw[wv::SIG];
+        let phi = c.phi(yw[wv::T], yw[wv::SIG]);
         if phi < dw[wd::FRONT] && dw[wd::FRONT] - phi <= gap {
             dw[wd::FRONT] = phi;
         }
@@ -245,9 +245,9 @@ fn hold_behind_frontier(
         let front = dw[wd::FRONT];
         let cooling = dw[wd::BRANCH] > 0.5;
         let behind = if cooling {
-            c.a_m * (yw[wv::T] - c.m_f) + c.b_m * yw[wv::SIG] - front > tolerance
+            c.psi(yw[wv::T], yw[wv::SIG]) - front > tolerance
         } else {
-            front - (c.a_a * (yw[wv::T] - c.a_s) + c.b_a * yw[wv::SIG]) > tolerance
+            front - c.phi(yw[wv::T], yw[wv::SIG]) > tolerance
         };
         if behind {
             held.push((w, front));

@@ -98,9 +98,9 @@ pub(crate) fn update_wire_branch(
     if (cooling && q > 0.0) || (!cooling && q < 0.0) {
         let to_cooling = !cooling;
         let angle = if to_cooling {
-            c.a_m * (t_w - c.m_f) + c.b_m * sig
+            c.psi(t_w, sig)
         } else {
-            c.a_a * (t_w - c.a_s) + c.b_a * sig
+            c.phi(t_w, sig)
         }
         .clamp(0.0, PI);
         switch_branch(dw, to_cooling, angle, xi);
@@ -116,13 +116,13 @@ pub(crate) fn update_wire_branch(
 pub(super) fn advance_frontier(c: &WireConsts, yw: &[f64], dw: &mut [f64]) {
     let (t, sig) = (yw[wv::T], yw[wv::SIG]);
     if dw[wd::BRANCH] > 0.5 {
-        let psi = (c.a_m * (t - c.m_f) + c.b_m * sig).clamp(0.0, PI);
+        let psi = c.psi(t, sig).clamp(0.0, PI);
         if psi >= dw[wd::FRONT] {
             return;
         }
         dw[wd::FRONT] = psi;
     } else {
-        let phi = (c.a_a * (t - c.a_s) + c.b_a * sig).clamp(0.0, PI);
+        let phi = c.phi(t, sig).clamp(0.0, PI);
         if phi <= dw[wd::FRONT] {
             return;
         }
@@ -177,12 +177,12 @@ pub(crate) fn time_to_band_entry<R: Real>(
             cooling,
             #[inline(always)]
             || {
-                let psi = c.a_m * (t - c.m_f) + c.b_m * sig;
+                let psi = c.psi(t, sig);
                 (psi - front.min(s(PI)), -(c.a_m * t_rate + c.b_m * sig_rate))
             },
             #[inline(always)]
             || {
-                let phi = c.a_a * (t - c.a_s) + c.b_a * sig;
+                let phi = c.phi(t, sig);
                 (front.max(s(0.0)) - phi, c.a_a * t_rate + c.b_a * sig_rate)
             },
         );

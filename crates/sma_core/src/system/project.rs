@@ -27,9 +27,9 @@ pub(crate) fn project(ctx: &SystemCtx, t: f64, y: &mut [f64], disc: &mut [f64]) 
         let cooling = dw[wd::BRANCH] > 0.5;
         let reached_end = dw[wd::COEF] != 0.0
             && if cooling {
-                front > 0.0 && c.a_m * (yw[wv::T] - c.m_f) + c.b_m * yw[wv::SIG] <= 0.0
+                front > 0.0 && c.psi(yw[wv::T], yw[wv::SIG]) <= 0.0
             } else {
-                front < PI && c.a_a * (yw[wv::T] - c.a_s) + c.b_a * yw[wv::SIG] >= PI
+                front < PI && c.phi(yw[wv::T], yw[wv::SIG]) >= PI
             };
         let end = if cooling { 1.0 } else { 0.0 };
         if reached_end || (cooling && xi > 1.0) || (!cooling && xi < 0.0) {
@@ -376,28 +376,22 @@ pub(crate) fn project_quiet<R: Real>(
     #[inline(always)]
     fn cool_end<R: Real>(c: &WireConstsOf<R>, t: R, sig: R, front: R) -> R::Mask {
         let s = R::splat;
-        R::and(
-            front.gt(s(0.0)),
-            s(0.0).ge(c.a_m * (t - c.m_f) + c.b_m * sig),
-        )
+        R::and(front.gt(s(0.0)), s(0.0).ge(c.psi(t, sig)))
     }
     #[inline(always)]
     fn heat_end<R: Real>(c: &WireConstsOf<R>, t: R, sig: R, front: R) -> R::Mask {
         let s = R::splat;
-        R::and(
-            s(PI).gt(front),
-            (c.a_a * (t - c.a_s) + c.b_a * sig).ge(s(PI)),
-        )
+        R::and(s(PI).gt(front), c.phi(t, sig).ge(s(PI)))
     }
     // The frontier advanced to the band angle where that lies beyond it, on either branch.
     #[inline(always)]
     fn cool_front<R: Real>(c: &WireConstsOf<R>, t: R, sig: R, front: R) -> R {
-        let psi = clamp(c.a_m * (t - c.m_f) + c.b_m * sig, PI);
+        let psi = clamp(c.psi(t, sig), PI);
         R::select(psi.lt(front), psi, front)
     }
     #[inline(always)]
     fn heat_front<R: Real>(c: &WireConstsOf<R>, t: R, sig: R, front: R) -> R {
-        let phi = clamp(c.a_a * (t - c.a_s) + c.b_a * sig, PI);
+        let phi = clamp(c.phi(t, sig), PI);
         R::select(phi.gt(front), phi, front)
     }
     let s = R::splat;
