@@ -3,8 +3,8 @@
 //! finite. Fixed steps ([`FixedSteps`]: RK4's `dt`, an even partition between PWM edges and load
 //! breakpoints) and the error-controlled step doubling (`adaptive::Doubling`) are both a
 //! [`Control`]; a system alone ([`run_alone`]) and the lanes whose systems keep their own time
-//! (`lanes::integrate_own_time`) drive the same control ([`MethodControl`]), so a system gets the same steps either
-//! way.
+//! (`lanes::integrate_own_time`) drive the same control ([`MethodControl`]), so a system gets
+//! the same steps either way.
 
 use super::adaptive::Doubling;
 use super::step::System;
@@ -37,8 +37,8 @@ pub(super) trait Control {
     fn outcome(&self) -> Outcome;
 }
 
-/// Which state a step advances: the system's own (`Whole`, in place for fixed steps) or the
-/// step doubling's halves.
+/// Which state a step advances: the whole step's (for fixed steps the system's own, in place)
+/// or the step doubling's halves.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(super) enum Trial {
     Whole,
