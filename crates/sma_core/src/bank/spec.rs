@@ -310,6 +310,21 @@ pub struct Drive<'a> {
 }
 
 impl Drive<'_> {
+    /// System `g`'s drive over a call from `t0` (its `channels` levels and duties).
+    pub(crate) fn of_system(
+        &self,
+        g: usize,
+        channels: usize,
+        t0: f64,
+    ) -> crate::integrate::SysDrive {
+        crate::integrate::SysDrive {
+            level: (0..channels).map(|c| self.level.get(g, c)).collect(),
+            duty: (0..channels).map(|c| self.duty.get(g, c)).collect(),
+            resolved_period: self.resolved_period,
+            t0,
+        }
+    }
+
     /// Check shapes and values against a bank of `n_systems` systems of `channels` channels.
     pub fn check(&self, n_systems: usize, channels: usize) -> Result<()> {
         let nc = channels;

@@ -82,6 +82,26 @@ pub struct SystemCtxOf<'a, R> {
 /// and the rate of a prescribed contraction (constant between breakpoints).
 pub type StepDrive<'a> = StepDriveOf<'a, f64>;
 
+#[cfg(test)]
+impl<'a> SystemCtx<'a> {
+    /// A current-driven system at load scale 1 without silicone or leads, behind a 1 ohm
+    /// sampling resistor (the unit tests' system).
+    pub(crate) fn bare(topo: Topology, consts: &'a [WireConstsOf<f64>], load: &'a Load) -> Self {
+        SystemCtx {
+            topo,
+            consts,
+            load,
+            load_scale: 1.0,
+            silicone_stiffness: 0.0,
+            circuit: Circuit {
+                sampling_resistance: 1.0,
+                lead_resistance: 0.0,
+            },
+            kind: DriveKind::Current,
+        }
+    }
+}
+
 /// [`StepDrive`] over a number type.
 pub struct StepDriveOf<'a, R> {
     /// Level per channel.

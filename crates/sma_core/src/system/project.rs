@@ -536,7 +536,7 @@ mod tests {
     use super::*;
     use crate::load::Joint;
     use crate::params::WireParams;
-    use crate::system::{anchor_coef, Circuit, DriveKind};
+    use crate::system::anchor_coef;
     use crate::topology::Topology;
 
     /// Cold, taut wires below their band (nothing for `project` to do to them), SDS contraction
@@ -602,18 +602,7 @@ mod tests {
         for load in &loads {
             let topo = Topology::new(load.chains(), 1, 4, 1).unwrap();
             let consts = vec![WireConsts::new(&p); topo.wires()];
-            let ctx = SystemCtx {
-                topo,
-                consts: &consts,
-                load,
-                load_scale: 1.0,
-                silicone_stiffness: 0.0,
-                circuit: Circuit {
-                    sampling_resistance: 1.0,
-                    lead_resistance: 0.0,
-                },
-                kind: DriveKind::Current,
-            };
+            let ctx = SystemCtx::bare(topo, &consts, load);
             for x_s in [-5e-4, -1e-4, 0.0, 1e-3, 2.5e-3] {
                 for tension in [-0.5, 0.0, 0.5, 3.0] {
                     for taut in [false, true] {

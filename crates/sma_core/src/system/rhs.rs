@@ -378,7 +378,7 @@ fn rhs_body<R: Real, const HEAT: bool>(
 mod tests {
     use super::*;
     use crate::params::{WireConsts, WireParams, P};
-    use crate::system::{anchor_coef, Circuit, DriveKind, Scratch, StepDrive, SystemCtx};
+    use crate::system::{anchor_coef, Scratch, StepDrive, SystemCtx};
     use crate::topology::Topology;
 
     /// One SDS of four wires, three taut and transforming on heating, one slack.
@@ -408,18 +408,7 @@ mod tests {
             stiffness: 500.0,
             preload: 0.0,
         };
-        let ctx = SystemCtx {
-            topo,
-            consts,
-            load: &load,
-            load_scale: 1.0,
-            silicone_stiffness: 0.0,
-            circuit: Circuit {
-                sampling_resistance: 1.0,
-                lead_resistance: 0.0,
-            },
-            kind: DriveKind::Current,
-        };
+        let ctx = SystemCtx::bare(topo, consts, &load);
         let (level, factor) = ([2.0; 4], [1.0; 4]);
         let drive = StepDrive {
             level: &level,

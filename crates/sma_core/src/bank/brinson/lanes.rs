@@ -106,16 +106,8 @@ pub(in crate::bank) fn integrate_lane_group<const N: usize, L: LaneVec<N>>(
     let topo = call.shared.topo;
     let (w, nc, ns, nd) = (topo.wires(), topo.channels(), topo.n_state(), topo.n_disc());
     let t0 = block.state.time[s];
-    let drives: [SysDrive; N] = std::array::from_fn(|l| SysDrive {
-        level: (0..nc)
-            .map(|c| call.drive.level.get(first + s + l, c))
-            .collect(),
-        duty: (0..nc)
-            .map(|c| call.drive.duty.get(first + s + l, c))
-            .collect(),
-        resolved_period: None,
-        t0,
-    });
+    let drives: [SysDrive; N] =
+        std::array::from_fn(|l| call.drive.of_system(first + s + l, nc, t0));
     let Block {
         consts,
         load_scale,
@@ -497,14 +489,7 @@ pub(in crate::bank) fn integrate_own_time<const N: usize, L: LaneVec<N>>(
                 to,
             };
             pending.push((s, job, phases));
-            drives.push(SysDrive {
-                level: (0..nc)
-                    .map(|c| call.drive.level.get(first + s, c))
-                    .collect(),
-                duty: (0..nc).map(|c| call.drive.duty.get(first + s, c)).collect(),
-                resolved_period: call.drive.resolved_period,
-                t0: from,
-            });
+            drives.push(call.drive.of_system(first + s, nc, from));
         }
         let Some((s0, _, phases0)) = pending.first() else {
             return;
