@@ -576,7 +576,7 @@ pub(in crate::bank) fn integrate_own_time<const N: usize, L: LaneVec<N>>(
 }
 
 /// A lane's system on its own time: which system (of the block, and of the call's running
-/// ones), its error control, and the step it asks for.
+/// ones), its control (fixed steps or the step doubling), and the step it asks for.
 struct OwnTime<'s> {
     s: usize,
     job: usize,
