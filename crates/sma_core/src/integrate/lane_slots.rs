@@ -436,6 +436,7 @@ pub(super) fn drive_slots<const N: usize, L: LaneVec<N>, M: LaneMethod<N, L>>(
     }
 }
 
+/// Lane `l` of every vector of `src`, into `dst` (one system's values out of its lane).
 #[inline(always)]
 pub(super) fn store_lane<const N: usize, L: LaneVec<N>>(l: usize, src: &[L], dst: &mut [f64]) {
     for (d, s) in dst.iter_mut().zip(src) {
@@ -443,6 +444,7 @@ pub(super) fn store_lane<const N: usize, L: LaneVec<N>>(l: usize, src: &[L], dst
     }
 }
 
+/// `src` into lane `l` of every vector of `dst` (one system's values into its lane).
 #[inline(always)]
 pub(super) fn load_lane<const N: usize, L: LaneVec<N>>(l: usize, src: &[f64], dst: &mut [L]) {
     for (d, &s) in dst.iter_mut().zip(src) {

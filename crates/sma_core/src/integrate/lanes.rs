@@ -13,6 +13,7 @@
 
 #![allow(clippy::needless_range_loop)] // lane loops index several per-lane arrays at once
 
+use super::lane_slots::{load_lane, store_lane};
 use super::{
     past_front, rk4_stages, stable_step, tiny, Outcome, Status, CANCEL_EVERY, CANCEL_WORK,
     FRONT_GAP,
@@ -112,20 +113,6 @@ pub struct Shared<'a> {
     pub circuit: Circuit,
     /// Level interpretation.
     pub kind: DriveKind,
-}
-
-#[inline(always)]
-fn store_lane<const N: usize, L: LaneVec<N>>(l: usize, src: &[L], dst: &mut [f64]) {
-    for (d, s) in dst.iter_mut().zip(src) {
-        *d = s.lane(l);
-    }
-}
-
-#[inline(always)]
-fn load_lane<const N: usize, L: LaneVec<N>>(l: usize, src: &[f64], dst: &mut [L]) {
-    for (d, &s) in dst.iter_mut().zip(src) {
-        d.set(l, s);
-    }
 }
 
 /// Every value of `dst` from the systems' values `src`, system `l` into lane `l`: each vector

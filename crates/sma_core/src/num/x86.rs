@@ -358,9 +358,17 @@ impl Real for F64x2x2 {
 impl LaneVec<4> for F64x2x2 {
     #[inline(always)]
     fn set(&mut self, l: usize, v: f64) {
-        let mut a = self.to_array();
-        a[l] = v;
-        *self = Self::from_array(a);
+        // In the register (see `F64x8::set`): `movsd` replaces the low lane of a half,
+        // `unpcklpd` the high one.
+        debug_assert!(l < 4);
+        let half = &mut self.0[(l >> 1) & 1];
+        *half = unsafe {
+            if l & 1 == 0 {
+                _mm_move_sd(*half, _mm_set_sd(v))
+            } else {
+                _mm_unpacklo_pd(*half, _mm_set_sd(v))
+            }
+        };
     }
     #[inline(always)]
     fn finite(self) -> M64x2x2 {
@@ -470,9 +478,13 @@ impl Real for F64x4 {
 impl LaneVec<4> for F64x4 {
     #[inline(always)]
     fn set(&mut self, l: usize, v: f64) {
-        let mut a = self.to_array();
-        a[l] = v;
-        *self = Self::from_array(a);
+        // In the register (see `F64x8::set`): a blend with `v` where the lane index is `l`.
+        debug_assert!(l < 4);
+        unsafe {
+            let at =
+                _mm256_cmpeq_epi64(_mm256_set_epi64x(3, 2, 1, 0), _mm256_set1_epi64x(l as i64));
+            self.0 = _mm256_blendv_pd(self.0, _mm256_set1_pd(v), _mm256_castsi256_pd(at));
+        }
     }
     #[inline(always)]
     fn finite(self) -> M64x4 {
@@ -580,9 +592,12 @@ impl Real for F64x8 {
 impl LaneVec<8> for F64x8 {
     #[inline(always)]
     fn set(&mut self, l: usize, v: f64) {
-        let mut a = self.to_array();
-        a[l] = v;
-        *self = Self::from_array(a);
+        // A masked broadcast, in the register. Through an array (store the vector, store the
+        // lane, load the vector) each call stalled on a failed store-to-load forward, and a lane
+        // refill sets every value of a system that way: the adaptive lanes' loads of a system
+        // were a third of a one-step call's time.
+        debug_assert!(l < 8);
+        self.0 = unsafe { _mm512_mask_broadcastsd_pd(self.0, 1 << (l & 7), _mm_set_sd(v)) };
     }
     #[inline(always)]
     fn finite(self) -> M8 {
@@ -662,9 +677,19 @@ mod tests {
             }
         }
         assert!(L::all(L::mask(true)) && !L::any(L::mask(false)));
-        let mut v = L::splat(2.0);
-        v.set(N - 1, 7.0);
-        assert_eq!((v.lane(0), v.lane(N - 1)), (2.0, 7.0));
+        // `set` changes its lane and no other, from every lane to every value.
+        for l in 0..N {
+            for x in SPECIAL {
+                let mut v = L::from_fn(|k| k as f64 + 0.5);
+                v.set(l, x);
+                for k in 0..N {
+                    assert!(
+                        same(v.lane(k), if k == l { x } else { k as f64 + 0.5 }),
+                        "{l} {k} {x}"
+                    );
+                }
+            }
+        }
     }
 
     #[test]
