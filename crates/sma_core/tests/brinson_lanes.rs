@@ -5,8 +5,9 @@
 //! load forms it again (thermal and detwinning), with per-system wire diameters, loads and
 //! drives, several SDSs in series with several wires each, silicone, chain-wise loads and the
 //! ankle's joint (two antagonistic chains). The lanes whose systems each keep their own time and
-//! step (the adaptive solver with averaged and resolved PWM, fixed steps with resolved PWM) give
-//! every system the scalar path's bits too, also when some systems exhaust their step budget. One test, because
+//! step (the adaptive solver with averaged and resolved PWM, fixed steps with resolved PWM, and
+//! a prescribed temperature) give every system the scalar path's bits too, also when some
+//! systems exhaust their step budget. One test, because
 //! it switches the process's instruction set.
 mod common;
 use common::*;
@@ -67,7 +68,7 @@ fn bank(which: &[usize], load: &Load) -> Bank {
 /// heat through, cool, with fixed steps of 0.2 ms: every state value and readout of every
 /// system, as bits.
 fn run(which: &[usize], load: &Load, threads: usize) -> Vec<Vec<u64>> {
-    run_with(which, load, threads, rk4(2e-4), None)
+    run_with(which, load, threads, rk4(2e-4), None, false)
 }
 
 /// The adaptive solver at `rtol = atol = 1e-4` with a budget of `max_steps` attempts per call.
@@ -81,14 +82,16 @@ fn adaptive(max_steps: u64) -> Method {
     }
 }
 
-/// [`run`] with `method`, PWM resolved at `period` (or averaged); the rejected steps and the
-/// statuses go into the bits too.
+/// [`run`] with `method`, PWM resolved at `period` (or averaged) and (`held`) each wire's
+/// temperature prescribed, ramped to its own target in each call (40-95 C, through the bands
+/// and back); the rejected steps and the statuses go into the bits too.
 fn run_with(
     which: &[usize],
     load: &Load,
     threads: usize,
     method: Method,
     period: Option<f64>,
+    held: bool,
 ) -> Vec<Vec<u64>> {
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
@@ -98,7 +101,11 @@ fn run_with(
     let n = which.len();
     let channels = bank.topology().channels();
     let share = [1.0, 1.2, 0.9, 1.1, 0.3, 0.4, 0.35, 0.3];
-    for (gain, dur) in [(1.0, 0.25), (0.0, 0.4), (1.3, 0.3), (0.0, 0.6)] {
+    let w = bank.topology().wires();
+    for (k, (gain, dur)) in [(1.0, 0.25), (0.0, 0.4), (1.3, 0.3), (0.0, 0.6)]
+        .into_iter()
+        .enumerate()
+    {
         let lv: Vec<f64> = which
             .iter()
             .flat_map(|&s| {
@@ -126,10 +133,32 @@ fn run_with(
             },
             resolved_period: period,
         };
-        pool.install(|| bank.advance(dur, &drive, method, &AtomicBool::new(false)))
-            .unwrap();
+        let targets: Vec<f64> = which
+            .iter()
+            .flat_map(|&s| (0..w).map(move |i| 40.0 + 5.0 * ((s * 5 + i * 3 + k * 7) % 12) as f64))
+            .collect();
+        let temperature = Broadcast {
+            data: &targets,
+            rows: n,
+            cols: w,
+        };
+        let cancel = AtomicBool::new(false);
+        pool.install(|| match held {
+            false => bank.advance(dur, &drive, method, &cancel),
+            true => {
+                let options = CallOptions::default();
+                bank.advance_prescribed(dur, &drive, &temperature, method, options, &cancel)
+            }
+        })
+        .unwrap();
+        if held {
+            // A system that ran to the end stands at its targets, exactly.
+            let (t, status) = (bank.wire_var(wv::T).unwrap(), bank.status().unwrap());
+            for (s, _) in status.iter().enumerate().filter(|(_, &st)| st == 0) {
+                assert_eq!(t[s * w..(s + 1) * w], targets[s * w..(s + 1) * w]);
+            }
+        }
     }
-    let w = bank.topology().wires();
     let (sds, chains) = (bank.topology().sds(), bank.topology().chains);
     (0..n)
         .map(|s| {
@@ -211,18 +240,21 @@ fn own_time_lanes_give_the_scalar_bits(levels: &[SimdLevel]) {
     let [joint, _, spring, table] = loads();
     let joint_again = || loads()[0].clone();
     let cases = [
-        (spring.clone(), None, adaptive(1_000_000)),
-        (joint, Some(5e-3), adaptive(1_000_000)),
-        (table, None, adaptive(1_000_000)),
+        (spring.clone(), None, adaptive(1_000_000), false),
+        (joint, Some(5e-3), adaptive(1_000_000), false),
+        (table, None, adaptive(1_000_000), false),
         // A budget that some systems exhaust in some call and others not.
-        (spring.clone(), None, adaptive(60)),
+        (spring.clone(), None, adaptive(60), false),
         // Fixed steps between each system's own PWM edges.
-        (spring, Some(2e-3), rk4(2e-4)),
-        (joint_again(), Some(5e-3), rk4(2e-4)),
+        (spring.clone(), Some(2e-3), rk4(2e-4), false),
+        (joint_again(), Some(5e-3), rk4(2e-4), false),
+        // A prescribed temperature: each system on its own ramps, fixed steps and adaptive.
+        (spring, None, rk4(2e-4), true),
+        (joint_again(), None, adaptive(1_000_000), true),
     ];
-    for (load, period, method) in cases {
+    for (load, period, method, held) in cases {
         dispatch::use_lanes(false);
-        let scalar = run_with(&all, &load, 1, method, period);
+        let scalar = run_with(&all, &load, 1, method, period, held);
         dispatch::use_lanes(true);
         let (steps, status): (Vec<u64>, Vec<u64>) = scalar
             .iter()
@@ -244,12 +276,12 @@ fn own_time_lanes_give_the_scalar_bits(levels: &[SimdLevel]) {
         for &l in levels {
             dispatch::force(l).unwrap();
             for threads in [1, 2] {
-                let bits = run_with(&all, &load, threads, method, period);
+                let bits = run_with(&all, &load, threads, method, period, held);
                 for s in 0..N {
                     assert_eq!(
                         bits[s],
                         scalar[s],
-                        "{load:?} {period:?} {method:?}, {} lanes, {threads} threads: system {s}",
+                        "{load:?} {period:?} {method:?} held {held}, {} lanes, {threads} threads: system {s}",
                         l.name()
                     );
                 }

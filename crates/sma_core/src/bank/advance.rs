@@ -1,8 +1,10 @@
-//! One call on one block: systems go through the lane kernel a lane group at a time when they
-//! can (fixed-step RK4, averaged PWM, no joint or prescribed load or temperature, same time;
-//! sheathed ones through `sheathed`'s coupling around it; `brinson` ones through
-//! `brinson::lanes`, on each lane's own time where the systems cannot share a partition),
-//! alone otherwise. The group size and instruction set are
+//! One call on one block: systems go through the lane kernel a lane group at a time in
+//! lock-step when they can (fixed-step RK4, averaged PWM, no joint or prescribed load or
+//! temperature, same time), through lanes on each system's own time when they cannot (the
+//! adaptive solver, resolved PWM, a joint or prescribed load, a prescribed temperature: each
+//! system on its held constants); sheathed ones through `sheathed`'s coupling around the lane
+//! kernel; `brinson` ones through `brinson::lanes`, on each lane's own time where the systems
+//! cannot share a partition; alone otherwise. The group size and instruction set are
 //! [`crate::dispatch`]'s choice.
 
 use super::brinson::lanes::BrinsonLaneWork;
@@ -52,12 +54,46 @@ pub(super) struct OuterSurface {
     pub cooling: crate::physics::convection::AirCooling,
 }
 
-/// Work of a call with a prescribed temperature, per wire of one system: the held constants
-/// and the values at the start that the chamber's heat is booked against.
+/// Work of a call with a prescribed temperature, per wire of each system it holds (in the
+/// order they were added): the ramp's rate, the held constants (the rate form's,
+/// `WireConsts::held`) and the values at the start that the chamber's heat is booked against
+/// ([`book_chamber_heat`]).
 #[derive(Default)]
-struct Held {
-    consts: Vec<WireConsts>,
-    start: Vec<[f64; 4]>,
+pub(super) struct Held {
+    pub rate: Vec<f64>,
+    pub consts: Vec<WireConsts>,
+    pub start: Vec<[f64; 4]>,
+}
+
+impl Held {
+    /// Add system `i` of `block` (bank index `first + i`), on a ramp from each wire's
+    /// temperature now to its target at the end of `span`.
+    pub(super) fn add(
+        &mut self,
+        block: &Block,
+        i: usize,
+        first: usize,
+        target: Broadcast,
+        span: (f64, f64),
+    ) {
+        let w = block.consts.len() / block.n;
+        let y = block.state.y.column(i);
+        for (k, c) in block.consts[i * w..(i + 1) * w].iter().enumerate() {
+            let b = k * wv::N;
+            let t = y[b + wv::T];
+            let rate = (target.get(first + i, k) - t) / (span.1 - span.0);
+            self.rate.push(rate);
+            self.consts.push(c.held(rate));
+            self.start
+                .push([t, y[b + wv::E_EL], y[b + wv::E_LOSS], y[b + wv::E_LAT]]);
+        }
+    }
+
+    pub(super) fn clear(&mut self) {
+        self.rate.clear();
+        self.consts.clear();
+        self.start.clear();
+    }
 }
 
 /// Advance every system of `block` (whose first system is system `first` of the bank).
@@ -68,12 +104,15 @@ struct Held {
 /// took 34 CPU-minutes to optimise.
 pub(super) fn advance_block(call: &Call, first: usize, block: &mut Block) {
     let method = call.run.method;
-    let plain = call.temperature.is_none() && block.cells.is_empty() && block.brinson.is_empty();
+    let bare = block.cells.is_empty() && block.brinson.is_empty();
+    let plain = call.temperature.is_none() && bare;
     let lanes_on = dispatch::lanes_enabled();
-    // Systems that keep their own time in the lanes: every adaptive call, and the RK4 calls
-    // that cannot share one partition of the call (resolved PWM, breakpoints, a joint).
+    // Systems that keep their own time in the lanes: every adaptive call, the RK4 calls that
+    // cannot share one partition of the call (resolved PWM, breakpoints, a joint), and the
+    // calls with a prescribed temperature (each system on its own held constants).
     let lock_step = lanes::eligible(call.shared.load, call.drive.resolved_period.is_some());
-    if plain && lanes_on && (matches!(method, Method::Adaptive { .. }) || !lock_step) {
+    let own_time = matches!(method, Method::Adaptive { .. }) || !lock_step;
+    if bare && lanes_on && (own_time || call.temperature.is_some()) {
         advance_block_each(call, first, block);
         flag_out_of_range(block, call.shared.topo.wires());
         return;
@@ -155,6 +194,8 @@ impl GroupKernel for LockStepKernel {
             work: LaneWork::new(topo),
             level: vec![0.0; N * nc],
             duty: vec![0.0; N * nc],
+            idle_y: Vec::new(),
+            idle_disc: Vec::new(),
         }
     }
 }
@@ -196,14 +237,19 @@ struct AloneWork {
 trait LaneGroups<const N: usize> {
     /// Whether there is one (without, every system goes alone).
     const LANES: bool = true;
-    /// Advance the lane group at systems `s..s + N` of `block` (running, at the same time);
-    /// false when the call was cancelled before it.
+    /// The fewest systems at a block's end that one lane group takes, its other lanes idle
+    /// (above `N`: none, they go alone).
+    const TAIL_FROM: usize = usize::MAX;
+    /// Advance the lane group at systems `s..s + count` of `block` (running, at the same time;
+    /// `count` is `N`, or at the block's end at least [`Self::TAIL_FROM`]); false when the call
+    /// was cancelled before it.
     fn run_group(
         &mut self,
         call: &Call,
         first: usize,
         block: &mut Block,
         s: usize,
+        count: usize,
         alone: &mut AloneWork,
     ) -> bool;
 }
@@ -219,6 +265,7 @@ impl LaneGroups<1> for NoLanes {
         _: usize,
         _: &mut Block,
         _: usize,
+        _: usize,
         _: &mut AloneWork,
     ) -> bool {
         true // never called: `LANES` is false
@@ -232,9 +279,18 @@ struct LockStep<const N: usize, L> {
     /// Levels and duties of the group's systems, (N, channels).
     level: Vec<f64>,
     duty: Vec<f64>,
+    /// The idle lanes' state (a group at a block's end): copies of its last system, whose
+    /// results are not used.
+    idle_y: Vec<f64>,
+    idle_disc: Vec<f64>,
 }
 
 impl<const N: usize, L: LaneVec<N>> LaneGroups<N> for LockStep<N, L> {
+    /// Two systems in a lane group already cost less than the two alone, at every level (8
+    /// wires, RK4: 0.60-0.62 ms per call against 0.77 ms; one alone 0.40 ms, where a group
+    /// costs 0.54-0.78 ms whatever it holds).
+    const TAIL_FROM: usize = 2;
+
     #[inline(always)]
     fn run_group(
         &mut self,
@@ -242,6 +298,7 @@ impl<const N: usize, L: LaneVec<N>> LaneGroups<N> for LockStep<N, L> {
         first: usize,
         block: &mut Block,
         s: usize,
+        count: usize,
         alone: &mut AloneWork,
     ) -> bool {
         if call.run.cancel.load(Ordering::Relaxed) {
@@ -252,19 +309,35 @@ impl<const N: usize, L: LaneVec<N>> LaneGroups<N> for LockStep<N, L> {
         let (w, nc, ns, nd) = (topo.wires(), topo.channels(), topo.n_state(), topo.n_disc());
         let (lv, du) = (&mut self.level, &mut self.duty);
         let t0 = block.state.time[s];
+        // Lane l holds system s + l; an idle lane (l >= count) a copy of the last.
+        let of = |l: usize| s + l.min(count - 1);
         for l in 0..N {
             for c in 0..nc {
-                lv[l * nc + c] = drive.level.get(first + s + l, c);
-                du[l * nc + c] = drive.duty.get(first + s + l, c);
+                lv[l * nc + c] = drive.level.get(first + of(l), c);
+                du[l * nc + c] = drive.duty.get(first + of(l), c);
             }
         }
-        let ys = &mut block.state.y.as_mut_slice()[s * ns..(s + N) * ns];
-        let ds = &mut block.state.disc.as_mut_slice()[s * nd..(s + N) * nd];
-        let mut ys = ys.chunks_exact_mut(ns);
-        let mut ds = ds.chunks_exact_mut(nd);
+        let idle = N - count;
+        let last = s + count - 1;
+        self.idle_y.clear();
+        self.idle_disc.clear();
+        for _ in 0..idle {
+            self.idle_y
+                .extend_from_slice(block.state.y.column(last).as_slice());
+            self.idle_disc
+                .extend_from_slice(block.state.disc.column(last).as_slice());
+        }
+        let ys = &mut block.state.y.as_mut_slice()[s * ns..(s + count) * ns];
+        let ds = &mut block.state.disc.as_mut_slice()[s * nd..(s + count) * nd];
+        let mut ys = ys
+            .chunks_exact_mut(ns)
+            .chain(self.idle_y.chunks_exact_mut(ns));
+        let mut ds = ds
+            .chunks_exact_mut(nd)
+            .chain(self.idle_disc.chunks_exact_mut(nd));
         let mut sys: [LaneSys; N] = std::array::from_fn(|l| LaneSys {
-            consts: &block.consts[(s + l) * w..(s + l + 1) * w],
-            load_scale: block.load_scale[s + l],
+            consts: &block.consts[of(l) * w..(of(l) + 1) * w],
+            load_scale: block.load_scale[of(l)],
             y: ys.next().unwrap(),
             disc: ds.next().unwrap(),
             level: &lv[l * nc..(l + 1) * nc],
@@ -279,7 +352,7 @@ impl<const N: usize, L: LaneVec<N>> LaneGroups<N> for LockStep<N, L> {
             &mut self.work,
             call.run.cancel,
         );
-        for (l, r) in res.into_iter().enumerate() {
+        for (l, r) in res.into_iter().enumerate().take(count) {
             let i = s + l;
             match r {
                 Lane::Done(out) => record(block, i, out),
@@ -317,8 +390,10 @@ impl<const N: usize, L: LaneVec<N>> LaneGroups<N> for Sheathed<L> {
         first: usize,
         block: &mut Block,
         s: usize,
+        count: usize,
         _: &mut AloneWork,
     ) -> bool {
+        debug_assert_eq!(count, N, "no tail groups (TAIL_FROM)");
         super::sheathed::integrate_lane_group::<N, L>(
             call,
             first,
@@ -345,8 +420,10 @@ impl<const N: usize, L: LaneVec<N>> LaneGroups<N> for BrinsonGroups<L> {
         first: usize,
         block: &mut Block,
         s: usize,
+        count: usize,
         _: &mut AloneWork,
     ) -> bool {
+        debug_assert_eq!(count, N, "no tail groups (TAIL_FROM)");
         if call.run.cancel.load(Ordering::Relaxed) {
             return false;
         }
@@ -386,11 +463,15 @@ fn advance_groups<const N: usize, G: LaneGroups<N>>(
     };
     let mut s = 0;
     while s < block.n {
-        if G::LANES && same_time_group(block, s, N) {
-            if !groups.run_group(call, first, block, s, &mut alone) {
+        // A whole lane group, or the block's last systems in one with idle lanes.
+        let tail = block.n - s;
+        let count = tail.min(N);
+        let grouped = count == N || (G::TAIL_FROM..N).contains(&count);
+        if G::LANES && grouped && same_time_group(block, s, count) {
+            if !groups.run_group(call, first, block, s, count, &mut alone) {
                 return;
             }
-            s += N;
+            s += count;
             continue;
         }
         if block.state.status[s] != Status::Ok as u8 {
@@ -436,6 +517,15 @@ fn advance_block_each(call: &Call, first: usize, block: &mut Block) {
             du[s * nc + c] = drive.duty.get(first + s, c);
         }
     }
+    // A prescribed temperature: every running system on its held constants.
+    let mut held = Held::default();
+    let running = |s: usize| block.state.status[s] == Status::Ok as u8;
+    if let Some(target) = call.temperature {
+        for s in (0..block.n).filter(|&s| running(s)) {
+            let from = block.state.time[s];
+            held.add(block, s, first, target, (from, from + call.duration));
+        }
+    }
     let st = &mut block.state;
     let mut index = Vec::with_capacity(block.n);
     let mut jobs = Vec::with_capacity(block.n);
@@ -449,9 +539,14 @@ fn advance_block_each(call: &Call, first: usize, block: &mut Block) {
             st.rejected[s] = 0;
             continue;
         }
+        let k = index.len();
         index.push(s);
+        let consts = match call.temperature {
+            Some(_) => &held.consts[k * w..(k + 1) * w],
+            None => &block.consts[s * w..(s + 1) * w],
+        };
         jobs.push(LaneJob {
-            consts: &block.consts[s * w..(s + 1) * w],
+            consts,
             load_scale: block.load_scale[s],
             y,
             disc,
@@ -473,8 +568,18 @@ fn advance_block_each(call: &Call, first: usize, block: &mut Block) {
         Method::Adaptive { .. } => dispatch::run(Dp5OwnTime { own }),
     }
     drop(jobs);
-    for (&s, o) in index.iter().zip(out) {
+    for (k, (&s, o)) in index.iter().zip(out).enumerate() {
         if let Some(o) = o {
+            if let Some(target) = call.temperature {
+                book_chamber_heat(
+                    block,
+                    s,
+                    first,
+                    target,
+                    o.status,
+                    &held.start[k * w..(k + 1) * w],
+                );
+            }
             record(block, s, o);
         }
     }
@@ -624,18 +729,8 @@ fn integrate_alone(
     let own = &block.consts[i * w..(i + 1) * w];
     let consts = match call.temperature {
         Some(target) => {
-            // A ramp from each wire's temperature now to its target at the end of the call.
-            let y = block.state.y.column(i);
-            held.consts.clear();
-            held.start.clear();
-            for (k, c) in own.iter().enumerate() {
-                let b = k * wv::N;
-                let t = y[b + wv::T];
-                let rate = (target.get(at.first + i, k) - t) / (span.1 - span.0);
-                held.consts.push(c.held(rate));
-                held.start
-                    .push([t, y[b + wv::E_EL], y[b + wv::E_LOSS], y[b + wv::E_LAT]]);
-            }
+            held.clear();
+            held.add(block, i, at.first, target, span);
             &held.consts[..]
         }
         None => own,

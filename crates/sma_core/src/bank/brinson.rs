@@ -37,6 +37,7 @@ mod control;
 pub(super) mod lanes;
 mod step;
 
+use super::advance::Held;
 use super::spec::{BankSpec, BrinsonSetup};
 use super::Block;
 use crate::error::{Result, SmaError};
@@ -244,22 +245,11 @@ pub(super) fn integrate_alone(
     let shared = &call.shared;
     let w = shared.topo.wires();
     let (first, steps_before) = at;
-    let mut start = Vec::new();
-    let ramp: Option<Vec<f64>> = call.temperature.map(|target| {
-        let y = block.state.y.column(i);
-        (0..w)
-            .map(|k| {
-                let b = k * wv::N;
-                start.push([
-                    y[b + wv::T],
-                    y[b + wv::E_EL],
-                    y[b + wv::E_LOSS],
-                    y[b + wv::E_LAT],
-                ]);
-                (target.get(first + i, k) - y[b + wv::T]) / (span.1 - span.0)
-            })
-            .collect()
-    });
+    let mut held = Held::default();
+    if let Some(target) = call.temperature {
+        held.add(block, i, first, target, span);
+    }
+    let ramp = call.temperature.map(|_| &held.rate[..]);
     let ctx = SystemCtx {
         topo: shared.topo,
         consts: &block.consts[i * w..(i + 1) * w],
@@ -281,10 +271,10 @@ pub(super) fn integrate_alone(
     };
     let laws = &block.brinson[i * w..(i + 1) * w];
     let phases = &mut st.phases[i * w..(i + 1) * w];
-    let mut out = integrate(&ctx, laws, phases, job, sd, &call.run, ramp.as_deref());
+    let mut out = integrate(&ctx, laws, phases, job, sd, &call.run, ramp);
     out.steps += steps_before;
     if let Some(target) = call.temperature {
-        super::advance::book_chamber_heat(block, i, first, target, out.status, &start);
+        super::advance::book_chamber_heat(block, i, first, target, out.status, &held.start);
     }
     super::advance::record(block, i, out);
 }

@@ -30,18 +30,16 @@ use std::sync::atomic::{AtomicBool, Ordering};
 /// whole call on its own, so the block size does not matter for the cache): about 256 wires keep
 /// even a bank of a few hundred systems in enough blocks for every thread, and the per-block
 /// set-up negligible. A sheathed wire costs about what a bare one does per shell, so its blocks
-/// hold about 256 wire-shells, in whole lane groups of the widest level (a bank of 16 systems
-/// of 8 wires is then two blocks, one per thread, where it was one).
+/// hold about 256 wire-shells (a bank of 16 systems of 8 wires is then two blocks, one per
+/// thread, where it was one). Always in whole lane groups of the widest level: a system left
+/// over at a block's end goes alone, at several times a lane's cost (with 6 wires per system,
+/// 42 systems a block were 5 lane groups and 2 systems alone in every block).
 fn systems_per_block(topo: &Topology, shells: Option<usize>) -> usize {
-    match shells {
-        None => (WIRES_PER_BLOCK / topo.wires()).clamp(1, WIRES_PER_BLOCK),
-        Some(n) => {
-            let group = crate::dispatch::SimdLevel::Avx512.lanes();
-            (WIRES_PER_BLOCK / (topo.wires() * (1 + n)))
-                .next_multiple_of(group)
-                .clamp(group, WIRES_PER_BLOCK)
-        }
-    }
+    let group = crate::dispatch::SimdLevel::Avx512.lanes();
+    let wire_cost = topo.wires() * (1 + shells.unwrap_or(0));
+    (WIRES_PER_BLOCK / wire_cost)
+        .next_multiple_of(group)
+        .clamp(group, WIRES_PER_BLOCK)
 }
 
 /// Wires a block aims at (see [`systems_per_block`]).

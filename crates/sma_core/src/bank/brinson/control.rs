@@ -77,11 +77,8 @@ pub(super) fn run_alone(
     let mut stepped = None;
     while let Some(ask) = control.resume(stepped, wires, drive, run.cancel) {
         let trial = control.trial(ask.trial);
-        // A held wire's temperature at the step's end, from the step's start.
         let held = held.as_mut().zip(ramp).map(|(h, r)| {
-            for ((hv, &rate), yw) in h.iter_mut().zip(r).zip(trial.y.chunks_exact(wv::N)) {
-                *hv = yw[wv::T] + rate * ask.held_for;
-            }
+            held_at_end(r, trial.y, ask.held_for, h);
             &h[..]
         });
         stepped = Some(sys.step(
@@ -95,6 +92,15 @@ pub(super) fn run_alone(
         ));
     }
     control.outcome()
+}
+
+/// Each held wire's temperature at the end of a step it is held `held_for` of, from the
+/// step's start `y`, on its ramp (`rate`, K/s), into `out`.
+#[inline(always)]
+pub(super) fn held_at_end(rate: &[f64], y: &[f64], held_for: f64, out: &mut [f64]) {
+    for ((h, &r), yw) in out.iter_mut().zip(rate).zip(y.chunks_exact(wv::N)) {
+        *h = yw[wv::T] + r * held_for;
+    }
 }
 
 /// Fixed steps of at most `dt`: each segment between two breaks (PWM edges, load breakpoints)

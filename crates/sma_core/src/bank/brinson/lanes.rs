@@ -13,15 +13,16 @@
 //! prescribed temperature, bare or (for the wires' step of each coupling interval,
 //! `bank::sheathed`) sheathed. The bare calls under the same loads that cannot share one
 //! partition (the adaptive solver; fixed steps with resolved PWM, whose edges follow each
-//! system's duties) run in lanes whose systems each keep their own time, step and control
+//! system's duties; a prescribed temperature, whose ramps are each system's) run in lanes
+//! whose systems each keep their own time, step and control
 //! (`integrate_own_time`; a lane whose system is done takes the next), when a block holds a
 //! lane group's worth of running systems. Everything else goes one system at a time
 //! (`super::integrate_alone`).
 
-use super::control::{Ask, Control, MethodControl};
+use super::control::{held_at_end, Ask, Control, MethodControl};
 use super::step::{newton, System};
 use super::{Block, BrinsonWire};
-use crate::bank::advance::{record, Call};
+use crate::bank::advance::{book_chamber_heat, record, Call, Held};
 use crate::bank::BlockState;
 use crate::integrate::lanes::Shared;
 use crate::integrate::{
@@ -37,16 +38,16 @@ use std::sync::atomic::{AtomicBool, Ordering};
 /// Whether a bare brinson call can go through the lanes (see the module; a sheathed one goes
 /// through `sheathed`'s lane groups, which run these for the wires' step).
 pub(in crate::bank) fn eligible(call: &Call, block: &Block) -> bool {
-    !block.brinson.is_empty()
-        && block.cells.is_empty()
-        && call.temperature.is_none()
-        && eligible_load(call.shared.load)
+    !block.brinson.is_empty() && block.cells.is_empty() && eligible_load(call.shared.load)
 }
 
 /// Whether the call's systems can share one partition of it (lock-step groups): fixed steps
-/// under averaged PWM; otherwise each lane keeps its own time ([`integrate_own_time`]).
+/// under averaged PWM, no prescribed temperature; otherwise each lane keeps its own time
+/// ([`integrate_own_time`]; a prescribed temperature ramps each system's wires on their own).
 pub(in crate::bank) fn lock_step(call: &Call) -> bool {
-    matches!(call.run.method, Method::Rk4 { .. }) && call.drive.resolved_period.is_none()
+    matches!(call.run.method, Method::Rk4 { .. })
+        && call.drive.resolved_period.is_none()
+        && call.temperature.is_none()
 }
 
 /// Whether the lane groups take a load: a constant, a spring, a table or a joint (a blocked
@@ -199,6 +200,7 @@ pub(in crate::bank) fn integrate_group<const N: usize, L: LaneVec<N>>(
                     drive: &drives[l],
                     factor: &factor[l],
                     span: (t, t1),
+                    held: None,
                 })
             });
             let stepped = step_lanes(&mut systems, &mut lanes, &rest, lw);
@@ -233,7 +235,8 @@ pub(in crate::bank) fn integrate_group<const N: usize, L: LaneVec<N>>(
 }
 
 /// One system's implicit step in a lane: its state (stepped in place), drive, the power
-/// factors of its segment and the step's span.
+/// factors of its segment, the step's span and its held wires' temperatures at the step's end
+/// (under a prescribed temperature).
 struct LaneStep<'a> {
     pub y: &'a mut [f64],
     pub disc: &'a mut [f64],
@@ -241,6 +244,7 @@ struct LaneStep<'a> {
     pub drive: &'a SysDrive,
     pub factor: &'a [f64],
     pub span: (f64, f64),
+    pub held: Option<&'a [f64]>,
 }
 
 /// One implicit step of the system in each lane that has one, each from its own state over
@@ -258,7 +262,7 @@ fn step_lanes<const N: usize, L: LaneVec<N>>(
     let ends: [f64; N] = std::array::from_fn(|l| lanes[l].as_ref().map_or(0.0, |s| s.span.1));
     for (system, lane) in systems.iter_mut().zip(lanes.iter()) {
         if let Some(s) = lane {
-            system.begin(s.y, s.drive, s.factor, None, s.span);
+            system.begin(s.y, s.drive, s.factor, s.held, s.span);
         }
     }
     let mut finite = on;
@@ -430,6 +434,16 @@ pub(in crate::bank) fn integrate_own_time<const N: usize, L: LaneVec<N>>(
 ) {
     let topo = call.shared.topo;
     let w = topo.wires();
+    let running = |s: usize| block.state.status[s] == Status::Ok as u8;
+    // A prescribed temperature: every running system's ramps, in the order they run.
+    let mut ramps = Held::default();
+    if let Some(target) = call.temperature {
+        for s in (0..block.n).filter(|&s| running(s)) {
+            let from = block.state.time[s];
+            ramps.add(block, s, first, target, (from, from + call.duration));
+        }
+    }
+    let mut held_end: [Vec<f64>; N] = std::array::from_fn(|_| vec![0.0; w]);
     let outcomes = {
         let Block {
             n,
@@ -497,7 +511,7 @@ pub(in crate::bank) fn integrate_own_time<const N: usize, L: LaneVec<N>>(
         // Phases the balance reads on a lane without a step (its results are not used).
         let rest = phases0.to_vec();
         let s0 = *s0;
-        let mut outcomes: Vec<(usize, Outcome)> = Vec::with_capacity(pending.len());
+        let mut outcomes: Vec<(usize, usize, Outcome)> = Vec::with_capacity(pending.len());
         let mut queue = pending.into_iter().enumerate();
         let mut systems: [System; N] = std::array::from_fn(|_| System::new(&ctxs[s0], laws(s0)));
         let mut lanes: [Option<OwnTime>; N] = std::array::from_fn(|_| None);
@@ -516,7 +530,7 @@ pub(in crate::bank) fn integrate_own_time<const N: usize, L: LaneVec<N>>(
                             lane.ask = ask;
                             break;
                         }
-                        outcomes.push((lane.s, lane.control.outcome()));
+                        outcomes.push((lane.s, lane.job, lane.control.outcome()));
                         lanes[l] = None;
                     }
                     // As alone, no system starts once the cancel flag is up.
@@ -547,18 +561,25 @@ pub(in crate::bank) fn integrate_own_time<const N: usize, L: LaneVec<N>>(
                 }
             }
             let mut lane_steps: [Option<LaneStep>; N] = {
-                let mut it = lanes.iter_mut();
+                let mut it = lanes.iter_mut().zip(held_end.iter_mut());
                 std::array::from_fn(|_| {
-                    let lane = it.next().unwrap().as_mut()?;
+                    let (lane, end) = it.next().unwrap();
+                    let lane = lane.as_mut()?;
                     let ask = lane.ask.take()?;
                     let trial = lane.control.trial(ask.trial);
+                    let k = lane.job;
+                    let held = call.temperature.map(|_| {
+                        held_at_end(&ramps.rate[k * w..(k + 1) * w], trial.y, ask.held_for, end);
+                        &end[..]
+                    });
                     Some(LaneStep {
                         y: trial.y,
                         disc: trial.disc,
                         phases: trial.phases,
-                        drive: &drives[lane.job],
+                        drive: &drives[k],
                         factor: trial.factor,
                         span: ask.span,
+                        held,
                     })
                 })
             };
@@ -570,7 +591,11 @@ pub(in crate::bank) fn integrate_own_time<const N: usize, L: LaneVec<N>>(
         }
         outcomes
     };
-    for (s, out) in outcomes {
+    for (s, k, out) in outcomes {
+        if let Some(target) = call.temperature {
+            let start = &ramps.start[k * w..(k + 1) * w];
+            book_chamber_heat(block, s, first, target, out.status, start);
+        }
         record(block, s, out);
     }
 }

@@ -1,0 +1,104 @@
+//! A block's last systems, fewer than a lane group, run in one lane group whose other lanes are
+//! idle (from two systems on): at every instruction set each of them gets the bits it gets
+//! alone, and the idle lanes change nothing. One test, because it switches the process's
+//! instruction set.
+mod common;
+use common::*;
+use sma_core::dispatch::{self, SimdLevel};
+use sma_core::topology::wv;
+use sma_core::*;
+use std::sync::atomic::AtomicBool;
+
+/// 11 systems in one block: lane groups of 8 (or two of 4) take the first 8, and the last 3
+/// are the block's tail.
+const N: usize = 11;
+
+/// Systems `which` (each with its own drive and load scale) as one bank, heated, cooled and
+/// re-heated with RK4: every state value, readout and step count of each system, as bits.
+fn run(which: &[usize]) -> Vec<Vec<u64>> {
+    let n = which.len();
+    let mut sp = spec(
+        n,
+        8,
+        Load::Spring {
+            stiffness: 500.0,
+            preload: 1.0,
+        },
+    );
+    sp.load_scale = which.iter().map(|&s| 0.8 + 0.05 * s as f64).collect();
+    let mut bank = Bank::new(sp).unwrap();
+    let channels = bank.topology().channels();
+    for (gain, dur) in [(1.0, 0.3), (0.0, 0.25), (0.8, 0.2)] {
+        let lv: Vec<f64> = which
+            .iter()
+            .flat_map(|&s| {
+                (0..channels).map(move |c| gain * (1.0 + 0.03 * s as f64 + 0.01 * c as f64))
+            })
+            .collect();
+        let du: Vec<f64> = which
+            .iter()
+            .flat_map(|&s| (0..channels).map(move |_| 0.3 + 0.05 * (s % 4) as f64))
+            .collect();
+        let drive = Drive {
+            kind: DriveKind::Current,
+            level: Broadcast {
+                data: &lv,
+                rows: n,
+                cols: channels,
+            },
+            duty: Broadcast {
+                data: &du,
+                rows: n,
+                cols: channels,
+            },
+            resolved_period: None,
+        };
+        bank.advance(dur, &drive, rk4(1e-4), &AtomicBool::new(false))
+            .unwrap();
+    }
+    let w = bank.topology().wires();
+    (0..n)
+        .map(|s| {
+            let wires = |v: Vec<f64>| v[s * w..(s + 1) * w].to_vec();
+            let mut out: Vec<u64> = (0..wv::N)
+                .flat_map(|v| wires(bank.wire_var(v).unwrap()))
+                .chain(wires(bank.peak_temperature().unwrap()))
+                .chain([
+                    bank.sds_contraction().unwrap()[s],
+                    bank.chain_force().unwrap()[s],
+                ])
+                .chain([bank.time().unwrap()[s]])
+                .map(f64::to_bits)
+                .collect();
+            out.push(bank.steps().unwrap().0[s]);
+            out.push(bank.status().unwrap()[s] as u64);
+            out
+        })
+        .collect()
+}
+
+#[test]
+fn a_block_s_last_systems_in_a_part_filled_lane_group_get_their_bits_alone() {
+    let all: Vec<usize> = (0..N).collect();
+    // A bank of one system: it goes alone at every level.
+    let alone: Vec<Vec<u64>> = all.iter().map(|&s| run(&[s]).remove(0)).collect();
+    assert_ne!(alone[9], alone[10], "the systems differ from each other");
+    let xi = |bits: &[u64]| f64::from_bits(bits[wv::XI * 8]);
+    assert!(
+        xi(&alone[10]) < 0.9,
+        "the wires transform: {}",
+        xi(&alone[10])
+    );
+    for level in SimdLevel::ALL.into_iter().filter(|l| l.supported()) {
+        dispatch::force(level).unwrap();
+        let bits = run(&all);
+        for s in 0..N {
+            assert_eq!(bits[s], alone[s], "{}: system {s}", level.name());
+        }
+        // A bank of two: one lane group, the rest of its lanes idle.
+        let two = run(&[9, 10]);
+        assert_eq!(two[0], alone[9], "{}: the first of two", level.name());
+        assert_eq!(two[1], alone[10], "{}: the second of two", level.name());
+    }
+    dispatch::force(dispatch::detected()).unwrap();
+}
