@@ -86,6 +86,12 @@ def modes(preload: float = 0.0) -> dict[str, tuple[dict, dict]]:
         "brinson, RK4, sheath 8 shells": (
             {**spring, **brinson, "sheath": amm.Sheath.ecoflex_00_30(shells=8)}, rk4),
         "brinson, RK4, joint (the ankle, 2 x 8 wires)": ({"load": _joint(), **brinson}, rk4),
+        # The chamber holds every wire on a ramp to 80 C (the heat balance bypassed).
+        "liang_rogers, RK4, prescribed temperature (ramp to 80 C)": (spring, {**rk4, "temperature": 80.0}),
+        "brinson, RK4, prescribed temperature (ramp to 80 C)": (
+            {**spring, **brinson}, {**rk4, "temperature": 80.0}),
+        # One side of the paper's matrix: 7 SDSs of 8 wires in series.
+        "liang_rogers, RK4, 8 x 7 matrix (56 wires)": ({**spring, "sds_per_chain": 7}, rk4),
         "brinson, adaptive (rtol = atol = 1e-4)": (
             {**spring, **brinson}, {"method": "adaptive", "rtol": 1e-4, "atol": 1e-4}),
         "brinson, adaptive, resolved PWM (1 ms period)": (

@@ -55,8 +55,8 @@ for k, (gain, seconds) in enumerate(((1.0, 0.3), (0.0, 0.25), (0.8, 0.2), (0.4, 
         ok = bank.status == 0
         assert ok.any() and (bank.temperature[ok] == targets[k][ok]).all()
 parts = [bank.temperature, bank.martensite_fraction, bank.strain, bank.stress, bank.energy_electrical,
-         bank.energy_latent, bank.energy_lost, bank.peak_temperature, bank.displacement, bank.force, bank.angle,
-         bank.time, steps.astype(float), bank.status.astype(float)]
+         bank.energy_latent, bank.energy_lost, bank.peak_temperature, bank.displacement, bank.force,
+         bank.angle, bank.time, steps.astype(float), bank.status.astype(float)]
 digest = hashlib.sha256(b"".join(np.ascontiguousarray(p).tobytes() for p in parts)).hexdigest()
 print(digest, float(bank.martensite_fraction.min()), int(steps.min()), int(steps.max()))
 """
