@@ -42,7 +42,9 @@ fn state(bank: &Bank, s: usize) -> Vec<u64> {
     out
 }
 
-/// Systems 0..4 run in lanes, system 4 alone; system 4 repeats system `twin`'s drive and load.
+/// System 4 repeats system `twin`'s drive and load. In lanes of four, systems 0..4 run in a
+/// lane group and system 4 alone; in lanes of eight all five share one group with idle lanes
+/// (`lanes_tail.rs` checks such a group against each system alone).
 fn check(load: Load, channels: usize, levels: [f64; 4], duties: [f64; 4], twin: usize) {
     check_with(
         spec(5, channels, load),

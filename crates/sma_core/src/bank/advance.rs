@@ -286,9 +286,9 @@ struct LockStep<const N: usize, L> {
 }
 
 impl<const N: usize, L: LaneVec<N>> LaneGroups<N> for LockStep<N, L> {
-    /// Two systems in a lane group already cost less than the two alone, at every level (8
-    /// wires, RK4: 0.60-0.62 ms per call against 0.77 ms; one alone 0.40 ms, where a group
-    /// costs 0.54-0.78 ms whatever it holds).
+    /// A lane group costs about the same whatever it holds, and two systems in one already
+    /// cost less than the two alone, at every level (one does not): benches/RESULTS.md,
+    /// "whole lane groups per block".
     const TAIL_FROM: usize = 2;
 
     #[inline(always)]

@@ -116,8 +116,7 @@ pub struct Shared<'a> {
 }
 
 /// Every value of `dst` from the systems' values `src`, system `l` into lane `l`: each vector
-/// built at once ([`LaneVec::set`] per lane and value writes a vector register through memory
-/// and reads it back, a stalled store-to-load forward each time).
+/// built at once, where [`LaneVec::set`] per lane and value would take `N` inserts.
 #[inline(always)]
 fn gather<const N: usize, L: LaneVec<N>>(src: [&[f64]; N], dst: &mut [L]) {
     let n = dst.len();
