@@ -194,8 +194,6 @@ impl GroupKernel for LockStepKernel {
             work: LaneWork::new(topo),
             level: vec![0.0; N * nc],
             duty: vec![0.0; N * nc],
-            idle_y: Vec::new(),
-            idle_disc: Vec::new(),
         }
     }
 }
@@ -237,19 +235,17 @@ struct AloneWork {
 trait LaneGroups<const N: usize> {
     /// Whether there is one (without, every system goes alone).
     const LANES: bool = true;
-    /// The fewest systems at a block's end that one lane group takes, its other lanes idle
-    /// (above `N`: none, they go alone).
+    /// The fewest systems at a block's end that one lane group takes, padded with copies of
+    /// the last (`Block::padded`; at `N` or more: none, they go alone).
     const TAIL_FROM: usize = usize::MAX;
-    /// Advance the lane group at systems `s..s + count` of `block` (running, at the same time;
-    /// `count` is `N`, or at the block's end at least [`Self::TAIL_FROM`]); false when the call
-    /// was cancelled before it.
+    /// Advance the lane group at systems `s..s + N` of `block` (running, at the same time);
+    /// false when the call was cancelled before it.
     fn run_group(
         &mut self,
         call: &Call,
         first: usize,
         block: &mut Block,
         s: usize,
-        count: usize,
         alone: &mut AloneWork,
     ) -> bool;
 }
@@ -265,7 +261,6 @@ impl LaneGroups<1> for NoLanes {
         _: usize,
         _: &mut Block,
         _: usize,
-        _: usize,
         _: &mut AloneWork,
     ) -> bool {
         true // never called: `LANES` is false
@@ -279,10 +274,6 @@ struct LockStep<const N: usize, L> {
     /// Levels and duties of the group's systems, (N, channels).
     level: Vec<f64>,
     duty: Vec<f64>,
-    /// The idle lanes' state (a group at a block's end): copies of its last system, whose
-    /// results are not used.
-    idle_y: Vec<f64>,
-    idle_disc: Vec<f64>,
 }
 
 impl<const N: usize, L: LaneVec<N>> LaneGroups<N> for LockStep<N, L> {
@@ -298,7 +289,6 @@ impl<const N: usize, L: LaneVec<N>> LaneGroups<N> for LockStep<N, L> {
         first: usize,
         block: &mut Block,
         s: usize,
-        count: usize,
         alone: &mut AloneWork,
     ) -> bool {
         if call.run.cancel.load(Ordering::Relaxed) {
@@ -309,35 +299,19 @@ impl<const N: usize, L: LaneVec<N>> LaneGroups<N> for LockStep<N, L> {
         let (w, nc, ns, nd) = (topo.wires(), topo.channels(), topo.n_state(), topo.n_disc());
         let (lv, du) = (&mut self.level, &mut self.duty);
         let t0 = block.state.time[s];
-        // Lane l holds system s + l; an idle lane (l >= count) a copy of the last.
-        let of = |l: usize| s + l.min(count - 1);
         for l in 0..N {
             for c in 0..nc {
-                lv[l * nc + c] = drive.level.get(first + of(l), c);
-                du[l * nc + c] = drive.duty.get(first + of(l), c);
+                lv[l * nc + c] = drive.level.get(first + s + l, c);
+                du[l * nc + c] = drive.duty.get(first + s + l, c);
             }
         }
-        let idle = N - count;
-        let last = s + count - 1;
-        self.idle_y.clear();
-        self.idle_disc.clear();
-        for _ in 0..idle {
-            self.idle_y
-                .extend_from_slice(block.state.y.column(last).as_slice());
-            self.idle_disc
-                .extend_from_slice(block.state.disc.column(last).as_slice());
-        }
-        let ys = &mut block.state.y.as_mut_slice()[s * ns..(s + count) * ns];
-        let ds = &mut block.state.disc.as_mut_slice()[s * nd..(s + count) * nd];
-        let mut ys = ys
-            .chunks_exact_mut(ns)
-            .chain(self.idle_y.chunks_exact_mut(ns));
-        let mut ds = ds
-            .chunks_exact_mut(nd)
-            .chain(self.idle_disc.chunks_exact_mut(nd));
+        let ys = &mut block.state.y.as_mut_slice()[s * ns..(s + N) * ns];
+        let ds = &mut block.state.disc.as_mut_slice()[s * nd..(s + N) * nd];
+        let mut ys = ys.chunks_exact_mut(ns);
+        let mut ds = ds.chunks_exact_mut(nd);
         let mut sys: [LaneSys; N] = std::array::from_fn(|l| LaneSys {
-            consts: &block.consts[of(l) * w..(of(l) + 1) * w],
-            load_scale: block.load_scale[of(l)],
+            consts: &block.consts[(s + l) * w..(s + l + 1) * w],
+            load_scale: block.load_scale[s + l],
             y: ys.next().unwrap(),
             disc: ds.next().unwrap(),
             level: &lv[l * nc..(l + 1) * nc],
@@ -352,7 +326,7 @@ impl<const N: usize, L: LaneVec<N>> LaneGroups<N> for LockStep<N, L> {
             &mut self.work,
             call.run.cancel,
         );
-        for (l, r) in res.into_iter().enumerate().take(count) {
+        for (l, r) in res.into_iter().enumerate() {
             let i = s + l;
             match r {
                 Lane::Done(out) => record(block, i, out),
@@ -383,6 +357,11 @@ struct Sheathed<L> {
 }
 
 impl<const N: usize, L: LaneVec<N>> LaneGroups<N> for Sheathed<L> {
+    /// Its lanes run 2.4-3.9x the scalar path per system (2 to 16 shells, AVX-512:
+    /// benches/RESULTS_modes.md): at 8 shells a group costs what 2.2 systems alone cost
+    /// (benches/RESULTS.md, "whole lane groups per block"), at 2 shells 3.4.
+    const TAIL_FROM: usize = 3;
+
     #[inline(always)]
     fn run_group(
         &mut self,
@@ -390,10 +369,8 @@ impl<const N: usize, L: LaneVec<N>> LaneGroups<N> for Sheathed<L> {
         first: usize,
         block: &mut Block,
         s: usize,
-        count: usize,
         _: &mut AloneWork,
     ) -> bool {
-        debug_assert_eq!(count, N, "no tail groups (TAIL_FROM)");
         super::sheathed::integrate_lane_group::<N, L>(
             call,
             first,
@@ -406,7 +383,8 @@ impl<const N: usize, L: LaneVec<N>> LaneGroups<N> for Sheathed<L> {
     }
 }
 
-/// Brinson lane groups through `brinson::lanes`.
+/// Brinson lane groups through `brinson::lanes` (no tails: their lanes run 1.2-1.4x the
+/// scalar path per system, so a part-filled group costs more than its systems alone).
 struct BrinsonGroups<L> {
     dt: f64,
     work: BrinsonLaneWork<L>,
@@ -420,10 +398,8 @@ impl<const N: usize, L: LaneVec<N>> LaneGroups<N> for BrinsonGroups<L> {
         first: usize,
         block: &mut Block,
         s: usize,
-        count: usize,
         _: &mut AloneWork,
     ) -> bool {
-        debug_assert_eq!(count, N, "no tail groups (TAIL_FROM)");
         if call.run.cancel.load(Ordering::Relaxed) {
             return false;
         }
@@ -463,12 +439,53 @@ fn advance_groups<const N: usize, G: LaneGroups<N>>(
     };
     let mut s = 0;
     while s < block.n {
-        // A whole lane group, or the block's last systems in one with idle lanes.
-        let tail = block.n - s;
-        let count = tail.min(N);
+        // A whole lane group, or the block's last systems in one padded with copies.
+        let count = (block.n - s).min(N);
         let grouped = count == N || (G::TAIL_FROM..N).contains(&count);
         if G::LANES && grouped && same_time_group(block, s, count) {
-            if !groups.run_group(call, first, block, s, count, &mut alone) {
+            // A tail runs as a whole group of its own (`Block::padded`): these systems and
+            // copies of the last of them, with the drive's rows to match. One call of the
+            // kernel for both, so that it is compiled once.
+            let tail = count < N;
+            let rows = |b: &Broadcast| {
+                if tail {
+                    tail_rows::<N>(b, first + s, count, nc)
+                } else {
+                    Vec::new()
+                }
+            };
+            let (level, duty) = (rows(&call.drive.level), rows(&call.drive.duty));
+            let drive = Drive {
+                level: Broadcast {
+                    data: &level,
+                    rows: N,
+                    cols: nc,
+                },
+                duty: Broadcast {
+                    data: &duty,
+                    rows: N,
+                    cols: nc,
+                },
+                ..*call.drive
+            };
+            // The lock-step kernels never take a prescribed temperature (its ramps are per
+            // system).
+            debug_assert!(call.temperature.is_none());
+            let tail_call = Call {
+                drive: &drive,
+                temperature: None,
+                ..*call
+            };
+            let mut padded = tail.then(|| block.padded(s, count, N));
+            let (c, f, b, at): (&Call, usize, &mut Block, usize) = match padded.as_mut() {
+                Some(p) => (&tail_call, 0, p, 0),
+                None => (call, first, &mut *block, s),
+            };
+            let done = groups.run_group(c, f, b, at, &mut alone);
+            if let Some(p) = &padded {
+                block.take_back(p, s, count);
+            }
+            if !done {
                 return;
             }
             s += count;
@@ -666,6 +683,14 @@ fn flag_out_of_range(block: &mut Block, w: usize) {
             }
         }
     }
+}
+
+/// A drive's rows for a lane group at a block's end: systems `g..g + count` (bank indices),
+/// then the last of them again up to `N` rows, `nc` channels each.
+fn tail_rows<const N: usize>(b: &Broadcast, g: usize, count: usize, nc: usize) -> Vec<f64> {
+    (0..N)
+        .flat_map(|l| (0..nc).map(move |c| b.get(g + l.min(count - 1), c)))
+        .collect()
 }
 
 /// Whether systems `s..s + lanes` of `block` exist, are running and stand at the same time (a

@@ -103,7 +103,77 @@ struct Block {
     state: BlockState,
 }
 
+/// Rows `pick(0..n)` of `v`, which holds `of` systems' values in equal rows (empty if `v` is).
+fn rows_of<T: Clone>(v: &[T], of: usize, n: usize, pick: impl Fn(usize) -> usize) -> Vec<T> {
+    let per = v.len() / of;
+    (0..n)
+        .flat_map(|l| v[pick(l) * per..(pick(l) + 1) * per].iter().cloned())
+        .collect()
+}
+
+/// Rows `0..count` of `src` (of `src_n` systems) into rows `s..s + count` of `dst` (of `dst_n`).
+fn put_rows<T: Clone>(
+    dst: &mut [T],
+    dst_n: usize,
+    s: usize,
+    src: &[T],
+    src_n: usize,
+    count: usize,
+) {
+    let per = dst.len() / dst_n;
+    debug_assert_eq!(per, src.len() / src_n);
+    dst[s * per..(s + count) * per].clone_from_slice(&src[..count * per]);
+}
+
 impl Block {
+    /// Systems `s..s + count` of this block, then copies of the last of them up to `n`
+    /// systems: the block of one lane group at this block's end (the copies' results are not
+    /// used; [`Block::take_back`] returns the state of the others).
+    fn padded(&self, s: usize, count: usize, n: usize) -> Block {
+        let of = self.n;
+        let pick = |l: usize| s + l.min(count - 1);
+        let matrix =
+            |m: &DMatrix<f64>| DMatrix::from_vec(m.nrows(), n, rows_of(m.as_slice(), of, n, pick));
+        let st = &self.state;
+        Block {
+            n,
+            consts: rows_of(&self.consts, of, n, pick),
+            cells: rows_of(&self.cells, of, n, pick),
+            brinson: rows_of(&self.brinson, of, n, pick),
+            t_init: rows_of(&self.t_init, of, n, pick),
+            load_scale: rows_of(&self.load_scale, of, n, pick),
+            state: BlockState {
+                y: matrix(&st.y),
+                disc: matrix(&st.disc),
+                time: rows_of(&st.time, of, n, pick),
+                last_h: rows_of(&st.last_h, of, n, pick),
+                status: rows_of(&st.status, of, n, pick),
+                fail_time: rows_of(&st.fail_time, of, n, pick),
+                steps: rows_of(&st.steps, of, n, pick),
+                rejected: rows_of(&st.rejected, of, n, pick),
+                shells: rows_of(&st.shells, of, n, pick),
+                phases: rows_of(&st.phases, of, n, pick),
+            },
+        }
+    }
+
+    /// The state of systems `0..count` of `padded` (a [`Block::padded`] of this block's
+    /// systems `s..s + count`) back into them; the constants do not change in a call.
+    fn take_back(&mut self, padded: &Block, s: usize, count: usize) {
+        let (n, pn) = (self.n, padded.n);
+        let (st, ps) = (&mut self.state, &padded.state);
+        put_rows(st.y.as_mut_slice(), n, s, ps.y.as_slice(), pn, count);
+        put_rows(st.disc.as_mut_slice(), n, s, ps.disc.as_slice(), pn, count);
+        put_rows(&mut st.time, n, s, &ps.time, pn, count);
+        put_rows(&mut st.last_h, n, s, &ps.last_h, pn, count);
+        put_rows(&mut st.status, n, s, &ps.status, pn, count);
+        put_rows(&mut st.fail_time, n, s, &ps.fail_time, pn, count);
+        put_rows(&mut st.steps, n, s, &ps.steps, pn, count);
+        put_rows(&mut st.rejected, n, s, &ps.rejected, pn, count);
+        put_rows(&mut st.shells, n, s, &ps.shells, pn, count);
+        put_rows(&mut st.phases, n, s, &ps.phases, pn, count);
+    }
+
     /// A copy, allocated fallibly.
     fn try_clone(&self) -> Result<Self> {
         Ok(Block {

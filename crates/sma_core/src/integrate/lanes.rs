@@ -102,6 +102,7 @@ impl<L: Real> LaneWork<L> {
 }
 
 /// Everything about the systems' surroundings shared by a lane group.
+#[derive(Clone, Copy)]
 pub struct Shared<'a> {
     /// Shape.
     pub topo: Topology,
