@@ -119,20 +119,7 @@ fn run_with(
                 (0..channels).map(move |c| [1.0, 0.7 + 0.02 * s as f64, 0.9, 1.0][c % 4])
             })
             .collect();
-        let drive = Drive {
-            kind: DriveKind::Current,
-            level: Broadcast {
-                data: &lv,
-                rows: n,
-                cols: channels,
-            },
-            duty: Broadcast {
-                data: &du,
-                rows: n,
-                cols: channels,
-            },
-            resolved_period: period,
-        };
+        let drive = current_rows(&lv, &du, n, channels, period);
         let targets: Vec<f64> = which
             .iter()
             .flat_map(|&s| (0..w).map(move |i| 40.0 + 5.0 * ((s * 5 + i * 3 + k * 7) % 12) as f64))
@@ -163,7 +150,7 @@ fn run_with(
     (0..n)
         .map(|s| {
             let wires = |v: Vec<f64>| v[s * w..(s + 1) * w].to_vec();
-            let mut out: Vec<u64> = (0..wv::N)
+            let values: Vec<f64> = (0..wv::N)
                 .flat_map(|v| wires(bank.wire_var(v).unwrap()))
                 .chain(wires(bank.peak_temperature().unwrap()))
                 .chain(wires(bank.branch().unwrap()))
@@ -179,13 +166,8 @@ fn run_with(
                         .iter()
                         .copied(),
                 )
-                .chain([bank.time().unwrap()[s]])
-                .map(f64::to_bits)
                 .collect();
-            out.push(bank.steps().unwrap().0[s]);
-            out.push(bank.steps().unwrap().1[s]);
-            out.push(bank.status().unwrap()[s] as u64);
-            out
+            bits_with_counts(&bank, s, values)
         })
         .collect()
 }

@@ -22,6 +22,44 @@ pub fn spec(n_systems: usize, channels: usize, load: Load) -> BankSpec {
     }
 }
 
+/// A current drive of `rows` systems x `cols` channels (row-major levels and duties), PWM
+/// resolved at `period` or cycle-averaged.
+pub fn current_rows<'a>(
+    level: &'a [f64],
+    duty: &'a [f64],
+    rows: usize,
+    cols: usize,
+    period: Option<f64>,
+) -> Drive<'a> {
+    Drive {
+        kind: DriveKind::Current,
+        level: Broadcast {
+            data: level,
+            rows,
+            cols,
+        },
+        duty: Broadcast {
+            data: duty,
+            rows,
+            cols,
+        },
+        resolved_period: period,
+    }
+}
+
+/// System `s`'s `values` as bits, then its time, step and rejection counts and status: what
+/// the lane tests compare between paths.
+pub fn bits_with_counts(bank: &Bank, s: usize, values: impl IntoIterator<Item = f64>) -> Vec<u64> {
+    let mut out: Vec<u64> = values
+        .into_iter()
+        .chain([bank.time().unwrap()[s]])
+        .map(f64::to_bits)
+        .collect();
+    let (steps, rejected) = bank.steps().unwrap();
+    out.extend([steps[s], rejected[s], bank.status().unwrap()[s] as u64]);
+    out
+}
+
 /// One call on a one-system bank whose single level (A or V) drives every channel at full duty.
 pub fn drive(bank: &mut Bank, duration: f64, kind: DriveKind, level: f64, method: Method) {
     drive_at(bank, duration, kind, level, 1.0, method);

@@ -46,20 +46,7 @@ fn run(which: &[usize], cast: bool) -> Vec<Vec<u64>> {
             .iter()
             .flat_map(|&s| (0..channels).map(move |_| duty + 0.02 * (s % 4) as f64))
             .collect();
-        let drive = Drive {
-            kind: DriveKind::Current,
-            level: Broadcast {
-                data: &lv,
-                rows: n,
-                cols: channels,
-            },
-            duty: Broadcast {
-                data: &du,
-                rows: n,
-                cols: channels,
-            },
-            resolved_period: None,
-        };
+        let drive = current_rows(&lv, &du, n, channels, None);
         bank.advance(dur, &drive, rk4(1e-4), &AtomicBool::new(false))
             .unwrap();
     }
@@ -69,20 +56,15 @@ fn run(which: &[usize], cast: bool) -> Vec<Vec<u64>> {
     (0..n)
         .map(|s| {
             let wires = |v: Vec<f64>| v[s * w..(s + 1) * w].to_vec();
-            let mut out: Vec<u64> = (0..wv::N)
+            let values = (0..wv::N)
                 .flat_map(|v| wires(bank.wire_var(v).unwrap()))
                 .chain(wires(bank.peak_temperature().unwrap()))
                 .chain(shells[s * per..(s + 1) * per].iter().copied())
                 .chain([
                     bank.sds_contraction().unwrap()[s],
                     bank.chain_force().unwrap()[s],
-                ])
-                .chain([bank.time().unwrap()[s]])
-                .map(f64::to_bits)
-                .collect();
-            out.push(bank.steps().unwrap().0[s]);
-            out.push(bank.status().unwrap()[s] as u64);
-            out
+                ]);
+            bits_with_counts(&bank, s, values)
         })
         .collect()
 }

@@ -124,7 +124,7 @@ fn run(which: &[usize], case: Case, threads: usize) -> (Vec<Vec<u64>>, Vec<u64>)
     let bits = (0..n)
         .map(|s| {
             let wires = |v: Vec<f64>| v[s * w..(s + 1) * w].to_vec();
-            let mut out: Vec<u64> = (0..wv::N)
+            let values: Vec<f64> = (0..wv::N)
                 .flat_map(|v| wires(bank.wire_var(v).unwrap()))
                 .chain(wires(bank.peak_temperature().unwrap()))
                 .chain(wires(bank.branch().unwrap()))
@@ -132,12 +132,8 @@ fn run(which: &[usize], case: Case, threads: usize) -> (Vec<Vec<u64>>, Vec<u64>)
                 .chain(shells[s * w * ns..(s + 1) * w * ns].iter().copied())
                 .chain(bank.sds_contraction().unwrap()[s..s + 1].iter().copied())
                 .chain(bank.chain_force().unwrap()[s..s + 1].iter().copied())
-                .chain([bank.time().unwrap()[s]])
-                .map(f64::to_bits)
                 .collect();
-            out.push(bank.steps().unwrap().0[s]);
-            out.push(bank.status().unwrap()[s] as u64);
-            out
+            bits_with_counts(&bank, s, values)
         })
         .collect();
     (bits, steps)
