@@ -164,17 +164,19 @@ def _c(wk, row, w, b):
 
 @njit(inline="always", **_JIT)
 def _sin_quarter(r):
+    """amm's `sin_quarter`: the inner polynomial by Estrin's scheme, in its order."""
     z = r * r
-    p = S21
-    p = p * z + S19
-    p = p * z + S17
-    p = p * z + S15
-    p = p * z + S13
-    p = p * z + S11
-    p = p * z + S9
-    p = p * z + S7
-    p = p * z + S5
-    p = p * z + S3
+    z2 = z * z
+    z4 = z2 * z2
+    z8 = z4 * z4
+    a0 = S3 + S5 * z
+    a1 = S7 + S9 * z
+    a2 = S11 + S13 * z
+    a3 = S15 + S17 * z
+    a4 = S19 + S21 * z
+    b0 = a0 + a1 * z2
+    b1 = a2 + a3 * z2
+    p = (b0 + b1 * z4) + a4 * z8
     return r + r * z * p
 
 

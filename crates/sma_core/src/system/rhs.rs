@@ -23,25 +23,32 @@ const S19: f64 = -1.0 / 121645100408832000.0;
 const S21: f64 = 1.0 / 51090942171709440000.0;
 
 /// `sin(r)` for `r` in [0, pi/2]: the odd Taylor polynomial of degree 21 (truncation below
-/// 2e-18, relative accuracy kept near 0), no branches, no libm call.
+/// 2e-18, relative accuracy kept near 0), no branches, no libm call. Its inner polynomial in
+/// `z = r^2` is evaluated by Estrin's scheme (pairs, then pairs of pairs by `z^2`, `z^4`,
+/// `z^8`): a chain of 9 dependent operations where Horner's rule has 21, for 3 more
+/// multiplications. A transforming wire's rates wait on it, and an out-of-order window that
+/// holds less than one wire's stage (AMD Zen 1: 192 entries, each 256-bit operation two) cannot
+/// hide Horner's chain behind other work: the transforming phase of the race ran 1.12-1.15x
+/// faster there (docs/DEVELOPING.md, Performance).
 #[inline(always)]
 pub(crate) fn sin_quarter<R: Real>(r: R) -> R {
     let s = R::splat;
     let z = r * r;
-    let mut p = s(S21);
-    p = p * z + s(S19);
-    p = p * z + s(S17);
-    p = p * z + s(S15);
-    p = p * z + s(S13);
-    p = p * z + s(S11);
-    p = p * z + s(S9);
-    p = p * z + s(S7);
-    p = p * z + s(S5);
-    p = p * z + s(S3);
+    let z2 = z * z;
+    let z4 = z2 * z2;
+    let z8 = z4 * z4;
+    let a0 = s(S3) + s(S5) * z;
+    let a1 = s(S7) + s(S9) * z;
+    let a2 = s(S11) + s(S13) * z;
+    let a3 = s(S15) + s(S17) * z;
+    let a4 = s(S19) + s(S21) * z;
+    let b0 = a0 + a1 * z2;
+    let b1 = a2 + a3 * z2;
+    let p = (b0 + b1 * z4) + a4 * z8;
     r + r * z * p
 }
 
-/// `sin(x)` for `x` in [0, pi] (folded onto [0, pi/2]), absolute error a few 1e-16.
+/// `sin(x)` for `x` in [0, pi] (folded onto [0, pi/2]), absolute error at most 3.3e-16.
 #[inline(always)]
 pub(crate) fn sin_band<R: Real>(x: R) -> R {
     sin_quarter(x.min(R::splat(PI) - x))
@@ -450,5 +457,40 @@ mod tests {
             let dy = rates(topo, &consts, &moved, &disc);
             assert_eq!(bits(&dy) == bits(&base), v >= READ_PER_WIRE, "value {v}");
         }
+    }
+
+    /// The polynomial sine against libm's: within two units in the last place of 1 over the
+    /// quarter period and the folded half period (Estrin's order of the sums reaches 1.5 there,
+    /// against an exact sine in 40-digit arithmetic; Horner's rule 1.0), relative accuracy kept
+    /// near 0 (where the kinetics' rates start), and exact at the ends. A wrong coefficient
+    /// from `S3` to `S19` moves it by 4e-14 or more (`S21` alone weighs 2.6e-16 at pi/2).
+    #[test]
+    fn the_polynomial_sine_is_libm_to_an_ulp() {
+        let n = 200_000;
+        let (mut worst_abs, mut worst_rel) = (0.0_f64, 0.0_f64);
+        for i in 0..=n {
+            let x = PI * i as f64 / n as f64;
+            let ours = sin_band(x);
+            worst_abs = worst_abs.max((ours - x.sin()).abs());
+            if x <= 0.5 * PI {
+                let q = sin_quarter(x);
+                assert_eq!(q.to_bits(), sin_band(x.min(PI - x)).to_bits());
+                if x > 0.0 && x < 0.1 {
+                    worst_rel = worst_rel.max((q / x.sin() - 1.0).abs());
+                }
+            }
+        }
+        assert!(
+            worst_abs <= 2.0 * f64::EPSILON,
+            "max |sin_band - sin| = {worst_abs:e}"
+        );
+        assert!(
+            worst_rel <= 2.0 * f64::EPSILON,
+            "relative error near 0: {worst_rel:e}"
+        );
+        assert_eq!(sin_quarter(0.0_f64), 0.0);
+        assert!((sin_quarter(0.5 * PI) - 1.0).abs() <= f64::EPSILON);
+        // a tiny angle is its own sine (the band's first steps)
+        assert_eq!(sin_quarter(1e-9_f64), 1e-9);
     }
 }
