@@ -7,7 +7,7 @@ stops again at about 0.37 s. The lane kernel executes different instruction coun
 phases (`instructions.py --extension --warm 0` and `--warm 0.25`), so a rate set against the
 ceiling by operation count must be of one phase; and the race (`python -m benches.race`), whose
 banks go on from call to call, mixes the phases in a proportion set by its repeat count (7
-repeats: 0.04 s of the drive per repeat, the last four of them transforming), so its median
+repeats: 0.04 s of the drive per repeat, the last three or four of them transforming), so its median
 ratio says little about either phase. "before transforming" times 0 to 0.1 s of a fresh bank,
 "transforming" 0.2 to 0.3 s of another (0.2 s untimed first); in CPU time of this process,
 interleaved (amm, then the peer, on the same phase), fresh banks every repeat; the ratio is

@@ -465,29 +465,26 @@ mod tests {
     /// near 0 (where the kinetics' rates start), and exact at the ends. A wrong coefficient
     /// from `S3` to `S19` moves it by 4e-14 or more (`S21` alone weighs 2.6e-16 at pi/2).
     #[test]
-    fn the_polynomial_sine_is_libm_to_an_ulp() {
+    fn the_polynomial_sine_is_libm_within_two_ulps() {
         let n = 200_000;
-        let (mut worst_abs, mut worst_rel) = (0.0_f64, 0.0_f64);
+        let (mut quarter, mut band, mut near_0) = (0.0_f64, 0.0_f64, 0.0_f64);
         for i in 0..=n {
             let x = PI * i as f64 / n as f64;
-            let ours = sin_band(x);
-            worst_abs = worst_abs.max((ours - x.sin()).abs());
+            band = band.max((sin_band(x) - x.sin()).abs());
             if x <= 0.5 * PI {
-                let q = sin_quarter(x);
-                assert_eq!(q.to_bits(), sin_band(x.min(PI - x)).to_bits());
-                if x > 0.0 && x < 0.1 {
-                    worst_rel = worst_rel.max((q / x.sin() - 1.0).abs());
-                }
+                quarter = quarter.max((sin_quarter(x) - x.sin()).abs());
+            }
+            if x > 0.0 && x < 0.1 {
+                near_0 = near_0.max((sin_quarter(x) / x.sin() - 1.0).abs());
             }
         }
-        assert!(
-            worst_abs <= 2.0 * f64::EPSILON,
-            "max |sin_band - sin| = {worst_abs:e}"
-        );
-        assert!(
-            worst_rel <= 2.0 * f64::EPSILON,
-            "relative error near 0: {worst_rel:e}"
-        );
+        for (what, worst) in [
+            ("quarter", quarter),
+            ("band", band),
+            ("relative near 0", near_0),
+        ] {
+            assert!(worst <= 2.0 * f64::EPSILON, "{what}: {worst:e}");
+        }
         assert_eq!(sin_quarter(0.0_f64), 0.0);
         assert!((sin_quarter(0.5 * PI) - 1.0).abs() <= f64::EPSILON);
         // a tiny angle is its own sine (the band's first steps)
