@@ -25,7 +25,7 @@ const S21: f64 = 1.0 / 51090942171709440000.0;
 /// `sin(r)` for `r` in [0, pi/2]: the odd Taylor polynomial of degree 21 (truncation below
 /// 2e-18, relative accuracy kept near 0), no branches, no libm call. Its inner polynomial in
 /// `z = r^2` is evaluated by Estrin's scheme (pairs, then pairs of pairs by `z^2`, `z^4`,
-/// `z^8`): a chain of 9 dependent operations where Horner's rule has 21, for 3 more
+/// `z^8`): a chain of 10 dependent operations where Horner's rule has 21, for 3 more
 /// multiplications. A transforming wire's rates wait on it, and an out-of-order window that
 /// holds less than one wire's stage (AMD Zen 1: 192 entries, each 256-bit operation two) cannot
 /// hide Horner's chain behind other work: the transforming phase of the race ran 1.12-1.15x
